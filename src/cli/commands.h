@@ -1,0 +1,13 @@
+// Each `auvtrack` subcommand registers itself on the app and runs through its callback.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace auvtrack::cli {
+
+void register_scenarios(CLI::App& app);
+void register_field(CLI::App& app);
+void register_simulate(CLI::App& app);
+void register_learning_commands(CLI::App& app);  // train, eval (when built with torch)
+
+}  // namespace auvtrack::cli

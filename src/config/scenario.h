@@ -1,0 +1,140 @@
+// The scenario: everything that defines one tracking task, validated once and then
+// treated as immutable (the MuJoCo mjModel of this project). Every field has its
+// default here and its unit in the comment; docs/scenario.md lists the TOML keys.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/vec2.h"
+
+namespace auvtrack {
+
+// How the current moves a vehicle (NOTES §3).
+enum class CurrentCoupling {
+  kAdvection,  // ground velocity = own velocity + current (default)
+  kDrag,       // ground velocity = own velocity + Δu, Δu = σ0·½ρAC_d‖u‖²·û (Eq. 6–8)
+};
+
+// A Lamb–Oseen vortex (Eq. 3–5), optionally drifting and diffusing beyond the paper.
+struct Vortex {
+  Vec2 centre_m{};              // q_v at t = 0 [m]
+  double core_radius_m = 1.0;   // r_v at t = 0 [m], > 0
+  double strength_m2ps = 0.0;   // Ω_v, circulation [m²/s], positive = counter-clockwise
+  Vec2 drift_mps{};             // velocity of the centre [m/s]; q_v(t) = q_v + drift·t
+  double viscosity_m2ps = 0.0;  // ν ≥ 0; r_v(t)² = r_v² + 4νt with Ω conserved
+};
+
+// Constants of the Eq. 6–7 quadratic-drag coupling (used only when coupling = kDrag).
+struct DragCouplingConfig {
+  double water_density_kgpm3 = 1025.0;  // ρ [kg/m³]
+  double drag_coefficient = 1.0;        // C_d [-]
+  double reference_radius_m = 0.05;     // A = π·radius² [m]
+  double gain_mps_per_n = 1.0;          // σ0 [(m/s)/N]
+};
+
+struct CurrentConfig {
+  CurrentCoupling coupling = CurrentCoupling::kAdvection;
+  Vec2 background_mps{};  // uniform current added to the vortices [m/s]
+  std::vector<Vortex> vortices;
+  DragCouplingConfig drag;
+};
+
+enum class TargetMotion {
+  kStraight,    // constant heading (the paper's)
+  kRandomTurn,  // every turn_interval_s draws a yaw rate uniform in ±max_turn_rate
+  kEvasive,     // turns at max_turn_rate away from the nearest AUV inside evasive_range
+};
+
+struct TargetConfig {
+  Vec2 start_m{};                  // initial position [m]
+  double speed_mps = 0.01;         // constant water speed [m/s], ≥ 0
+  double heading_rad = 0.9 * kPi;  // initial heading [rad], from +x counter-clockwise
+  TargetMotion motion = TargetMotion::kStraight;
+  double max_turn_rate_radps = 0.05;  // |yaw rate| bound for random-turn and evasive [rad/s]
+  double turn_interval_s = 50.0;      // random-turn: time between new yaw rates [s], > 0
+  double evasive_range_m = 5.0;       // evasive: reacts to AUVs closer than this [m], > 0
+  double safety_radius_m = 0.05;      // collision radius [m], > 0
+};
+
+struct AuvConfig {
+  std::vector<Vec2> starts_m;              // one initial position per AUV [m]; L = size ≥ 1
+  double speed_mps = 0.1;                  // constant water speed v [m/s], > 0
+  double yaw_rate_min_radps = -kPi / 3.0;  // ω_min [rad/s]
+  double yaw_rate_max_radps = kPi / 3.0;   // ω_max [rad/s], ≥ ω_min
+  double heading_min_rad = kPi;            // initial heading drawn uniform in
+  double heading_max_rad = 1.5 * kPi;      //   [heading_min, heading_max] [rad]
+  double safety_radius_m = 0.05;           // r [m], > 0
+};
+
+struct Obstacle {
+  Vec2 centre_m{};        // q_b [m]
+  double radius_m = 1.0;  // r_b [m], > 0
+};
+
+enum class RewardMode {
+  kTeam,        // every agent gets R(t) of Eq. 15 (the paper's)
+  kIndividual,  // agent i gets −d_i + R2_i + R3_i + Σ_j R4_ij (pairs that contain i)
+};
+
+// Eq. 11–15 with the NOTES §2 readings.
+struct RewardConfig {
+  RewardMode mode = RewardMode::kTeam;
+  double standoff_radius_m = 2.0;     // r0 [m], > 0
+  double follow_a = 6.0;              // a of Eq. 12 [1/m²]; NOTES §2: +6, not Table I's −6
+  double follow_c = -25.0;            // c of Eq. 12 [-]
+  double collision_auv = -5.0;        // R_a of Eq. 13, per step in contact [-]
+  double collision_obstacle = -9.0;   // R_b of Eq. 13 [-]
+  double collision_target = -5.0;     // AUV–target contact (NOTES §4) [-]
+  double formation_mu = 0.1;          // μ of Eq. 14 [1/m]
+  double formation_distance_m = 0.0;  // d0 [m]; 0 = 2·r0·sin(π/L) (√3·r0 for L = 3)
+  // Weights of R1..R4 in the sum (1 = the paper's Eq. 15).
+  double weight_approach = 1.0;
+  double weight_follow = 1.0;
+  double weight_collision = 1.0;
+  double weight_formation = 1.0;
+};
+
+// Success metric of Section IV / NOTES §6: d_i in the open band (inner, outer).
+struct SuccessConfig {
+  double band_inner_m = 1.8;
+  double band_outer_m = 2.2;
+};
+
+struct TimeConfig {
+  double physics_dt_s = 0.1;       // ΔT [s], > 0
+  int substeps_per_decision = 10;  // physics steps an action is held (NOTES §1), ≥ 1
+  int max_decisions = 2000;        // episode length in decisions (truncation), ≥ 1
+};
+
+enum class ObservationFrame {
+  kBody,   // relative vectors rotated into the AUV's heading frame (default)
+  kWorld,  // relative vectors in world axes
+};
+
+struct ObservationConfig {
+  ObservationFrame frame = ObservationFrame::kBody;
+  double position_scale_m = 20.0;  // relative positions are divided by this [m], > 0
+};
+
+struct Scenario {
+  std::string name = "custom";
+  std::string description;
+  TimeConfig time;
+  double arena_half_width_m = 20.0;  // arena is the square |x|, |y| ≤ half width [m]
+  CurrentConfig current;
+  TargetConfig target;
+  AuvConfig auv;
+  std::vector<Obstacle> obstacles;
+  RewardConfig reward;
+  SuccessConfig success;
+  bool terminate_on_collision = false;  // NOTES §4: collisions are penalised, not terminal
+  ObservationConfig observation;
+
+  int num_auvs() const { return static_cast<int>(auv.starts_m.size()); }
+  double decision_dt_s() const { return time.physics_dt_s * time.substeps_per_decision; }
+  // d0 actually used: the configured one, or 2·r0·sin(π/L).
+  double formation_distance() const;
+};
+
+}  // namespace auvtrack

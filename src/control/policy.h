@@ -1,0 +1,46 @@
+// Built-in (non-learned) policies: they see the environment and choose every AUV's yaw rate.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/rng.h"
+#include "env/tracking_env.h"
+
+namespace auvtrack {
+
+class Policy {
+ public:
+  virtual ~Policy() = default;
+  // Called after every env.reset(seed) with that seed.
+  virtual void reset(const TrackingEnv& env, std::uint64_t seed) = 0;
+  // Writes one yaw rate [rad/s] per AUV.
+  virtual void act(const TrackingEnv& env, std::span<double> yaw_rates_radps) = 0;
+};
+
+// ω = 0: every AUV keeps its initial heading.
+class StraightPolicy final : public Policy {
+ public:
+  void reset(const TrackingEnv&, std::uint64_t) override {}
+  void act(const TrackingEnv& env, std::span<double> yaw_rates_radps) override;
+};
+
+// ω uniform in [ω_min, ω_max] at every decision, from its own stream of the seed.
+class RandomPolicy final : public Policy {
+ public:
+  void reset(const TrackingEnv& env, std::uint64_t seed) override;
+  void act(const TrackingEnv& env, std::span<double> yaw_rates_radps) override;
+
+ private:
+  Rng rng_;
+};
+
+// Names accepted by make_builtin_policy.
+const std::vector<std::string>& builtin_policy_names();
+// Throws std::invalid_argument naming the allowed policies for an unknown name.
+std::unique_ptr<Policy> make_builtin_policy(const std::string& name, const Scenario& scenario);
+
+}  // namespace auvtrack

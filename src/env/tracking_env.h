@@ -1,0 +1,83 @@
+// The multi-AUV tracking MDP on top of the world: observations (NOTES §5), rewards
+// (Eq. 11–15, NOTES §2), terminations (NOTES §4) and metrics (NOTES §6).
+// One agent per AUV; the action of agent i is its yaw rate ω_i [rad/s].
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "env/metrics.h"
+#include "sim/world.h"
+
+namespace auvtrack {
+
+// Unweighted team sums of the four reward terms of one decision.
+struct RewardTerms {
+  double approach = 0.0;   // R1 = −Σ d_i (Eq. 11)
+  double follow = 0.0;     // Σ_i R2_i (Eq. 12)
+  double collision = 0.0;  // Σ_i R3_i (Eq. 13)
+  double formation = 0.0;  // Σ_{i<j} R4_ij (Eq. 14, as a penalty)
+};
+inline constexpr int kNumRewardTerms = 4;
+
+class TrackingEnv {
+ public:
+  explicit TrackingEnv(Scenario scenario);
+
+  int num_agents() const { return num_auvs_; }
+  int observation_size() const { return observation_size_; }  // per agent
+  int state_size() const { return state_size_; }              // global state
+  static constexpr int kActionSize = 1;
+  double action_low() const { return model_.scenario.auv.yaw_rate_min_radps; }
+  double action_high() const { return model_.scenario.auv.yaw_rate_max_radps; }
+  const Scenario& scenario() const { return model_.scenario; }
+  const WorldModel& model() const { return model_; }
+  const WorldState& world() const { return world_; }
+  // Names of the observation elements, in order (docs/observation.md explains each).
+  std::vector<std::string> observation_labels() const;
+
+  void reset(std::uint64_t seed);
+  // One decision for all agents. Throws std::invalid_argument on a wrong count or a
+  // non-finite action; finite actions are clipped to [ω_min, ω_max] (the AUV's limit).
+  void step(std::span<const float> yaw_rates_radps);
+  void step(std::span<const double> yaw_rates_radps);
+
+  // Outputs of the last reset/step.
+  void write_observations(float* out) const;                    // [num_agents × observation_size]
+  void write_state(float* out) const;                           // [state_size]
+  std::span<const double> rewards() const { return rewards_; }  // one per agent
+  const RewardTerms& reward_terms() const { return terms_; }
+  bool terminated() const { return terminated_; }  // left the arena (or collision if set)
+  bool truncated() const { return truncated_; }    // reached max_decisions
+  bool done() const { return terminated_ || truncated_; }
+  std::span<const double> distances_to_target() const { return distance_; }
+  // Metrics of the episode so far (final once done()).
+  EpisodeMetrics metrics() const { return metrics_.finish(world_.left_arena); }
+
+ private:
+  void step_clipped();
+  void compute_geometry();
+  void compute_rewards();
+
+  WorldModel model_;
+  WorldState world_;
+  int num_auvs_ = 0;
+  int observation_size_ = 0;
+  int state_size_ = 0;
+  double formation_distance_ = 0.0;
+  std::vector<double> yaw_rates_;
+  std::vector<double> distance_;       // d_i
+  std::vector<double> pair_distance_;  // d_ij, i < j
+  std::vector<double> rewards_;
+  std::vector<unsigned char> in_contact_;  // per AUV, for the metrics
+  std::vector<double> formation_of_auv_;   // Σ_j R4_ij per AUV (individual rewards)
+  RewardTerms terms_;
+  bool terminated_ = false;
+  bool truncated_ = false;
+  MetricsAccumulator metrics_;
+};
+
+}  // namespace auvtrack

@@ -1,0 +1,114 @@
+#include "env/vector_env.h"
+
+#include <fmt/format.h>
+
+#include <stdexcept>
+
+namespace auvtrack {
+
+VectorEnvBuffers OwnedVectorEnvBuffers::view() {
+  return {observations.data(), states.data(),      rewards.data(),
+          terminations.data(), truncations.data(), final_observations.data(),
+          final_states.data(), reward_terms.data()};
+}
+
+VectorEnv::VectorEnv(const Scenario& scenario, int num_envs, std::uint64_t seed, int num_threads) {
+  if (num_envs < 1) {
+    throw std::invalid_argument(fmt::format("VectorEnv: num_envs must be >= 1 (got {})", num_envs));
+  }
+  if (num_threads < 1) {
+    throw std::invalid_argument(
+        fmt::format("VectorEnv: num_threads must be >= 1 (got {})", num_threads));
+  }
+  envs_.reserve(num_envs);
+  for (int k = 0; k < num_envs; ++k) {
+    envs_.emplace_back(scenario);
+    seed_streams_.emplace_back(derive_seed(seed, static_cast<std::uint64_t>(k)));
+  }
+  episode_seeds_.assign(num_envs, 0);
+  finished_.assign(num_envs, std::nullopt);
+  pool_ = std::make_unique<ThreadPool>(std::min(num_threads, num_envs));
+}
+
+OwnedVectorEnvBuffers VectorEnv::allocate_buffers() const {
+  const std::size_t n = envs_.size();
+  const std::size_t obs = n * num_agents() * observation_size();
+  OwnedVectorEnvBuffers b;
+  b.observations.assign(obs, 0.0f);
+  b.final_observations.assign(obs, 0.0f);
+  b.states.assign(n * state_size(), 0.0f);
+  b.final_states.assign(n * state_size(), 0.0f);
+  b.rewards.assign(n * num_agents(), 0.0f);
+  b.terminations.assign(n, 0.0f);
+  b.truncations.assign(n, 0.0f);
+  b.reward_terms.assign(n * kNumRewardTerms, 0.0f);
+  return b;
+}
+
+void VectorEnv::bind(const VectorEnvBuffers& buffers) {
+  if (!buffers.observations || !buffers.states || !buffers.rewards || !buffers.terminations ||
+      !buffers.truncations || !buffers.final_observations) {
+    throw std::invalid_argument(
+        "VectorEnv::bind: observations, states, rewards, terminations, truncations and "
+        "final_observations are required");
+  }
+  buffers_ = buffers;
+  bound_ = true;
+}
+
+void VectorEnv::write_outputs(int k, float* observations, float* states) const {
+  const std::ptrdiff_t obs_stride = static_cast<std::ptrdiff_t>(num_agents()) * observation_size();
+  envs_[k].write_observations(observations + k * obs_stride);
+  if (states) envs_[k].write_state(states + static_cast<std::ptrdiff_t>(k) * state_size());
+}
+
+void VectorEnv::reset_copy(int k) {
+  episode_seeds_[k] = seed_streams_[k].next_u64();
+  envs_[k].reset(episode_seeds_[k]);
+  write_outputs(k, buffers_.observations, buffers_.states);
+}
+
+void VectorEnv::reset() {
+  if (!bound_) throw std::logic_error("VectorEnv::reset: bind() buffers first");
+  pool_->parallel_for(num_envs(), [this](int begin, int end) {
+    for (int k = begin; k < end; ++k) {
+      finished_[k].reset();
+      buffers_.terminations[k] = 0.0f;
+      buffers_.truncations[k] = 0.0f;
+      reset_copy(k);
+    }
+  });
+}
+
+void VectorEnv::step(const float* actions) {
+  if (!bound_) throw std::logic_error("VectorEnv::step: bind() buffers first");
+  const int agents = num_agents();
+  pool_->parallel_for(num_envs(), [&](int begin, int end) {
+    for (int k = begin; k < end; ++k) {
+      TrackingEnv& env = envs_[k];
+      env.step(std::span<const float>(actions + static_cast<std::ptrdiff_t>(k) * agents, agents));
+      const std::span<const double> r = env.rewards();
+      for (int i = 0; i < agents; ++i) buffers_.rewards[k * agents + i] = static_cast<float>(r[i]);
+      if (buffers_.reward_terms) {
+        const RewardTerms& t = env.reward_terms();
+        float* out = buffers_.reward_terms + static_cast<std::ptrdiff_t>(k) * kNumRewardTerms;
+        out[0] = static_cast<float>(t.approach);
+        out[1] = static_cast<float>(t.follow);
+        out[2] = static_cast<float>(t.collision);
+        out[3] = static_cast<float>(t.formation);
+      }
+      buffers_.terminations[k] = env.terminated() ? 1.0f : 0.0f;
+      buffers_.truncations[k] = env.truncated() ? 1.0f : 0.0f;
+      if (env.done()) {
+        write_outputs(k, buffers_.final_observations, buffers_.final_states);
+        finished_[k] = env.metrics();
+        reset_copy(k);
+      } else {
+        finished_[k].reset();
+        write_outputs(k, buffers_.observations, buffers_.states);
+      }
+    }
+  });
+}
+
+}  // namespace auvtrack

@@ -1,0 +1,74 @@
+// N copies of the tracking env stepped in one call, writing straight into caller-owned
+// contiguous float buffers (EnvPool / PufferLib style) that a learner wraps without a copy.
+// Copies reset themselves when their episode ends (auto-reset).
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "core/rng.h"
+#include "core/thread_pool.h"
+#include "env/tracking_env.h"
+
+namespace auvtrack {
+
+// Row-major float32 arrays owned by the caller; N = num_envs, L = agents.
+struct VectorEnvBuffers {
+  float* observations = nullptr;        // [N, L, observation_size]
+  float* states = nullptr;              // [N, state_size]
+  float* rewards = nullptr;             // [N, L]
+  float* terminations = nullptr;        // [N] 1.0 when the episode ended by termination
+  float* truncations = nullptr;         // [N] 1.0 when it ended at max_decisions
+  float* final_observations = nullptr;  // [N, L, observation_size] last obs of an ended episode
+  float* final_states = nullptr;        // [N, state_size] (optional: may be null)
+  float* reward_terms = nullptr;        // [N, 4] R1..R4 team sums (optional: may be null)
+};
+
+// Owns buffers of the right size, for callers that do not bring their own.
+struct OwnedVectorEnvBuffers {
+  std::vector<float> observations, states, rewards, terminations, truncations, final_observations,
+      final_states, reward_terms;
+  VectorEnvBuffers view();
+};
+
+class VectorEnv {
+ public:
+  // Copy k starts its episodes from seeds drawn from a stream seeded with
+  // derive_seed(seed, k): results depend on (seed, k) only, never on num_threads.
+  VectorEnv(const Scenario& scenario, int num_envs, std::uint64_t seed, int num_threads = 1);
+
+  int num_envs() const { return static_cast<int>(envs_.size()); }
+  int num_agents() const { return envs_.front().num_agents(); }
+  int observation_size() const { return envs_.front().observation_size(); }
+  int state_size() const { return envs_.front().state_size(); }
+  const TrackingEnv& env(int k) const { return envs_[k]; }
+  OwnedVectorEnvBuffers allocate_buffers() const;
+
+  void bind(const VectorEnvBuffers& buffers);  // required before reset()/step()
+  void reset();                                // new episodes in every copy
+  // actions: [N, L] yaw rates [rad/s]. Copies whose episode ended are reset afterwards:
+  // `observations` then holds the new episode's first observation, `final_observations`
+  // the ended episode's last one, and finished_episode(k) its metrics.
+  void step(const float* actions);
+
+  // Metrics of the episode copy k finished in the last step(), if it finished one.
+  const std::optional<EpisodeMetrics>& finished_episode(int k) const { return finished_[k]; }
+  // Episode seed copy k is currently running (for replaying it alone).
+  std::uint64_t episode_seed(int k) const { return episode_seeds_[k]; }
+
+ private:
+  void reset_copy(int k);
+  void write_outputs(int k, float* observations, float* states) const;
+
+  std::vector<TrackingEnv> envs_;
+  std::vector<Rng> seed_streams_;
+  std::vector<std::uint64_t> episode_seeds_;
+  std::vector<std::optional<EpisodeMetrics>> finished_;
+  std::unique_ptr<ThreadPool> pool_;
+  VectorEnvBuffers buffers_;
+  bool bound_ = false;
+};
+
+}  // namespace auvtrack

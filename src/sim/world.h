@@ -1,0 +1,86 @@
+// The physical world: an immutable model (scenario + current field) and a mutable state,
+// advanced by one free function (MuJoCo's mjModel / mjData / mj_step split).
+// Physics only: no observations, no rewards.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "config/scenario.h"
+#include "core/rng.h"
+#include "sim/current_field.h"
+
+namespace auvtrack {
+
+struct WorldModel {
+  explicit WorldModel(Scenario scenario);
+  Scenario scenario;
+  CurrentField current;
+};
+
+struct VehicleState {
+  Vec2 position_m{};
+  double heading_rad = 0.0;
+  Vec2 ground_velocity_mps{};  // over the last physics step (own velocity + drift)
+  Vec2 current_mps{};          // current at the last step's midpoint (also the next predictor)
+};
+
+// The own-motion part of physics steps at constant speed and yaw rate: each step's
+// displacement is the exact circular-arc chord 2·(v/ω)·sin(ωΔt/2) along the mid-step
+// heading. The mid-step direction is rotated by ωΔt from step to step, so a decision
+// costs one sin/cos per vehicle rather than one per physics step.
+struct ArcStepper {
+  ArcStepper() = default;
+  ArcStepper(double heading_rad, double speed_mps, double yaw_rate_radps, double dt_s);
+  double yaw_rate_radps = 0.0;
+  double chord_m = 0.0;          // length of one step's own displacement
+  double turn_rad = 0.0;         // ωΔt
+  Vec2 turn{1.0, 0.0};           // (cos ωΔt, sin ωΔt)
+  Vec2 mid_direction{1.0, 0.0};  // unit vector of the current step's mid-step heading
+};
+
+// What happened to one AUV during the last decision (any of its physics steps).
+struct AuvContacts {
+  bool with_auv = false;
+  bool with_obstacle = false;
+  bool with_target = false;
+  bool any() const { return with_auv || with_obstacle || with_target; }
+};
+
+struct WorldState {
+  double time_s = 0.0;
+  int decision_step = 0;  // decisions taken since reset
+  VehicleState target;
+  double target_yaw_rate_radps = 0.0;
+  double target_next_turn_s = 0.0;  // random-turn: when the next yaw rate is drawn
+  std::vector<VehicleState> auvs;
+  std::vector<AuvContacts> contacts;  // of the last decision, one per AUV
+  bool left_arena = false;            // some vehicle left the arena during the last decision
+  Rng rng;                            // the target's random turns
+  CurrentField::Snapshot current;     // scratch, refreshed every physics step
+  ArcStepper target_arc;              // scratch: the target's arc (kept while ω holds)
+  std::vector<ArcStepper> auv_arcs;   // scratch, one per AUV
+};
+
+// Puts the world at t = 0: vehicles at their starts, AUV headings drawn uniformly in
+// [heading_min, heading_max] from an RNG seeded with `seed`.
+void reset_world(const WorldModel& model, std::uint64_t seed, WorldState& state);
+
+// Advances one decision: substeps_per_decision physics steps holding each AUV's yaw rate.
+// yaw_rates_radps has one entry per AUV and must already lie in [ω_min, ω_max].
+void step_world(const WorldModel& model, WorldState& state,
+                std::span<const double> yaw_rates_radps);
+
+// Moves a vehicle one physics step: its own arc plus the current drift sampled at the
+// step's midpoint (predicted with the previous step's current), then advances the arc.
+void advance_vehicle(const CurrentField& field, const CurrentField::Snapshot& current_mid,
+                     double dt_s, ArcStepper& arc, VehicleState& v);
+
+inline bool outside_arena(const Scenario& scenario, Vec2 p) {
+  const double h = scenario.arena_half_width_m;
+  return std::abs(p.x) > h || std::abs(p.y) > h;
+}
+
+}  // namespace auvtrack

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# End-to-end checks of `auvtrack scenarios|field|simulate` through the real executable.
+set -uo pipefail
+bin="$1"
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+expect_error() {  # expect_error "what" "stderr substring" cmd...
+  local what="$1" needle="$2"; shift 2
+  if "$@" >"$dir/out" 2>"$dir/err"; then fail "$what: exit 0"; return; fi
+  grep -qF -- "$needle" "$dir/err" || fail "$what: stderr lacks '$needle': $(cat "$dir/err")"
+}
+
+# scenarios
+"$bin" scenarios >"$dir/list" || fail "scenarios exit"
+for name in paper paper-literal strong-currents; do
+  grep -q "^$name " "$dir/list" || fail "scenarios lacks $name"
+done
+
+# field: header, N×N rows, edges included, SI values
+"$bin" field --scenario paper --grid 5 --out "$dir/f.csv" || fail "field exit"
+[ "$(head -1 "$dir/f.csv")" = "x,y,u,v,speed,vorticity" ] || fail "field header"
+[ "$(($(wc -l <"$dir/f.csv") - 1))" -eq 25 ] || fail "field rows"
+grep -q "^-20,-20," "$dir/f.csv" || fail "field lacks corner (-20,-20)"
+grep -q "^20,20," "$dir/f.csv" || fail "field lacks corner (20,20)"
+"$bin" field --scenario strong-currents --grid 3 --time 100 --out "$dir/g.csv" || fail "field --time"
+expect_error "field grid 1" "--grid" "$bin" field --grid 1 --out "$dir/bad.csv"
+expect_error "field negative time" "--time" "$bin" field --grid 4 --time -1 --out "$dir/bad.csv"
+expect_error "field no dir" "does not exist" "$bin" field --grid 4 --out "$dir/nodir/x.csv"
+expect_error "field unknown scenario" "paper" "$bin" field --grid 4 --scenario nosuch --out "$dir/bad.csv"
+[ -e "$dir/bad.csv" ] && fail "field left a file behind after an error"
+
+# simulate: JSON keys and trajectory layout
+"$bin" simulate --scenario paper --policy straight --seed 3 --out "$dir/t.csv" >"$dir/s.json" || fail "simulate exit"
+for key in per_auv_success system_success collisions first_contact_step formation_error; do
+  grep -q "\"$key\"" "$dir/s.json" || fail "simulate JSON lacks $key"
+done
+[ "$(head -1 "$dir/t.csv")" = "step,t,vehicle,x,y,heading" ] || fail "trajectory header"
+grep -q "^0,0,target,0,0," "$dir/t.csv" || fail "trajectory lacks the target's start"
+grep -q "^0,0,auv2,16,14," "$dir/t.csv" || fail "trajectory lacks auv2's start"
+"$bin" simulate --scenario paper --policy random --seed 3 >"$dir/a.json" || fail "simulate random"
+"$bin" simulate --scenario paper --policy random --seed 3 >"$dir/b.json" || fail "simulate random again"
+cmp -s "$dir/a.json" "$dir/b.json" || fail "simulate is not deterministic"
+expect_error "simulate bad policy" "policy" "$bin" simulate --policy nosuch --seed 1
+expect_error "simulate missing seed" "seed" "$bin" simulate --policy random
+expect_error "simulate no dir" "does not exist" "$bin" simulate --policy random --seed 1 --out "$dir/nodir/t.csv"
+printf '[auv]\nstarts_m = [[1.0, 1.0]]\nspeed_mps = -1.0\n' >"$dir/bad.toml"
+expect_error "simulate bad scenario" "auv.speed_mps" "$bin" simulate --scenario "$dir/bad.toml" --policy random --seed 1 --out "$dir/t2.csv"
+[ -e "$dir/t2.csv" ] && fail "simulate left a trajectory behind after an error"
+
+if [ "$failures" -ne 0 ]; then echo "$failures failed"; exit 1; fi
+echo "sim CLI: all checks passed"

@@ -1,0 +1,223 @@
+#include "env/tracking_env.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "control/policy.h"
+
+namespace auvtrack {
+namespace {
+
+Scenario three_auvs() {
+  Scenario s;
+  s.auv.starts_m = {{16.0, 16.0}, {16.0, 15.0}, {16.0, 14.0}};
+  s.obstacles.push_back({{7.0, 8.0}, 1.85});
+  s.current.vortices.push_back({{15.7, 1.0}, 0.4, 0.02, {}, 0.0});
+  s.current.vortices.push_back({{-5.9, -5.3}, 1.0, 0.05, {}, 0.0});
+  s.current.vortices.push_back({{10.0, 5.2}, 0.4, 0.02, {}, 0.0});
+  return s;
+}
+
+// A scenario with the target fixed at the origin and AUVs placed by hand.
+Scenario placed(std::vector<Vec2> starts) {
+  Scenario s;
+  s.auv.starts_m = std::move(starts);
+  s.auv.speed_mps = 1e-9;  // effectively frozen for one decision
+  s.target.speed_mps = 0.0;
+  return s;
+}
+
+double reward_with_auvs_at(std::vector<Vec2> starts, RewardTerms* terms = nullptr) {
+  TrackingEnv env(placed(std::move(starts)));
+  env.reset(1);
+  std::vector<double> a(env.num_agents(), 0.0);
+  env.step(std::span<const double>(a));
+  if (terms) *terms = env.reward_terms();
+  return env.rewards()[0];
+}
+
+TEST(TrackingEnvTest, SizesFollowTheScenario) {
+  TrackingEnv env(three_auvs());
+  EXPECT_EQ(env.num_agents(), 3);
+  EXPECT_EQ(env.observation_size(), 11 + 2 * 2 + 3);
+  EXPECT_EQ(static_cast<int>(env.observation_labels().size()), env.observation_size());
+  EXPECT_EQ(env.state_size(), 4 + 4 * 3 + 1);
+}
+
+TEST(TrackingEnvTest, FollowRewardPeaksAtTheStandoffRadius) {
+  double best_d = 0.0, best = -std::numeric_limits<double>::infinity();
+  for (double d = 0.05; d < 1.999; d += 0.01) {
+    RewardTerms t;
+    reward_with_auvs_at({{d, 0.0}}, &t);
+    EXPECT_LE(t.follow, -1.0 + 1e-6);
+    if (t.follow > best) {
+      best = t.follow;
+      best_d = d;
+    }
+  }
+  EXPECT_NEAR(best_d, 2.0, 0.011);
+  EXPECT_NEAR(best, -1.0, 1e-3);  // −a·r0² + 2a·r0² + c = 24 − 25
+  RewardTerms at_target;
+  reward_with_auvs_at({{0.1, 0.0}}, &at_target);
+  EXPECT_NEAR(at_target.follow, -6 * 0.01 + 24 * 0.1 - 25, 1e-6);
+  RewardTerms outside;
+  reward_with_auvs_at({{2.5, 0.0}}, &outside);
+  EXPECT_EQ(outside.follow, 0.0);
+}
+
+TEST(TrackingEnvTest, FormationRewardPeaksAtD0) {
+  const double d0 = 2.0 * 2.0 * std::sin(kPi / 2.0);  // L = 2: d0 = 2·r0
+  double best_d = 0.0, best = -std::numeric_limits<double>::infinity();
+  for (double d = 0.5; d < 8.0; d += 0.01) {
+    RewardTerms t;
+    reward_with_auvs_at({{5.0, 0.0}, {5.0, d}}, &t);
+    if (t.formation > best) {
+      best = t.formation;
+      best_d = d;
+    }
+  }
+  EXPECT_NEAR(best_d, d0, 0.011);
+  EXPECT_NEAR(best, -std::exp(-1.0), 1e-3);
+}
+
+TEST(TrackingEnvTest, TeamRewardIsEquation15) {
+  RewardTerms t;
+  const double r = reward_with_auvs_at({{1.0, 0.0}, {0.0, 3.0}}, &t);
+  EXPECT_NEAR(t.approach, -4.0, 1e-6);
+  EXPECT_NEAR(r, t.approach + t.follow + t.collision + t.formation, 1e-12);
+}
+
+TEST(TrackingEnvTest, CollisionPenaltiesAreEquation13) {
+  Scenario s = placed({{5.0, 0.0}, {5.05, 0.0}, {-5.0, 0.0}});
+  s.obstacles.push_back({{-6.0, 0.0}, 1.0});
+  TrackingEnv env(s);
+  env.reset(1);
+  std::vector<double> a(3, 0.0);
+  env.step(std::span<const double>(a));
+  EXPECT_DOUBLE_EQ(env.reward_terms().collision, -5.0 - 5.0 - 9.0);
+  const EpisodeMetrics m = env.metrics();
+  EXPECT_EQ(m.collisions, (std::vector<int>{1, 1, 1}));
+}
+
+TEST(TrackingEnvTest, IndividualRewardsSplitTheTerms) {
+  Scenario s = placed({{1.0, 0.0}, {0.0, 3.0}});
+  s.reward.mode = RewardMode::kIndividual;
+  TrackingEnv env(s);
+  env.reset(1);
+  std::vector<double> a(2, 0.0);
+  env.step(std::span<const double>(a));
+  const RewardTerms& t = env.reward_terms();
+  const double r2_0 = -6.0 * 1.0 + 24.0 * 1.0 - 25.0;
+  EXPECT_NEAR(env.rewards()[0], -1.0 + r2_0 + t.formation, 1e-6);
+  EXPECT_NEAR(env.rewards()[1], -3.0 + t.formation, 1e-6);
+}
+
+TEST(TrackingEnvTest, ObservationIsScaledAndInTheBodyFrame) {
+  Scenario s = placed({{4.0, 0.0}});
+  s.auv.heading_min_rad = s.auv.heading_max_rad = kPi / 2;  // facing +y
+  TrackingEnv env(s);
+  env.reset(1);
+  std::vector<float> obs(env.observation_size());
+  env.write_observations(obs.data());
+  // Target at world (−4, 0) relative; facing +y, world −x is the body frame's left (+y).
+  EXPECT_NEAR(obs[0], 0.0, 1e-6);
+  EXPECT_NEAR(obs[1], 4.0 / 20.0, 1e-6);
+  EXPECT_NEAR(obs[2], std::tanh(1.0), 1e-6);  // (d − r0)/r0 = 1
+  EXPECT_NEAR(obs[5], 0.0, 1e-6);             // cos φ
+  EXPECT_NEAR(obs[6], 1.0, 1e-6);             // sin φ
+  for (float v : obs) EXPECT_LE(std::abs(v), 2.0f);
+
+  s.observation.frame = ObservationFrame::kWorld;
+  TrackingEnv world_env(s);
+  world_env.reset(1);
+  world_env.write_observations(obs.data());
+  EXPECT_NEAR(obs[0], -4.0 / 20.0, 1e-6);
+  EXPECT_NEAR(obs[1], 0.0, 1e-6);
+}
+
+TEST(TrackingEnvTest, RejectsBadActions) {
+  TrackingEnv env(three_auvs());
+  env.reset(1);
+  std::vector<float> two(2, 0.0f);
+  EXPECT_THROW(env.step(std::span<const float>(two)), std::invalid_argument);
+  std::vector<float> nan_action = {0.0f, std::numeric_limits<float>::quiet_NaN(), 0.0f};
+  EXPECT_THROW(env.step(std::span<const float>(nan_action)), std::invalid_argument);
+}
+
+TEST(TrackingEnvTest, ClipsToTheYawRateLimits) {
+  Scenario s = three_auvs();
+  TrackingEnv a(s), b(s);
+  a.reset(5);
+  b.reset(5);
+  std::vector<double> big = {10.0, -10.0, 0.0};
+  std::vector<double> limit = {kPi / 3, -kPi / 3, 0.0};
+  a.step(std::span<const double>(big));
+  b.step(std::span<const double>(limit));
+  EXPECT_EQ(a.world().auvs[0].heading_rad, b.world().auvs[0].heading_rad);
+  EXPECT_EQ(a.world().auvs[1].position_m.x, b.world().auvs[1].position_m.x);
+}
+
+TEST(TrackingEnvTest, TruncatesAtMaxDecisionsAndRefusesFurtherSteps) {
+  Scenario s = three_auvs();
+  s.time.max_decisions = 5;
+  TrackingEnv env(s);
+  env.reset(2);
+  std::vector<double> a(3, 0.0);
+  for (int k = 0; k < 5; ++k) {
+    EXPECT_FALSE(env.done());
+    env.step(std::span<const double>(a));
+  }
+  EXPECT_TRUE(env.truncated());
+  EXPECT_FALSE(env.terminated());
+  EXPECT_THROW(env.step(std::span<const double>(a)), std::logic_error);
+}
+
+TEST(TrackingEnvTest, LeavingTheArenaTerminates) {
+  Scenario s;
+  s.auv.starts_m = {{19.5, 0.0}};
+  s.auv.heading_min_rad = s.auv.heading_max_rad = 0.0;
+  TrackingEnv env(s);
+  env.reset(1);
+  std::vector<double> a = {0.0};
+  int steps = 0;
+  while (!env.done()) {
+    env.step(std::span<const double>(a));
+    ++steps;
+  }
+  EXPECT_TRUE(env.terminated());
+  EXPECT_EQ(steps, 5);  // 0.5 m at 0.1 m/s, one decision per second
+  EXPECT_TRUE(env.metrics().left_arena);
+}
+
+std::vector<double> trajectory(const Scenario& s, std::uint64_t seed) {
+  TrackingEnv env(s);
+  RandomPolicy policy;
+  env.reset(seed);
+  policy.reset(env, seed);
+  std::vector<double> out;
+  std::vector<double> a(env.num_agents());
+  while (!env.done()) {
+    policy.act(env, a);
+    env.step(std::span<const double>(a));
+    for (const VehicleState& v : env.world().auvs) {
+      out.push_back(v.position_m.x);
+      out.push_back(v.position_m.y);
+    }
+    out.push_back(env.rewards()[0]);
+  }
+  return out;
+}
+
+TEST(TrackingEnvTest, SameSeedSameTrajectory) {
+  Scenario s = three_auvs();
+  s.time.max_decisions = 300;
+  s.target.motion = TargetMotion::kRandomTurn;
+  EXPECT_EQ(trajectory(s, 11), trajectory(s, 11));
+  EXPECT_NE(trajectory(s, 11), trajectory(s, 12));
+}
+
+}  // namespace
+}  // namespace auvtrack
