@@ -1,8 +1,172 @@
-// `auvtrack train` and `auvtrack eval` arrive with the learning code (rl/).
+// `auvtrack train` and `auvtrack eval`.
+#include <fmt/core.h>
+
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+
 #include "cli/commands.h"
+#include "config/scenario_loader.h"
+#include "config/train_config_loader.h"
+#include "control/policy.h"
+#include "core/atomic_file.h"
+#include "eval/evaluate.h"
+
+#if AUVTRACK_HAVE_TORCH
+#include "rl/learned_policy.h"
+#include "rl/torch_threads.h"
+#include "rl/trainer.h"
+#endif
 
 namespace auvtrack::cli {
 
-void register_learning_commands(CLI::App&) {}
+namespace {
+
+constexpr std::uint64_t kMaxSeed =
+    static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
+
+void check_seed(std::uint64_t seed) {
+  if (seed > kMaxSeed) {
+    throw std::invalid_argument(fmt::format("--seed must be at most {} (got {})", kMaxSeed, seed));
+  }
+}
+
+#if !AUVTRACK_HAVE_TORCH
+[[noreturn]] void no_torch() {
+  throw std::runtime_error(
+      "this auvtrack was built without LibTorch (AUVTRACK_WITH_TORCH=OFF); install libtorch-dev "
+      "(scripts/install-deps.sh) and rebuild");
+}
+#endif
+
+}  // namespace
+
+void register_learning_commands(CLI::App& app) {
+  struct TrainArgs {
+    std::string algo = "masac";
+    std::string scenario = "paper";
+    std::string config;
+    std::uint64_t seed = 0;
+    std::string out;
+    std::string resume;
+    std::optional<int> episodes;
+    std::optional<std::int64_t> total_steps;
+    bool plain = false;
+  };
+  auto t = std::make_shared<TrainArgs>();
+  CLI::App* train = app.add_subcommand("train", "Train a multi-agent policy");
+  train->add_option("--algo", t->algo, "masac | maddpg | mappo")
+      ->check(CLI::IsMember({"masac", "maddpg", "mappo"}))
+      ->capture_default_str();
+  train->add_option("--scenario", t->scenario, "Preset name or TOML file")->capture_default_str();
+  train->add_option("--config", t->config,
+                    "Training config: preset (tuned, paper) or TOML file [default: tuned]");
+  train->add_option("--seed", t->seed, "Training seed");
+  train->add_option("--out", t->out, "Run directory to create");
+  train->add_option("--resume", t->resume, "Run directory to continue from its checkpoint");
+  train->add_option("--episodes", t->episodes, "Stop after this many episodes")
+      ->check(CLI::PositiveNumber);
+  train->add_option("--total-steps", t->total_steps, "Stop after this many env decisions")
+      ->check(CLI::PositiveNumber);
+  train->add_flag("--plain-progress", t->plain, "Log lines instead of a progress bar");
+  train->callback([t, train] {
+#if AUVTRACK_HAVE_TORCH
+    rl::TrainOptions options{t->total_steps, t->episodes, t->plain};
+    rl::install_stop_handlers();
+    rl::TrainSummary summary;
+    if (!t->resume.empty()) {
+      for (const char* other : {"--out", "--scenario", "--config", "--seed", "--algo"}) {
+        if (train->count(other) > 0) {
+          throw std::invalid_argument(fmt::format(
+              "{} cannot be combined with --resume (the run's config.toml decides)", other));
+        }
+      }
+      summary = rl::resume_run(t->resume, options);
+    } else {
+      if (t->out.empty()) throw std::invalid_argument("--out DIR is required (or --resume DIR)");
+      if (train->count("--seed") == 0) throw std::invalid_argument("--seed is required");
+      check_seed(t->seed);
+      RunConfig run;
+      run.scenario = load_scenario(t->scenario);
+      run.train = load_train_config(t->config.empty() ? "tuned" : t->config);
+      if (train->count("--algo") > 0 || t->config.empty()) {
+        run.train.algorithm = t->algo == "masac"    ? Algorithm::kMasac
+                              : t->algo == "maddpg" ? Algorithm::kMaddpg
+                                                    : Algorithm::kMappo;
+      }
+      run.seed = t->seed;
+      summary = rl::train_new_run(run, t->out, options);
+    }
+    if (summary.interrupted)
+      fmt::print(stderr, "training interrupted by signal; resume with --resume\n");
+#else
+    (void)train;
+    no_torch();
+#endif
+  });
+
+  struct EvalArgs {
+    std::string run;
+    std::string policy;
+    std::string scenario = "paper";
+    int episodes = 100;
+    std::uint64_t seed = 1000;
+    std::string trajectory;
+  };
+  auto e = std::make_shared<EvalArgs>();
+  CLI::App* eval = app.add_subcommand("eval", "Evaluate a trained run or a built-in policy");
+  eval->add_option("--run", e->run, "Run directory (trained policy, deterministic mean action)");
+  eval->add_option("--policy", e->policy, "Built-in policy instead of --run");
+  eval->add_option("--scenario", e->scenario, "Scenario for --policy")->capture_default_str();
+  eval->add_option("--episodes", e->episodes, "Evaluation episodes")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  eval->add_option("--seed", e->seed, "Evaluation seed (episodes use their own seed domain)")
+      ->capture_default_str();
+  eval->add_option("--trajectory", e->trajectory, "Write the first episode's trajectory CSV");
+  eval->callback([e, eval] {
+    if (e->run.empty() == e->policy.empty()) {
+      throw std::invalid_argument("give exactly one of --run DIR or --policy NAME");
+    }
+    if (!e->run.empty() && eval->count("--scenario") > 0) {
+      throw std::invalid_argument("--scenario applies to --policy; a run uses its own scenario");
+    }
+    check_seed(e->seed);
+    std::unique_ptr<Policy> policy;
+    Scenario scenario;
+    std::string label;
+    if (!e->run.empty()) {
+#if AUVTRACK_HAVE_TORCH
+      rl::configure_single_threaded_math();
+      auto learned = rl::LearnedPolicy::load(e->run);
+      scenario = learned->run().scenario;
+      label = algorithm_name(learned->run().train.algorithm);
+      policy = std::move(learned);
+#else
+      no_torch();
+#endif
+    } else {
+      scenario = load_scenario(e->scenario);
+      policy = make_builtin_policy(e->policy, scenario);
+      label = e->policy;
+    }
+    std::unique_ptr<AtomicOutputFile> trajectory;
+    if (!e->trajectory.empty()) {
+      trajectory = std::make_unique<AtomicOutputFile>(e->trajectory);
+      write_trajectory_header(trajectory->stream());
+    }
+    const EvaluationResult result = evaluate_policy(scenario, *policy, e->episodes, e->seed,
+                                                    trajectory ? &trajectory->stream() : nullptr);
+    if (trajectory) trajectory->commit();
+    nlohmann::json out = evaluation_summary_json(result);
+    out["policy"] = label;
+    out["scenario"] = scenario.name;
+    out["seed"] = e->seed;
+    if (!e->run.empty()) out["run"] = e->run;
+    std::cout << out.dump() << "\n";
+  });
+}
 
 }  // namespace auvtrack::cli

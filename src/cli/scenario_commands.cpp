@@ -14,6 +14,7 @@
 #include "control/policy.h"
 #include "core/atomic_file.h"
 #include "env/tracking_env.h"
+#include "eval/evaluate.h"
 #include "eval/metrics_json.h"
 #include "sim/current_field.h"
 
@@ -69,21 +70,6 @@ void register_field(CLI::App& app) {
   });
 }
 
-namespace {
-
-void write_trajectory_rows(std::ostream& out, const TrackingEnv& env) {
-  const WorldState& w = env.world();
-  const int step = w.decision_step;
-  fmt::print(out, "{},{},target,{},{},{}\n", step, w.time_s, w.target.position_m.x,
-             w.target.position_m.y, w.target.heading_rad);
-  for (std::size_t i = 0; i < w.auvs.size(); ++i) {
-    fmt::print(out, "{},{},auv{},{},{},{}\n", step, w.time_s, i, w.auvs[i].position_m.x,
-               w.auvs[i].position_m.y, w.auvs[i].heading_rad);
-  }
-}
-
-}  // namespace
-
 void register_simulate(CLI::App& app) {
   struct Options {
     std::string scenario = "paper";
@@ -106,7 +92,7 @@ void register_simulate(CLI::App& app) {
     std::unique_ptr<AtomicOutputFile> trajectory;
     if (!opt->out.empty()) {
       trajectory = std::make_unique<AtomicOutputFile>(opt->out);
-      trajectory->stream() << "step,t,vehicle,x,y,heading\n";
+      write_trajectory_header(trajectory->stream());
     }
     env.reset(opt->seed);
     policy->reset(env, opt->seed);

@@ -80,6 +80,30 @@ void VectorEnv::reset() {
   });
 }
 
+VectorEnv::SeedState VectorEnv::seed_state() const {
+  SeedState state;
+  for (const Rng& rng : seed_streams_) state.streams.push_back(rng.state());
+  state.episode_seeds = episode_seeds_;
+  return state;
+}
+
+void VectorEnv::restore(const SeedState& state) {
+  if (!bound_) throw std::logic_error("VectorEnv::restore: bind() buffers first");
+  if (state.streams.size() != envs_.size() || state.episode_seeds.size() != envs_.size()) {
+    throw std::invalid_argument(fmt::format("VectorEnv::restore: state is for {} copies, not {}",
+                                            state.streams.size(), envs_.size()));
+  }
+  for (int k = 0; k < num_envs(); ++k) {
+    seed_streams_[k].set_state(state.streams[k]);
+    episode_seeds_[k] = state.episode_seeds[k];
+    envs_[k].reset(episode_seeds_[k]);
+    finished_[k].reset();
+    buffers_.terminations[k] = 0.0f;
+    buffers_.truncations[k] = 0.0f;
+    write_outputs(k, buffers_.observations, buffers_.states);
+  }
+}
+
 void VectorEnv::step(const float* actions) {
   if (!bound_) throw std::logic_error("VectorEnv::step: bind() buffers first");
   const int agents = num_agents();

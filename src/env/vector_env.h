@@ -3,6 +3,7 @@
 // Copies reset themselves when their episode ends (auto-reset).
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -57,6 +58,16 @@ class VectorEnv {
   const std::optional<EpisodeMetrics>& finished_episode(int k) const { return finished_[k]; }
   // Episode seed copy k is currently running (for replaying it alone).
   std::uint64_t episode_seed(int k) const { return episode_seeds_[k]; }
+
+  // Where every copy's seed stream stands, for checkpoints. restore() puts each copy at
+  // the start of its current episode (re-reset with its episode seed) and rewrites the
+  // observation buffers; an episode in progress when the state was taken starts over.
+  struct SeedState {
+    std::vector<std::array<std::uint64_t, 4>> streams;
+    std::vector<std::uint64_t> episode_seeds;
+  };
+  SeedState seed_state() const;
+  void restore(const SeedState& state);
 
  private:
   void reset_copy(int k);

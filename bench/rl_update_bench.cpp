@@ -1,0 +1,70 @@
+// MASAC gradient updates per second on `paper`-shaped batches (3 agents, 18 observations,
+// batch 256) for hidden widths 64 and 256 and 1 or 2 learner threads, with the GFLOP/s
+// achieved counted from the layer shapes (forward 2·B·in·out; backward twice that).
+#include <benchmark/benchmark.h>
+
+#include "config/train_config.h"
+#include "rl/masac.h"
+#include "rl/torch_threads.h"
+
+namespace auvtrack::rl {
+namespace {
+
+constexpr int kAgents = 3, kObs = 18, kBatch = 256;
+
+// FLOPs of one forward pass of an MLP over `rows` rows.
+double mlp_flops(int rows, int in, int width, int out) {
+  return 2.0 * rows *
+         (static_cast<double>(in) * width + static_cast<double>(width) * width +
+          static_cast<double>(width) * out);
+}
+
+// One MASAC update: critic step (target actor fwd, 2 target critic fwd, 2 critics fwd+bwd)
+// and actor step (actor fwd+bwd, 2 mirror critics fwd + input-gradient bwd).
+double masac_update_flops(int width, bool shared) {
+  const int actor_rows = kBatch * kAgents;
+  const int actor_in = kObs + (shared ? kAgents : 0);
+  const double actor = mlp_flops(actor_rows, actor_in, width, 2);
+  const double critic = mlp_flops(kBatch, kAgents * (kObs + 1), width, 1);
+  return (actor + 2 * critic + 2 * 3 * critic) + (3 * actor + 2 * 2 * critic);
+}
+
+void BM_MasacUpdate(benchmark::State& state) {
+  configure_single_threaded_math();
+  TrainConfig config;
+  config.hidden_sizes = {static_cast<int>(state.range(0)), static_cast<int>(state.range(0))};
+  config.threads = static_cast<int>(state.range(1));
+  torch::manual_seed(1);
+  Masac agent(config, kAgents, kObs, 1, 1);
+  ReplayBuffer replay(4096, kAgents, kObs, 1, 1);
+  std::vector<float> obs(kAgents * kObs), act(kAgents), rew(1), term(1, 0.0f);
+  Rng rng(1);
+  for (int k = 0; k < 4096; ++k) {
+    for (float& x : obs) x = static_cast<float>(rng.uniform(-1, 1));
+    for (float& x : act) x = static_cast<float>(rng.uniform(-1, 1));
+    rew[0] = static_cast<float>(rng.uniform(-1, 0));
+    replay.add(1, obs.data(), act.data(), rew.data(), obs.data(), term.data());
+  }
+  for (int k = 0; k < 5; ++k) agent.update(replay.sample(kBatch, rng));  // warm-up
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(agent.update(replay.sample(kBatch, rng)));
+  }
+  state.SetItemsProcessed(state.iterations());
+  state.counters["GFLOP/s"] =
+      benchmark::Counter(masac_update_flops(static_cast<int>(state.range(0)), config.shared_actor) *
+                             1e-9 * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
+  state.counters["threads"] = static_cast<double>(config.threads);
+}
+BENCHMARK(BM_MasacUpdate)
+    ->Args({64, 1})
+    ->Args({64, 2})
+    ->Args({256, 1})
+    ->Args({256, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+}  // namespace
+}  // namespace auvtrack::rl
+
+BENCHMARK_MAIN();

@@ -1,0 +1,58 @@
+// Reading, validating and writing scenarios as TOML (docs/scenario.md lists the keys).
+//
+// A scenario file starts from the default-constructed Scenario: every key is optional except
+// auv.starts_m. Unknown keys, wrong types, non-finite numbers and out-of-range values are errors
+// whose message names the file, line, column and key, e.g.
+//   my.toml:12:15: auv.speed_mps: must be > 0 (got -1)
+// scenario_to_toml writes every field, so that parse_scenario(scenario_to_toml(s)) == s exactly.
+#pragma once
+
+#include <toml++/toml.h>
+
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "config/scenario.h"
+
+namespace auvtrack {
+
+// Any problem with a scenario; what() is the complete, formatted message.
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Parses TOML text; `source_name` (a path, or e.g. "preset 'paper'") prefixes error messages.
+Scenario parse_scenario(std::string_view toml_text, std::string_view source_name);
+
+// Reads a scenario from a table already parsed by toml++ (e.g. the [scenario] table of a larger
+// file) and validates it; positions in errors come from the table's nodes.
+Scenario scenario_from_table(const toml::table& table, std::string_view source_name);
+
+// A preset name (see scenario_presets()) gives that preset; anything else is read as a file path.
+// A preset name wins over a file of the same name (write "./paper" for the file).
+Scenario load_scenario(const std::string& preset_name_or_path);
+
+// Semantic checks of a Scenario however it was built: ranges, finiteness and start geometry.
+// Throws ConfigError("key: message"), e.g. "auv.speed_mps: must be > 0 (got -1)".
+void validate_scenario(const Scenario& scenario);
+
+// The full resolved configuration in the file schema (keys sorted within each table).
+toml::table scenario_to_table(const Scenario& scenario);
+// scenario_to_table as TOML text; doubles are written in the shortest form that reads back to
+// the same bits (toml++'s own printer uses 17 significant digits: 0.10000000000000001).
+std::string scenario_to_toml(const Scenario& scenario);
+
+struct PresetInfo {
+  std::string name;
+  std::string description;
+};
+
+inline constexpr std::string_view kDefaultScenarioName = "paper";
+
+// The built-in scenarios, default first (src/config/presets.cpp).
+const std::vector<PresetInfo>& scenario_presets();
+
+}  // namespace auvtrack

@@ -1,0 +1,454 @@
+#include "config/toml_reader.h"
+
+#include <cerrno>
+#include <climits>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <numeric>
+#include <sstream>
+#include <system_error>
+
+namespace auvtrack::config_detail {
+
+// ---------------------------------------------------------------------------------------------
+// names and suggestions
+
+std::size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  std::iota(row.begin(), row.end(), std::size_t{0});
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] != b[j - 1] ? 1 : 0)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+std::string_view describe(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::table:
+      return "a table";
+    case toml::node_type::array:
+      return "an array";
+    case toml::node_type::string:
+      return "a string";
+    case toml::node_type::integer:
+      return "an integer";
+    case toml::node_type::floating_point:
+      return "a floating-point number";
+    case toml::node_type::boolean:
+      return "a boolean";
+    case toml::node_type::date:
+      return "a date";
+    case toml::node_type::time:
+      return "a time";
+    case toml::node_type::date_time:
+      return "a date-time";
+    case toml::node_type::none:
+      break;
+  }
+  return "nothing";
+}
+
+// ---------------------------------------------------------------------------------------------
+// SourceMap
+
+void SourceMap::add(std::string key, const toml::source_region& region) {
+  if (region.begin) positions_.insert_or_assign(std::move(key), region.begin);
+}
+
+std::string SourceMap::prefix(std::string_view key) const {
+  std::string path(key);
+  while (true) {
+    if (const auto it = positions_.find(path); it != positions_.end()) return at(it->second);
+    const std::size_t cut = path.find_last_of(".[");
+    if (cut == std::string::npos) return at({});
+    path.resize(cut);
+  }
+}
+
+std::string SourceMap::at(const toml::source_position& position) const {
+  if (!position) return fmt::format("{}: ", source_name_);
+  return fmt::format("{}:{}:{}: ", source_name_, position.line, position.column);
+}
+
+// ---------------------------------------------------------------------------------------------
+// TableReader
+
+namespace {
+
+const toml::table& empty_table() {
+  static const toml::table table;
+  return table;
+}
+
+}  // namespace
+
+void TableReader::read(std::string_view key, std::string& out) {
+  if (const toml::node* node = find(key))
+    out = value_of<std::string>(*node, path_of(key), "a string");
+}
+
+void TableReader::read(std::string_view key, bool& out) {
+  if (const toml::node* node = find(key)) out = value_of<bool>(*node, path_of(key), "a boolean");
+}
+
+void TableReader::read(std::string_view key, int& out) {
+  if (const toml::node* node = find(key)) out = int_value(*node, path_of(key));
+}
+
+void TableReader::read(std::string_view key, std::int64_t& out) {
+  if (const toml::node* node = find(key))
+    out = value_of<std::int64_t>(*node, path_of(key), "an integer");
+}
+
+void TableReader::read(std::string_view key, double& out) {
+  if (const toml::node* node = find(key)) out = number(*node, path_of(key));
+}
+
+void TableReader::read(std::string_view key, Vec2& out) {
+  if (const toml::node* node = find(key)) out = vec2(*node, path_of(key));
+}
+
+void TableReader::read(std::string_view key, std::vector<Vec2>& out) {
+  const toml::node* node = find(key);
+  if (!node) return;
+  const std::string path = path_of(key);
+  const toml::array* array = node->as_array();
+  if (!array) {
+    fail(*node, path, fmt::format("expected an array of [x, y] arrays, got {}", describe(*node)));
+  }
+  out.clear();
+  for (std::size_t i = 0; i < array->size(); ++i) {
+    const std::string element = fmt::format("{}[{}]", path, i);
+    sources_.add(element, (*array)[i].source());
+    out.push_back(vec2((*array)[i], element));
+  }
+}
+
+void TableReader::read(std::string_view key, std::vector<int>& out) {
+  const toml::node* node = find(key);
+  if (!node) return;
+  const std::string path = path_of(key);
+  const toml::array* array = node->as_array();
+  if (!array) {
+    fail(*node, path, fmt::format("expected an array of integers, got {}", describe(*node)));
+  }
+  out.clear();
+  for (std::size_t i = 0; i < array->size(); ++i) {
+    const std::string element = fmt::format("{}[{}]", path, i);
+    sources_.add(element, (*array)[i].source());
+    out.push_back(int_value((*array)[i], element));
+  }
+}
+
+void TableReader::read_one_of(std::string_view key, std::string& out,
+                              std::span<const std::string_view> allowed) {
+  const toml::node* node = find(key);
+  if (!node) return;
+  const std::string& text = value_of<std::string>(*node, path_of(key), "a string");
+  if (std::find(allowed.begin(), allowed.end(), text) == allowed.end()) {
+    fail_unknown_value(*node, path_of(key), text, allowed);
+  }
+  out = text;
+}
+
+void TableReader::require(std::string_view key, std::string_view what) const {
+  if (!table_.contains(key)) {
+    throw ConfigError(
+        fmt::format("{}{}: required {} is missing", sources_.at(position_), path_of(key), what));
+  }
+}
+
+namespace {
+
+// Where `key` of `table` is written (the key itself, else its value), or `fallback`.
+toml::source_position key_position(const toml::table& table, std::string_view key,
+                                   toml::source_position fallback) {
+  const auto it = table.find(key);
+  if (it == table.end()) return fallback;
+  return it->first.source().begin ? it->first.source().begin : it->second.source().begin;
+}
+
+}  // namespace
+
+void TableReader::fail_at_key(std::string_view key, std::string_view message) const {
+  throw ConfigError(fmt::format("{}{}: {}", sources_.at(key_position(table_, key, position_)),
+                                path_of(key), message));
+}
+
+void TableReader::fail_unknown_key(std::string_view key, std::string_view suggestion) const {
+  std::string message = fmt::format("unknown key '{}'", path_of(key));
+  if (!suggestion.empty()) message += fmt::format(" (did you mean '{}'?)", suggestion);
+  throw ConfigError(sources_.at(key_position(table_, key, position_)) + message);
+}
+
+void TableReader::reject_unknown_keys() const {
+  for (auto&& [key, node] : table_) {
+    if (std::find(known_.begin(), known_.end(), key.str()) != known_.end()) continue;
+    const std::string_view match = closest_match(key.str(), known_);
+    fail_unknown_key(key.str(), match.empty() ? std::string() : path_of(match));
+  }
+}
+
+std::string TableReader::path_of(std::string_view key) const {
+  return path_.empty() ? std::string(key) : fmt::format("{}.{}", path_, key);
+}
+
+const toml::node* TableReader::find(std::string_view key) {
+  known_.push_back(key);
+  const toml::node* node = table_.get(key);
+  if (node) sources_.add(path_of(key), node->source());
+  return node;
+}
+
+TableReader TableReader::sub_table(std::string_view key) {
+  const toml::node* node = find(key);
+  const std::string path = path_of(key);
+  const toml::table* sub = node ? node->as_table() : &empty_table();
+  if (!sub) fail(*node, path, fmt::format("expected a table, got {}", describe(*node)));
+  return TableReader(*sub, path, node ? node->source().begin : toml::source_position{}, sources_);
+}
+
+const toml::array* TableReader::find_table_array(std::string_view key) {
+  const toml::node* node = find(key);
+  if (!node) return nullptr;
+  const toml::array* array = node->as_array();
+  if (!array) {
+    const std::string path = path_of(key);
+    fail(*node, path,
+         fmt::format("expected an array of tables ([[{}]]), got {}", path, describe(*node)));
+  }
+  return array;
+}
+
+TableReader TableReader::element_table(const toml::array& array, std::string_view key,
+                                       std::size_t index) {
+  const toml::node& element = array[index];
+  const std::string element_path = fmt::format("{}[{}]", path_of(key), index);
+  const toml::table* sub = element.as_table();
+  if (!sub) {
+    fail(element, element_path, fmt::format("expected a table, got {}", describe(element)));
+  }
+  sources_.add(element_path, element.source());
+  return TableReader(*sub, element_path, element.source().begin, sources_);
+}
+
+void TableReader::fail(const toml::node& node, const std::string& path,
+                       std::string_view message) const {
+  throw ConfigError(fmt::format("{}{}: {}", sources_.at(node.source().begin), path, message));
+}
+
+void TableReader::fail_unknown_value(const toml::node& node, const std::string& path,
+                                     std::string_view text,
+                                     std::span<const std::string_view> allowed) const {
+  fail(node, path, fmt::format("unknown value \"{}\" (allowed: {})", text, quoted_list(allowed)));
+}
+
+int TableReader::int_value(const toml::node& node, const std::string& path) const {
+  const std::int64_t value = value_of<std::int64_t>(node, path, "an integer");
+  if (value < INT_MIN || value > INT_MAX) {
+    fail(node, path, fmt::format("out of range for a 32-bit integer (got {})", value));
+  }
+  return static_cast<int>(value);
+}
+
+double TableReader::number(const toml::node& node, const std::string& path) const {
+  if (const toml::value<std::int64_t>* integer = node.as_integer()) {
+    return static_cast<double>(integer->get());
+  }
+  const toml::value<double>* value = node.as_floating_point();
+  if (!value) fail(node, path, fmt::format("expected a number, got {}", describe(node)));
+  return value->get();
+}
+
+Vec2 TableReader::vec2(const toml::node& node, const std::string& path) const {
+  const toml::array* array = node.as_array();
+  if (!array || array->size() != 2) {
+    const std::string got = array ? fmt::format("an array of {} element{}", array->size(),
+                                                array->size() == 1 ? "" : "s")
+                                  : std::string(describe(node));
+    fail(node, path, fmt::format("expected [x, y] (an array of 2 numbers), got {}", got));
+  }
+  return {number((*array)[0], path + "[0]"), number((*array)[1], path + "[1]")};
+}
+
+// ---------------------------------------------------------------------------------------------
+// Checker
+
+void Checker::fail(std::string_view key, std::string_view message) const {
+  const std::string full_key = key_prefix_ + std::string(key);
+  throw ConfigError(fmt::format("{}{}: {}", sources_ ? sources_->prefix(full_key) : std::string(),
+                                full_key, message));
+}
+
+void Checker::finite(std::string_view key, double value) const {
+  if (!std::isfinite(value)) fail(key, fmt::format("must be finite (got {})", value));
+}
+
+void Checker::finite(std::string_view key, Vec2 value) const {
+  if (!std::isfinite(value.x) || !std::isfinite(value.y)) {
+    fail(key, fmt::format("must be finite (got [{}, {}])", value.x, value.y));
+  }
+}
+
+void Checker::positive(std::string_view key, double value) const {
+  finite(key, value);
+  if (!(value > 0.0)) fail(key, fmt::format("must be > 0 (got {})", value));
+}
+
+void Checker::non_negative(std::string_view key, double value) const {
+  finite(key, value);
+  if (value < 0.0) fail(key, fmt::format("must be >= 0 (got {})", value));
+}
+
+void Checker::at_least(std::string_view key, std::int64_t value, std::int64_t minimum) const {
+  if (value < minimum) fail(key, fmt::format("must be >= {} (got {})", minimum, value));
+}
+
+void Checker::in_range(std::string_view key, std::int64_t value, std::int64_t minimum,
+                       std::int64_t maximum) const {
+  if (value < minimum || value > maximum) {
+    fail(key, fmt::format("must be in [{}, {}] (got {})", minimum, maximum, value));
+  }
+}
+
+void Checker::not_above(std::string_view key, double value, std::string_view limit_key,
+                        double limit) const {
+  finite(key, value);
+  finite(limit_key, limit);
+  if (value > limit) {
+    fail(key, fmt::format("must be <= {}{} (got {} > {})", key_prefix_, limit_key, value, limit));
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// writing
+
+std::string format_double(double value) {
+  std::string text = fmt::format("{}", value);  // "inf", "-inf" and "nan" are TOML too
+  if (std::isfinite(value) && text.find_first_of(".eE") == std::string::npos) text += ".0";
+  return text;
+}
+
+namespace {
+
+void append_value(std::string& out, const toml::node& node) {
+  if (const toml::value<double>* value = node.as_floating_point()) {
+    out += format_double(value->get());
+  } else if (const toml::array* array = node.as_array()) {
+    out += '[';
+    for (std::size_t i = 0; i < array->size(); ++i) {
+      if (i > 0) out += ", ";
+      append_value(out, (*array)[i]);
+    }
+    out += ']';
+  } else {
+    // Strings (as "..." with escapes, like the schemas), integers, booleans.
+    constexpr toml::format_flags kFlags = toml::toml_formatter::default_flags &
+                                          ~toml::format_flags::allow_literal_strings &
+                                          ~toml::format_flags::allow_multi_line_strings;
+    std::ostringstream text;
+    text << toml::toml_formatter{node, kFlags};
+    out += text.str();
+  }
+}
+
+void append_table(std::string& out, const toml::table& table, const std::string& path) {
+  for (auto&& [key, node] : table) {
+    if (node.is_table() || node.is_array_of_tables()) continue;
+    out += key.str();
+    out += " = ";
+    append_value(out, node);
+    out += '\n';
+  }
+  for (auto&& [key, node] : table) {
+    const std::string child =
+        path.empty() ? std::string(key.str()) : fmt::format("{}.{}", path, key.str());
+    if (const toml::table* sub = node.as_table()) {
+      out += fmt::format("\n[{}]\n", child);
+      append_table(out, *sub, child);
+    } else if (node.is_array_of_tables()) {
+      for (const toml::node& element : *node.as_array()) {
+        out += fmt::format("\n[[{}]]\n", child);
+        append_table(out, *element.as_table(), child);
+      }
+    }
+  }
+}
+
+}  // namespace
+
+std::string format_toml(const toml::table& table) {
+  std::string out;
+  append_table(out, table, "");
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// files and presets
+
+toml::table parse_toml(std::string_view text, std::string_view source_name) {
+  try {
+    return toml::parse(text, source_name);
+  } catch (const toml::parse_error& error) {
+    const toml::source_position& position = error.source().begin;
+    throw ConfigError(fmt::format("{}:{}:{}: TOML syntax error: {}", source_name, position.line,
+                                  position.column, error.description()));
+  }
+}
+
+void merge_into(toml::table& base, const toml::table& overlay) {
+  for (auto&& [key, node] : overlay) {
+    toml::table* base_table = base[key.str()].as_table();
+    if (base_table && node.is_table()) {
+      merge_into(*base_table, *node.as_table());
+    } else {
+      base.insert_or_assign(key, node);
+    }
+  }
+}
+
+std::string read_text_file(const std::string& path, std::string_view what) {
+  struct Closer {
+    void operator()(std::FILE* file) const { std::fclose(file); }
+  };
+  const auto error = [&](int code) {
+    return ConfigError(fmt::format("cannot read {} file '{}': {}", what, path,
+                                   std::error_code(code, std::generic_category()).message()));
+  };
+  const std::unique_ptr<std::FILE, Closer> file(std::fopen(path.c_str(), "rb"));
+  if (!file) throw error(errno);
+  std::string text;
+  std::array<char, 1 << 16> buffer;
+  std::size_t count = 0;
+  while ((count = std::fread(buffer.data(), 1, buffer.size(), file.get())) > 0) {
+    text.append(buffer.data(), count);
+  }
+  if (std::ferror(file.get())) throw error(errno);
+  return text;
+}
+
+bool looks_like_path(const std::string& name) {
+  std::error_code ignored;
+  return name.find_first_of("/\\") != std::string::npos || name.ends_with(".toml") ||
+         std::filesystem::exists(name, ignored);
+}
+
+ConfigError unknown_preset_error(std::string_view what, std::string_view name,
+                                 std::span<const std::string_view> presets) {
+  std::string message = fmt::format("unknown {} '{}': neither a preset ({}) nor an existing file",
+                                    what, name, quoted_list(presets));
+  if (const std::string_view match = closest_match(name, presets); !match.empty()) {
+    message += fmt::format(" (did you mean '{}'?)", match);
+  }
+  return ConfigError(message);
+}
+
+}  // namespace auvtrack::config_detail

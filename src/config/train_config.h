@@ -1,0 +1,65 @@
+// Hyperparameters of the learning algorithms, read from the [train] table of a TOML file
+// (docs/training.md lists the keys). Defaults are the tuned configuration; the `paper`
+// preset is Table I as printed. Like Scenario, validated once, then read-only.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace auvtrack {
+
+enum class Algorithm { kMasac, kMaddpg, kMappo };
+
+struct TrainConfig {
+  std::string preset = "tuned";  // the preset this config started from (informational)
+  Algorithm algorithm = Algorithm::kMasac;
+  std::vector<int> hidden_sizes = {256, 256};  // per hidden layer, actors and critics
+  bool shared_actor = true;                    // one actor for all agents (+ one-hot agent index)
+  int episodes = 500;            // stop after this many finished episodes (N of Table I)
+  std::int64_t total_steps = 0;  // also stop after this many env decisions (0 = no limit)
+  int num_envs = 1;              // vectorized env copies (the paper: 1)
+  int threads = 2;               // learner threads (1 or 2; results do not depend on it)
+  double gamma = 0.99;           // β of Algorithm 1
+  double reward_scale = 1.0;     // rewards are multiplied by this before learning
+  // Arena exit ends the episode (NOTES §4); true = still bootstrap from the last state
+  // when learning, so that leaving cannot look like an escape from negative rewards.
+  bool bootstrap_on_arena_exit = true;
+  double grad_clip_norm = 0.0;  // max global gradient norm per network (0 = off)
+  int checkpoint_every = 10;    // episodes between checkpoints
+
+  // Off-policy (MASAC, MADDPG).
+  double tau = 0.005;  // Polyak rate of the target networks
+  double actor_lr = 3e-4;
+  double critic_lr = 3e-4;
+  std::int64_t buffer_size = 1000000;
+  int batch_size = 256;
+  int warmup_steps = 5000;        // env decisions with uniform random actions first
+  double updates_per_step = 1.0;  // gradient updates per env decision (update-to-data ratio)
+
+  // MASAC entropy.
+  bool auto_alpha = true;  // tune α toward target entropy
+  double alpha = 0.2;      // initial (auto) or fixed α
+  double alpha_lr = 3e-4;
+  double target_entropy = -1.0;  // per agent; −|A_i| = −1 for the yaw rate
+
+  // MADDPG exploration: Gaussian noise σ decays linearly from start to end over decay steps.
+  double noise_start = 0.3;
+  double noise_end = 0.05;
+  std::int64_t noise_decay_steps = 100000;
+
+  // MAPPO.
+  int rollout_steps = 2048;  // decisions per env copy between updates
+  int ppo_epochs = 10;
+  int minibatches = 8;
+  double gae_lambda = 0.95;
+  double clip_ratio = 0.2;
+  double value_clip = 0.2;  // 0 = no value clipping
+  double entropy_coef = 0.0;
+  double value_coef = 0.5;
+  double ppo_lr = 3e-4;
+};
+
+const char* algorithm_name(Algorithm algorithm);
+
+}  // namespace auvtrack

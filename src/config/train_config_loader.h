@@ -1,0 +1,108 @@
+// Reading, validating and writing training configurations and run files as TOML.
+//
+// A train file holds a [train] table whose keys are TrainConfig's field names (train_config.h;
+// docs/training.md lists them), each optional, and optionally a top-level `base` naming the
+// preset that the file overrides (default "tuned"):
+//   base = "paper"
+//   [train]
+//   hidden_sizes = [256, 256]
+//   algorithm = "masac"          # "masac" | "maddpg" | "mappo"
+// TrainConfig::preset is set by the loader (the base), never by a [train] key. Unknown keys, wrong
+// types, non-finite numbers and out-of-range values are ConfigError with the scenario loader's
+// form, e.g.
+//   my.toml:4:9: train.gamma: must be in (0, 1) (got 1.5)
+//
+// A run file (DIR/config.toml of a training run) records everything a run was made from:
+//   seed = 42          # required, an integer in [0, 2^63)
+//   [scenario]         # required: the scenario schema (scenario_loader.h), as a table
+//   [train]            # required: the [train] keys, plus `preset` (the base the run started from)
+// Only inside a run file does [train] accept `preset`; the keys of [train] are read on top of that
+// preset (default "tuned"), so a hand-written run file may leave keys out.
+//
+// The writers list every field, so parse_train_config(train_config_to_toml(c)) == c and
+// parse_run_config(run_config_to_toml(r)) == r exactly (doubles bit for bit).
+#pragma once
+
+#include <toml++/toml.h>
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "config/scenario.h"
+#include "config/scenario_loader.h"  // ConfigError
+#include "config/train_config.h"
+
+namespace auvtrack {
+
+// ---------------------------------------------------------------------------------------------
+// train files
+
+// Parses a train file; `source_name` (a path, or e.g. "train preset 'paper'") prefixes errors.
+TrainConfig parse_train_config(std::string_view toml_text, std::string_view source_name);
+
+// Reads the content of a [train] table already parsed by toml++ on top of `base` and validates
+// the result; `preset` is not accepted as a key (the result keeps base.preset). Keys are named
+// "train.key"; positions in errors come from the table's nodes.
+TrainConfig train_config_from_table(const toml::table& train_table, std::string_view source_name,
+                                    TrainConfig base);
+
+// A preset name (see train_config_presets()) gives that preset; anything else is read as a file
+// path, by the rule of load_scenario (a preset name wins; write "./paper" for the file).
+TrainConfig load_train_config(const std::string& preset_name_or_path);
+
+// Semantic checks of a TrainConfig however it was built: ranges and finiteness.
+// Throws ConfigError("key: message"), e.g. "train.gamma: must be in (0, 1) (got 1)".
+void validate_train_config(const TrainConfig& config);
+
+// Every field as the content of a [train] table (keys sorted), `preset` included: the form of a
+// run file's [train] table.
+toml::table train_config_to_table(const TrainConfig& config);
+// A train file: `base = "<config.preset>"` and a [train] table with every other field; doubles
+// in the shortest form that reads back to the same bits.
+std::string train_config_to_toml(const TrainConfig& config);
+
+struct TrainPresetInfo {
+  std::string name;
+  std::string description;
+};
+
+inline constexpr std::string_view kDefaultTrainPresetName = "tuned";
+
+// The built-in train configurations, default first: "tuned" (TrainConfig's defaults) and "paper"
+// (Table I as printed; SAC's usual values for what the paper does not give).
+const std::vector<TrainPresetInfo>& train_config_presets();
+
+// ---------------------------------------------------------------------------------------------
+// run files
+
+struct RunConfig {
+  Scenario scenario;
+  TrainConfig train;
+  std::uint64_t seed = 0;
+};
+
+// TOML integers are signed 64-bit: the largest seed a run file can hold.
+inline constexpr std::uint64_t kMaxRunSeed =
+    static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
+
+// The name of the run file in a run directory.
+inline constexpr std::string_view kRunConfigFileName = "config.toml";
+
+// Throws ConfigError("seed: must be < 2^63 ...") for a seed above kMaxRunSeed.
+void validate_run_seed(std::uint64_t seed);
+
+// `seed = K`, then the [scenario] (scenario_to_table) and [train] (train_config_to_table) tables.
+// Throws ConfigError for a seed above kMaxRunSeed.
+std::string run_config_to_toml(const RunConfig& run);
+
+// Parses a run file; errors name the key with its table ("scenario.auv.speed_mps",
+// "train.gamma"). A missing seed, [scenario] or [train] is an error.
+RunConfig parse_run_config(std::string_view toml_text, std::string_view source_name);
+
+// Reads the run file `path`, or `path`/config.toml when `path` is a directory (a run directory).
+RunConfig load_run_config(const std::string& path);
+
+}  // namespace auvtrack

@@ -1,0 +1,75 @@
+#include "eval/statistics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+#include "core/rng.h"
+
+namespace auvtrack {
+
+double mean_of(std::span<const double> values) {
+  if (values.empty()) return std::nan("");
+  return std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(values.size());
+}
+
+namespace {
+
+// Linear-interpolated quantile of sorted values (numpy's default method).
+double quantile_sorted(const std::vector<double>& sorted, double q) {
+  const double position = q * static_cast<double>(sorted.size() - 1);
+  const auto below = static_cast<std::size_t>(std::floor(position));
+  const std::size_t above = std::min(below + 1, sorted.size() - 1);
+  const double fraction = position - static_cast<double>(below);
+  return sorted[below] + fraction * (sorted[above] - sorted[below]);
+}
+
+MeanWithCi from_resampled_means(double mean, std::vector<double> means, int count) {
+  std::sort(means.begin(), means.end());
+  return {mean, {quantile_sorted(means, 0.025), quantile_sorted(means, 0.975)}, count};
+}
+
+}  // namespace
+
+MeanWithCi bootstrap_mean_ci(std::span<const double> values, int resamples, std::uint64_t seed) {
+  return stratified_bootstrap_mean_ci({std::vector<double>(values.begin(), values.end())},
+                                      resamples, seed);
+}
+
+MeanWithCi stratified_bootstrap_mean_ci(const std::vector<std::vector<double>>& strata,
+                                        int resamples, std::uint64_t seed) {
+  if (resamples < 1) throw std::invalid_argument("bootstrap: resamples must be >= 1");
+  std::vector<double> pooled;
+  for (const auto& s : strata) pooled.insert(pooled.end(), s.begin(), s.end());
+  const int count = static_cast<int>(pooled.size());
+  if (count == 0) return {std::nan(""), {std::nan(""), std::nan("")}, 0};
+  Rng rng(seed);
+  std::vector<double> means(resamples);
+  for (int r = 0; r < resamples; ++r) {
+    double sum = 0.0;
+    for (const auto& s : strata) {
+      for (std::size_t k = 0; k < s.size(); ++k) sum += s[rng.next_u64() % s.size()];
+    }
+    means[r] = sum / count;
+  }
+  return from_resampled_means(mean_of(pooled), std::move(means), count);
+}
+
+double interquartile_mean(std::span<const double> values) {
+  if (values.empty()) return std::nan("");
+  std::vector<double> sorted(values.begin(), values.end());
+  std::sort(sorted.begin(), sorted.end());
+  // Weight each value by how much of [n/4, 3n/4) its unit interval [k, k+1) covers.
+  const double n = static_cast<double>(sorted.size());
+  const double lo = 0.25 * n, hi = 0.75 * n;
+  double sum = 0.0;
+  for (std::size_t k = 0; k < sorted.size(); ++k) {
+    const double a = std::max(lo, static_cast<double>(k));
+    const double b = std::min(hi, static_cast<double>(k + 1));
+    if (b > a) sum += (b - a) * sorted[k];
+  }
+  return sum / (hi - lo);
+}
+
+}  // namespace auvtrack

@@ -1,0 +1,37 @@
+// Summary statistics for evaluation: means with bootstrap confidence intervals.
+// Every resampling is seeded, so the same data always gives the same interval.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace auvtrack {
+
+struct Interval {
+  double lo = 0.0;
+  double hi = 0.0;
+};
+
+struct MeanWithCi {
+  double mean = 0.0;
+  Interval ci95;
+  int count = 0;
+};
+
+double mean_of(std::span<const double> values);
+
+// Percentile bootstrap 95% CI of the mean (resamples with replacement).
+MeanWithCi bootstrap_mean_ci(std::span<const double> values, int resamples = 2000,
+                             std::uint64_t seed = 12345);
+
+// Stratified bootstrap (rliable): resamples within each stratum (e.g. each training seed's
+// episodes) and pools the strata, so every resample keeps the design's seed structure.
+MeanWithCi stratified_bootstrap_mean_ci(const std::vector<std::vector<double>>& strata,
+                                        int resamples = 2000, std::uint64_t seed = 12345);
+
+// Interquartile mean: the mean of the middle 50% of the sorted values, with fractional
+// weights at the quartile boundaries (as rliable / scipy.stats.trim_mean with 0.25 for n % 4 == 0).
+double interquartile_mean(std::span<const double> values);
+
+}  // namespace auvtrack

@@ -1,0 +1,44 @@
+// A trained decentralised policy (the deterministic mean action of each agent's actor),
+// loaded from a run directory's config.toml and policy.pt; usable wherever a built-in
+// policy is (eval, simulate, Python's load_policy).
+#pragma once
+
+#include <filesystem>
+#include <memory>
+
+#include "config/train_config_loader.h"
+#include "control/policy.h"
+#include "rl/networks.h"
+
+namespace auvtrack::rl {
+
+// Maps a normalised action u ∈ [−1, 1] onto [lo, hi] (and back).
+inline double denormalise_action(double u, double lo, double hi) {
+  return 0.5 * (lo + hi) + 0.5 * (hi - lo) * u;
+}
+
+class LearnedPolicy final : public Policy {
+ public:
+  // Throws std::runtime_error with a clear message when the directory, its config.toml or
+  // policy.pt is missing, damaged, or does not match the scenario.
+  static std::unique_ptr<LearnedPolicy> load(const std::filesystem::path& run_dir);
+
+  void reset(const TrackingEnv&, std::uint64_t) override {}
+  void act(const TrackingEnv& env, std::span<double> yaw_rates_radps) override;
+  // observations [n, L, obs] (row-major) → yaw rates [n, L] in rad/s.
+  void act_batch(const float* observations, int n, float* yaw_rates_radps);
+
+  const RunConfig& run() const { return run_; }
+  int num_agents() const { return num_agents_; }
+  int observation_size() const { return observation_size_; }
+
+ private:
+  LearnedPolicy(RunConfig run, MultiAgentActor actor, int num_agents, int observation_size);
+  RunConfig run_;
+  MultiAgentActor actor_;
+  int num_agents_;
+  int observation_size_;
+  std::vector<float> observation_scratch_;
+};
+
+}  // namespace auvtrack::rl

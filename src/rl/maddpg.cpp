@@ -1,0 +1,101 @@
+// MADDPG, top to bottom: networks, noisy acting, and one update = critic regression on
+// y = r + γ(1 − d)·Q_t(s', μ_t(s')), actor ascent on Q(s, μ(s)), Polyak on both targets.
+#include "rl/maddpg.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+
+#include <algorithm>
+
+namespace auvtrack::rl {
+
+Maddpg::Maddpg(const TrainConfig& config, int num_agents, int observation_size, int reward_heads,
+               std::uint64_t seed)
+    : config_(config),
+      num_agents_(num_agents),
+      reward_heads_(reward_heads),
+      generator_(at::detail::createCPUGenerator(seed)),
+      noise_std_(config.noise_start),
+      actor_(num_agents, observation_size, 1, config.hidden_sizes, config.shared_actor, false),
+      actor_target_(num_agents, observation_size, 1, config.hidden_sizes, config.shared_actor,
+                    false),
+      critic_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads),
+      critic_target_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads) {
+  hard_update(*actor_target_, *actor_);
+  hard_update(*critic_target_, *critic_);
+  for (auto& p : actor_target_->parameters()) p.set_requires_grad(false);
+  for (auto& p : critic_target_->parameters()) p.set_requires_grad(false);
+  actor_optimizer_ = std::make_unique<torch::optim::Adam>(
+      actor_->parameters(), torch::optim::AdamOptions(config.actor_lr));
+  critic_optimizer_ = std::make_unique<torch::optim::Adam>(
+      critic_->parameters(), torch::optim::AdamOptions(config.critic_lr));
+}
+
+void Maddpg::on_env_steps(std::int64_t total_env_steps) {
+  const double progress =
+      std::min(1.0, static_cast<double>(total_env_steps) / config_.noise_decay_steps);
+  noise_std_ = config_.noise_start + (config_.noise_end - config_.noise_start) * progress;
+}
+
+torch::Tensor Maddpg::act(const torch::Tensor& observations, bool explore) {
+  torch::NoGradGuard no_grad;
+  torch::Tensor a = actor_->mean_action(observations);
+  if (!explore) return a;
+  return (a + noise_std_ * torch::randn(a.sizes(), generator_)).clamp(-1.0, 1.0);
+}
+
+UpdateStats Maddpg::update(const ReplayBatch& batch) {
+  torch::Tensor target;
+  {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor next_action = actor_target_->mean_action(batch.next_observations);
+    target = batch.rewards + config_.gamma * (1.0 - batch.terminals) *
+                                 critic_target_->forward(batch.next_observations, next_action);
+  }
+  const torch::Tensor q = critic_->forward(batch.observations, batch.actions);
+  const torch::Tensor critic_loss = torch::mse_loss(q, target);
+  critic_optimizer_->zero_grad();
+  critic_loss.backward();
+  clip_gradients(critic_->parameters(), config_.grad_clip_norm);
+  critic_optimizer_->step();
+
+  // Every agent's action comes from its current actor; the critic's gradient flows to each.
+  const torch::Tensor actor_loss =
+      -critic_->forward(batch.observations, actor_->mean_action(batch.observations)).mean();
+  actor_optimizer_->zero_grad();
+  actor_loss.backward();
+  clip_gradients(actor_->parameters(), config_.grad_clip_norm);
+  actor_optimizer_->step();
+
+  polyak_update(*critic_target_, *critic_, config_.tau);
+  polyak_update(*actor_target_, *actor_, config_.tau);
+  return {{"critic_loss", critic_loss.item<double>()},
+          {"actor_loss", actor_loss.item<double>()},
+          {"q_mean", q.mean().item<double>()}};
+}
+
+void Maddpg::save(torch::serialize::OutputArchive& archive) {
+  save_module(archive, "actor", *actor_);
+  save_module(archive, "actor_target", *actor_target_);
+  save_module(archive, "critic", *critic_);
+  save_module(archive, "critic_target", *critic_target_);
+  save_optimizer(archive, "actor_optimizer", *actor_optimizer_);
+  save_optimizer(archive, "critic_optimizer", *critic_optimizer_);
+  archive.write("generator", generator_.get_state());
+  archive.write("noise_std", torch::tensor(noise_std_, torch::kDouble));
+}
+
+void Maddpg::load(torch::serialize::InputArchive& archive) {
+  load_module(archive, "actor", *actor_);
+  load_module(archive, "actor_target", *actor_target_);
+  load_module(archive, "critic", *critic_);
+  load_module(archive, "critic_target", *critic_target_);
+  load_optimizer(archive, "actor_optimizer", *actor_optimizer_);
+  load_optimizer(archive, "critic_optimizer", *critic_optimizer_);
+  torch::Tensor state, noise;
+  archive.read("generator", state);
+  generator_.set_state(state);
+  archive.read("noise_std", noise);
+  noise_std_ = noise.item<double>();
+}
+
+}  // namespace auvtrack::rl

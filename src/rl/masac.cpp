@@ -1,0 +1,179 @@
+// MASAC, read top to bottom: construction (networks and optimisers), acting, and one
+// update = critic step (Algorithm 1, lines 10–11) ∥ actor and α step (line 12), then the
+// Polyak update of the target critics (line 13).
+#include "rl/masac.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+
+namespace auvtrack::rl {
+
+Masac::Masac(const TrainConfig& config, int num_agents, int observation_size, int reward_heads,
+             std::uint64_t seed)
+    : config_(config),
+      num_agents_(num_agents),
+      reward_heads_(reward_heads),
+      generator_(at::detail::createCPUGenerator(seed)),
+      actor_(num_agents, observation_size, 1, config.hidden_sizes, config.shared_actor, true),
+      q1_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads),
+      q2_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads),
+      q1_target_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads),
+      q2_target_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads),
+      actor_mirror_(num_agents, observation_size, 1, config.hidden_sizes, config.shared_actor,
+                    true),
+      q1_mirror_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads),
+      q2_mirror_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads) {
+  // Line 2 of Algorithm 1: targets start equal to the critics.
+  hard_update(*q1_target_, *q1_);
+  hard_update(*q2_target_, *q2_);
+  hard_update(*q1_mirror_, *q1_);
+  hard_update(*q2_mirror_, *q2_);
+  hard_update(*actor_mirror_, *actor_);
+  for (torch::nn::Module* m : {static_cast<torch::nn::Module*>(q1_target_.get()),
+                               static_cast<torch::nn::Module*>(q2_target_.get()),
+                               static_cast<torch::nn::Module*>(q1_mirror_.get()),
+                               static_cast<torch::nn::Module*>(q2_mirror_.get()),
+                               static_cast<torch::nn::Module*>(actor_mirror_.get())}) {
+    for (auto& p : m->parameters()) p.set_requires_grad(false);
+  }
+  log_alpha_ = torch::full({num_agents}, std::log(config.alpha)).set_requires_grad(true);
+
+  actor_optimizer_ = std::make_unique<torch::optim::Adam>(
+      actor_->parameters(), torch::optim::AdamOptions(config.actor_lr));
+  std::vector<torch::Tensor> critic_parameters = q1_->parameters();
+  for (const auto& p : q2_->parameters()) critic_parameters.push_back(p);
+  critic_optimizer_ = std::make_unique<torch::optim::Adam>(
+      critic_parameters, torch::optim::AdamOptions(config.critic_lr));
+  alpha_optimizer_ = std::make_unique<torch::optim::Adam>(
+      std::vector<torch::Tensor>{log_alpha_}, torch::optim::AdamOptions(config.alpha_lr));
+}
+
+torch::Tensor Masac::act(const torch::Tensor& observations, bool explore) {
+  torch::NoGradGuard no_grad;
+  if (!explore) return actor_->mean_action(observations);
+  const torch::Tensor noise = torch::randn({observations.size(0), num_agents_, 1}, generator_);
+  return actor_->sample(observations, noise).action;
+}
+
+UpdateStats Masac::update(const ReplayBatch& batch) {
+  const auto b = batch.observations.size(0);
+  // All randomness is drawn here, so the two halves below are deterministic functions.
+  const torch::Tensor next_noise = torch::randn({b, num_agents_, 1}, generator_);
+  const torch::Tensor noise = torch::randn({b, num_agents_, 1}, generator_);
+  const torch::Tensor alpha = log_alpha_.exp().detach();
+
+  UpdateStats critic_stats, actor_stats;
+  if (config_.threads >= 2) {
+    std::thread critic_thread([&] { critic_stats = update_critics(batch, next_noise, alpha); });
+    actor_stats = update_actor_and_alpha(batch, noise);
+    critic_thread.join();
+  } else {
+    critic_stats = update_critics(batch, next_noise, alpha);
+    actor_stats = update_actor_and_alpha(batch, noise);
+  }
+
+  // Line 13: φ_t ← (1 − τ)·φ_t + τ·φ, then refresh the mirrors for the next update.
+  polyak_update(*q1_target_, *q1_, config_.tau);
+  polyak_update(*q2_target_, *q2_, config_.tau);
+  hard_update(*q1_mirror_, *q1_);
+  hard_update(*q2_mirror_, *q2_);
+  hard_update(*actor_mirror_, *actor_);
+
+  critic_stats.insert(actor_stats.begin(), actor_stats.end());
+  return critic_stats;
+}
+
+UpdateStats Masac::update_critics(const ReplayBatch& batch, const torch::Tensor& next_noise,
+                                  const torch::Tensor& alpha) {
+  torch::Tensor target;
+  {
+    // Line 10: y = r + β(1 − d)(min_j Q_t,j(s', ã') − α log π(ã'|s')), ã' ~ π(·|s').
+    torch::NoGradGuard no_grad;
+    const auto next = actor_mirror_->sample(batch.next_observations, next_noise);
+    const torch::Tensor q_next =
+        torch::min(q1_target_->forward(batch.next_observations, next.action),
+                   q2_target_->forward(batch.next_observations, next.action));
+    const torch::Tensor entropy_term = next.log_prob * alpha;  // [B, L]
+    // A team head pays every agent's entropy term; per-agent heads pay their own.
+    const torch::Tensor soft =
+        reward_heads_ == 1 ? q_next - entropy_term.sum(-1, true) : q_next - entropy_term;
+    target = batch.rewards + config_.gamma * (1.0 - batch.terminals) * soft;
+  }
+  // Line 11: both critics regress on the same target.
+  const torch::Tensor q1 = q1_->forward(batch.observations, batch.actions);
+  const torch::Tensor q2 = q2_->forward(batch.observations, batch.actions);
+  const torch::Tensor loss = torch::mse_loss(q1, target) + torch::mse_loss(q2, target);
+  critic_optimizer_->zero_grad();
+  loss.backward();
+  clip_gradients(critic_optimizer_->param_groups()[0].params(), config_.grad_clip_norm);
+  critic_optimizer_->step();
+  return {{"critic_loss", loss.item<double>()}, {"q_mean", q1.mean().item<double>()}};
+}
+
+UpdateStats Masac::update_actor_and_alpha(const ReplayBatch& batch, const torch::Tensor& noise) {
+  // Line 12: maximise min_j Q_j(s, ã) − α log π(ã|s) with every agent's action resampled.
+  const auto current = actor_->sample(batch.observations, noise);
+  const torch::Tensor q = torch::min(q1_mirror_->forward(batch.observations, current.action),
+                                     q2_mirror_->forward(batch.observations, current.action));
+  const torch::Tensor alpha = log_alpha_.exp().detach();
+  const torch::Tensor entropy_term = current.log_prob * alpha;  // [B, L]
+  const torch::Tensor actor_loss = reward_heads_ == 1 ? (entropy_term.sum(-1, true) - q).mean()
+                                                      : (entropy_term - q).mean() * num_agents_;
+  actor_optimizer_->zero_grad();
+  actor_loss.backward();
+  clip_gradients(actor_optimizer_->param_groups()[0].params(), config_.grad_clip_norm);
+  actor_optimizer_->step();
+
+  UpdateStats stats = {{"actor_loss", actor_loss.item<double>()},
+                       {"entropy", -current.log_prob.mean().item<double>()}};
+  if (config_.auto_alpha) {
+    // α_i ← argmin −α_i·(log π_i + H_target), per agent.
+    const torch::Tensor alpha_loss =
+        -(log_alpha_ * (current.log_prob.detach() + config_.target_entropy)).mean(0).sum();
+    alpha_optimizer_->zero_grad();
+    alpha_loss.backward();
+    alpha_optimizer_->step();
+  }
+  stats["alpha"] = log_alpha_.exp().mean().item<double>();
+  return stats;
+}
+
+void Masac::save(torch::serialize::OutputArchive& archive) {
+  save_module(archive, "actor", *actor_);
+  save_module(archive, "q1", *q1_);
+  save_module(archive, "q2", *q2_);
+  save_module(archive, "q1_target", *q1_target_);
+  save_module(archive, "q2_target", *q2_target_);
+  archive.write("log_alpha", log_alpha_.detach());
+  save_optimizer(archive, "actor_optimizer", *actor_optimizer_);
+  save_optimizer(archive, "critic_optimizer", *critic_optimizer_);
+  save_optimizer(archive, "alpha_optimizer", *alpha_optimizer_);
+  archive.write("generator", generator_.get_state());
+}
+
+void Masac::load(torch::serialize::InputArchive& archive) {
+  load_module(archive, "actor", *actor_);
+  load_module(archive, "q1", *q1_);
+  load_module(archive, "q2", *q2_);
+  load_module(archive, "q1_target", *q1_target_);
+  load_module(archive, "q2_target", *q2_target_);
+  torch::Tensor log_alpha;
+  archive.read("log_alpha", log_alpha);
+  if (log_alpha.sizes() != log_alpha_.sizes()) {
+    throw std::runtime_error("log_alpha has the wrong number of agents");
+  }
+  {
+    torch::NoGradGuard no_grad;
+    log_alpha_.copy_(log_alpha);
+  }
+  load_optimizer(archive, "actor_optimizer", *actor_optimizer_);
+  load_optimizer(archive, "critic_optimizer", *critic_optimizer_);
+  load_optimizer(archive, "alpha_optimizer", *alpha_optimizer_);
+  torch::Tensor state;
+  archive.read("generator", state);
+  generator_.set_state(state);
+  hard_update(*q1_mirror_, *q1_);
+  hard_update(*q2_mirror_, *q2_);
+  hard_update(*actor_mirror_, *actor_);
+}
+
+}  // namespace auvtrack::rl

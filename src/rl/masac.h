@@ -1,0 +1,50 @@
+// Multi-agent soft actor-critic (Algorithm 1, NOTES §7): decentralised squashed-Gaussian
+// actors, centralised twin critics on the joint observation and joint action, target
+// critics with Polyak averaging, and automatic entropy tuning per agent.
+#pragma once
+
+#include <memory>
+#include <thread>
+
+#include "config/train_config.h"
+#include "rl/agent.h"
+
+namespace auvtrack::rl {
+
+class Masac final : public OffPolicyAgent {
+ public:
+  // reward_heads: 1 for a team reward (Eq. 15), L for per-agent rewards.
+  Masac(const TrainConfig& config, int num_agents, int observation_size, int reward_heads,
+        std::uint64_t seed);
+
+  torch::Tensor act(const torch::Tensor& observations, bool explore) override;
+  UpdateStats update(const ReplayBatch& batch) override;
+  void save(torch::serialize::OutputArchive& archive) override;
+  void load(torch::serialize::InputArchive& archive) override;
+  MultiAgentActor actor() override { return actor_; }
+
+  torch::Tensor alpha() const { return log_alpha_.exp().detach(); }  // [L]
+
+ private:
+  UpdateStats update_critics(const ReplayBatch& batch, const torch::Tensor& next_noise,
+                             const torch::Tensor& alpha);
+  UpdateStats update_actor_and_alpha(const ReplayBatch& batch, const torch::Tensor& noise);
+
+  TrainConfig config_;
+  int num_agents_;
+  int reward_heads_;
+  at::Generator generator_;  // all policy noise; drawn on the calling thread only
+
+  MultiAgentActor actor_;
+  CentralCritic q1_, q2_, q1_target_, q2_target_;
+  // Read-only copies used by the half of an update that runs beside the other half:
+  // the critic update samples a' from actor_mirror_, the actor update differentiates
+  // through q*_mirror_. Both are refreshed after every update, so the result is the
+  // same whether the halves run on one thread or two.
+  MultiAgentActor actor_mirror_;
+  CentralCritic q1_mirror_, q2_mirror_;
+  torch::Tensor log_alpha_;  // [L]
+  std::unique_ptr<torch::optim::Adam> actor_optimizer_, critic_optimizer_, alpha_optimizer_;
+};
+
+}  // namespace auvtrack::rl

@@ -1,0 +1,122 @@
+#include "rl/networks.h"
+
+#include <cmath>
+
+namespace auvtrack::rl {
+
+MlpImpl::MlpImpl(int input_size, const std::vector<int>& hidden_sizes, int output_size) {
+  int in = input_size;
+  std::vector<int> sizes = hidden_sizes;
+  sizes.push_back(output_size);
+  for (std::size_t k = 0; k < sizes.size(); ++k) {
+    layers_.push_back(
+        register_module("linear" + std::to_string(k), torch::nn::Linear(in, sizes[k])));
+    in = sizes[k];
+  }
+}
+
+torch::Tensor MlpImpl::forward(torch::Tensor x) {
+  for (std::size_t k = 0; k < layers_.size(); ++k) {
+    x = layers_[k]->forward(x);
+    if (k + 1 < layers_.size()) x = torch::relu(x);
+  }
+  return x;
+}
+
+torch::Tensor squashed_gaussian_log_prob(const torch::Tensor& z, const torch::Tensor& mean,
+                                         const torch::Tensor& log_std) {
+  const double half_log_two_pi = 0.5 * std::log(2.0 * M_PI);
+  const torch::Tensor gaussian =
+      -0.5 * ((z - mean) / log_std.exp()).pow(2) - log_std - half_log_two_pi;
+  const torch::Tensor log_det = 2.0 * (std::log(2.0) - z - torch::softplus(-2.0 * z));
+  return (gaussian - log_det).sum(-1);
+}
+
+MultiAgentActorImpl::MultiAgentActorImpl(int num_agents, int observation_size, int action_size,
+                                         const std::vector<int>& hidden_sizes, bool shared,
+                                         bool stochastic)
+    : num_agents_(num_agents),
+      observation_size_(observation_size),
+      action_size_(action_size),
+      shared_(shared),
+      stochastic_(stochastic) {
+  const int outputs = stochastic ? 2 * action_size : action_size;
+  agent_one_hot_ = register_buffer("agent_one_hot", torch::eye(num_agents));
+  if (shared) {
+    networks_.push_back(
+        register_module("shared", Mlp(observation_size + num_agents, hidden_sizes, outputs)));
+  } else {
+    for (int i = 0; i < num_agents; ++i) {
+      networks_.push_back(register_module("agent" + std::to_string(i),
+                                          Mlp(observation_size, hidden_sizes, outputs)));
+    }
+  }
+}
+
+std::pair<torch::Tensor, torch::Tensor> MultiAgentActorImpl::heads(
+    const torch::Tensor& observations) {
+  torch::Tensor out;
+  if (shared_) {
+    const auto batch = observations.size(0);
+    const torch::Tensor index =
+        agent_one_hot_.unsqueeze(0).expand({batch, num_agents_, num_agents_});
+    out = networks_[0]->forward(torch::cat({observations, index}, -1));
+  } else {
+    std::vector<torch::Tensor> per_agent;
+    per_agent.reserve(num_agents_);
+    for (int i = 0; i < num_agents_; ++i) {
+      per_agent.push_back(networks_[i]->forward(observations.select(1, i)));
+    }
+    out = torch::stack(per_agent, 1);
+  }
+  if (!stochastic_) return {out, torch::Tensor()};
+  torch::Tensor mean = out.narrow(-1, 0, action_size_);
+  torch::Tensor log_std = out.narrow(-1, action_size_, action_size_).clamp(kLogStdMin, kLogStdMax);
+  return {mean, log_std};
+}
+
+MultiAgentActorImpl::Sample MultiAgentActorImpl::sample(const torch::Tensor& observations,
+                                                        const torch::Tensor& noise) {
+  auto [mean, log_std] = heads(observations);
+  const torch::Tensor z = mean + log_std.exp() * noise;
+  return {torch::tanh(z), squashed_gaussian_log_prob(z, mean, log_std)};
+}
+
+torch::Tensor MultiAgentActorImpl::mean_action(const torch::Tensor& observations) {
+  return torch::tanh(heads(observations).first);
+}
+
+CentralCriticImpl::CentralCriticImpl(int joint_input_size, const std::vector<int>& hidden_sizes,
+                                     int num_heads)
+    : network_(register_module("network", Mlp(joint_input_size, hidden_sizes, num_heads))) {}
+
+torch::Tensor CentralCriticImpl::forward(const torch::Tensor& observations,
+                                         const torch::Tensor& actions) {
+  const auto batch = observations.size(0);
+  return network_->forward(
+      torch::cat({observations.reshape({batch, -1}), actions.reshape({batch, -1})}, -1));
+}
+
+void polyak_update(torch::nn::Module& target, const torch::nn::Module& source, double tau) {
+  torch::NoGradGuard no_grad;
+  const auto target_params = target.parameters();
+  const auto source_params = source.parameters();
+  for (std::size_t k = 0; k < target_params.size(); ++k) {
+    target_params[k].mul_(1.0 - tau).add_(source_params[k], tau);
+  }
+}
+
+void hard_update(torch::nn::Module& target, const torch::nn::Module& source) {
+  torch::NoGradGuard no_grad;
+  const auto target_params = target.parameters();
+  const auto source_params = source.parameters();
+  for (std::size_t k = 0; k < target_params.size(); ++k) target_params[k].copy_(source_params[k]);
+}
+
+std::int64_t parameter_count(const torch::nn::Module& module) {
+  std::int64_t n = 0;
+  for (const auto& p : module.parameters()) n += p.numel();
+  return n;
+}
+
+}  // namespace auvtrack::rl

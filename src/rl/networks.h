@@ -1,0 +1,86 @@
+// Networks shared by the learning algorithms: MLPs, squashed-Gaussian and deterministic
+// actors (one network per agent, or one shared network that also sees the agent's index),
+// and centralised critics on the joint observation and joint action.
+#pragma once
+
+#include <torch/torch.h>
+
+#include <vector>
+
+namespace auvtrack::rl {
+
+// Linear layers with ReLU between them; no activation after the last one.
+class MlpImpl : public torch::nn::Module {
+ public:
+  MlpImpl(int input_size, const std::vector<int>& hidden_sizes, int output_size);
+  torch::Tensor forward(torch::Tensor x);
+
+ private:
+  std::vector<torch::nn::Linear> layers_;
+};
+TORCH_MODULE(Mlp);
+
+// Log-density of tanh(z), z ~ N(mean, exp(log_std)²), at the pre-squash sample z, summed over
+// the last dimension. Uses log(1 − tanh(z)²) = 2·(log 2 − z − softplus(−2z)) for stability.
+torch::Tensor squashed_gaussian_log_prob(const torch::Tensor& z, const torch::Tensor& mean,
+                                         const torch::Tensor& log_std);
+
+// The per-agent policies of L agents. Observations are [B, L, obs]; outputs [B, L, ...].
+class MultiAgentActorImpl : public torch::nn::Module {
+ public:
+  // shared = one network for all agents, with a one-hot agent index appended to its input.
+  MultiAgentActorImpl(int num_agents, int observation_size, int action_size,
+                      const std::vector<int>& hidden_sizes, bool shared, bool stochastic);
+
+  // Raw network heads: mean (and log-std if stochastic), each [B, L, action].
+  std::pair<torch::Tensor, torch::Tensor> heads(const torch::Tensor& observations);
+
+  struct Sample {
+    torch::Tensor action;    // tanh-squashed, in (−1, 1), [B, L, A]
+    torch::Tensor log_prob;  // [B, L]
+  };
+  // Reparameterised sample with the given standard-normal noise [B, L, A] (SAC).
+  Sample sample(const torch::Tensor& observations, const torch::Tensor& noise);
+  // tanh(mean): the deterministic action used for evaluation (and MADDPG's action).
+  torch::Tensor mean_action(const torch::Tensor& observations);
+
+  int num_agents() const { return num_agents_; }
+  int action_size() const { return action_size_; }
+  bool shared() const { return shared_; }
+
+  static constexpr double kLogStdMin = -5.0;
+  static constexpr double kLogStdMax = 2.0;
+
+ private:
+  int num_agents_;
+  int observation_size_;
+  int action_size_;
+  bool shared_;
+  bool stochastic_;
+  torch::Tensor agent_one_hot_;  // [L, L] buffer
+  std::vector<Mlp> networks_;    // 1 if shared, else L
+};
+TORCH_MODULE(MultiAgentActor);
+
+// A centralised critic Q(joint observation, joint action) with `num_heads` outputs
+// (1 for a team reward, L for per-agent rewards).
+class CentralCriticImpl : public torch::nn::Module {
+ public:
+  CentralCriticImpl(int joint_input_size, const std::vector<int>& hidden_sizes, int num_heads);
+  // observations [B, L, obs], actions [B, L, A] → [B, heads]
+  torch::Tensor forward(const torch::Tensor& observations, const torch::Tensor& actions);
+
+ private:
+  Mlp network_;
+};
+TORCH_MODULE(CentralCritic);
+
+// target ← (1 − τ)·target + τ·source, parameter by parameter (Algorithm 1, line 13).
+void polyak_update(torch::nn::Module& target, const torch::nn::Module& source, double tau);
+// target ← source, parameter by parameter.
+void hard_update(torch::nn::Module& target, const torch::nn::Module& source);
+
+// Total number of scalar parameters.
+std::int64_t parameter_count(const torch::nn::Module& module);
+
+}  // namespace auvtrack::rl

@@ -1,0 +1,27 @@
+// The files of a training run directory and how they are read and written.
+//   config.toml     the full resolved run config (scenario, train, seed)
+//   metrics.csv     one row per finished episode
+//   checkpoint.pt   everything needed to resume (networks, optimisers, replay, RNGs)
+//   policy.pt       the actor alone, for eval / load_policy
+#pragma once
+
+#include <filesystem>
+
+#include "config/train_config_loader.h"
+#include "env/tracking_env.h"
+#include "rl/checkpoint.h"
+
+namespace auvtrack::rl {
+
+inline constexpr const char* kConfigFile = "config.toml";
+inline constexpr const char* kMetricsFile = "metrics.csv";
+inline constexpr const char* kCheckpointFile = "checkpoint.pt";
+inline constexpr const char* kPolicyFile = "policy.pt";
+
+// Reads DIR/config.toml with clear errors for a missing directory or file.
+RunConfig read_run_config(const std::filesystem::path& run_dir);
+
+CheckpointHeader training_header(const RunConfig& run, const TrackingEnv& env);
+CheckpointHeader policy_header(const RunConfig& run, const TrackingEnv& env);
+
+}  // namespace auvtrack::rl

@@ -1,0 +1,867 @@
+#include "config/train_config_loader.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <ostream>
+#include <sstream>
+#include <string>
+
+namespace auvtrack {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using ::testing::Not;
+using ::testing::StartsWith;
+
+// The message of the ConfigError that parsing `text` as "cfg.toml" throws, or "" if none.
+std::string ParseError(std::string_view text) {
+  try {
+    parse_train_config(text, "cfg.toml");
+  } catch (const ConfigError& error) {
+    return error.what();
+  }
+  return "";
+}
+
+std::string RunParseError(std::string_view text) {
+  try {
+    parse_run_config(text, "run.toml");
+  } catch (const ConfigError& error) {
+    return error.what();
+  }
+  return "";
+}
+
+std::string ValidateError(const TrainConfig& config) {
+  try {
+    validate_train_config(config);
+  } catch (const ConfigError& error) {
+    return error.what();
+  }
+  return "";
+}
+
+std::string LoadError(const std::string& name) {
+  try {
+    load_train_config(name);
+  } catch (const ConfigError& error) {
+    return error.what();
+  }
+  return "";
+}
+
+void ExpectSame(double expected, double actual, const std::string& what) {
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(expected), std::bit_cast<std::uint64_t>(actual))
+      << what << ": expected " << expected << ", got " << actual;
+}
+
+// Field by field, doubles bit for bit.
+void ExpectSameTrain(const TrainConfig& e, const TrainConfig& a) {
+  EXPECT_EQ(e.preset, a.preset);
+  EXPECT_EQ(e.algorithm, a.algorithm);
+  EXPECT_EQ(e.hidden_sizes, a.hidden_sizes);
+  EXPECT_EQ(e.shared_actor, a.shared_actor);
+  EXPECT_EQ(e.episodes, a.episodes);
+  EXPECT_EQ(e.total_steps, a.total_steps);
+  EXPECT_EQ(e.num_envs, a.num_envs);
+  EXPECT_EQ(e.threads, a.threads);
+  ExpectSame(e.gamma, a.gamma, "gamma");
+  ExpectSame(e.reward_scale, a.reward_scale, "reward_scale");
+  EXPECT_EQ(e.bootstrap_on_arena_exit, a.bootstrap_on_arena_exit);
+  ExpectSame(e.grad_clip_norm, a.grad_clip_norm, "grad_clip_norm");
+  EXPECT_EQ(e.checkpoint_every, a.checkpoint_every);
+
+  ExpectSame(e.tau, a.tau, "tau");
+  ExpectSame(e.actor_lr, a.actor_lr, "actor_lr");
+  ExpectSame(e.critic_lr, a.critic_lr, "critic_lr");
+  EXPECT_EQ(e.buffer_size, a.buffer_size);
+  EXPECT_EQ(e.batch_size, a.batch_size);
+  EXPECT_EQ(e.warmup_steps, a.warmup_steps);
+  ExpectSame(e.updates_per_step, a.updates_per_step, "updates_per_step");
+
+  EXPECT_EQ(e.auto_alpha, a.auto_alpha);
+  ExpectSame(e.alpha, a.alpha, "alpha");
+  ExpectSame(e.alpha_lr, a.alpha_lr, "alpha_lr");
+  ExpectSame(e.target_entropy, a.target_entropy, "target_entropy");
+
+  ExpectSame(e.noise_start, a.noise_start, "noise_start");
+  ExpectSame(e.noise_end, a.noise_end, "noise_end");
+  EXPECT_EQ(e.noise_decay_steps, a.noise_decay_steps);
+
+  EXPECT_EQ(e.rollout_steps, a.rollout_steps);
+  EXPECT_EQ(e.ppo_epochs, a.ppo_epochs);
+  EXPECT_EQ(e.minibatches, a.minibatches);
+  ExpectSame(e.gae_lambda, a.gae_lambda, "gae_lambda");
+  ExpectSame(e.clip_ratio, a.clip_ratio, "clip_ratio");
+  ExpectSame(e.value_clip, a.value_clip, "value_clip");
+  ExpectSame(e.entropy_coef, a.entropy_coef, "entropy_coef");
+  ExpectSame(e.value_coef, a.value_coef, "value_coef");
+  ExpectSame(e.ppo_lr, a.ppo_lr, "ppo_lr");
+}
+
+// Every field away from its default (and from the paper's), with doubles that need all 17
+// digits, extremes of the ranges and integers beyond 32 bits.
+TrainConfig UnusualTrainConfig() {
+  TrainConfig c;
+  c.preset = "paper";
+  c.algorithm = Algorithm::kMappo;
+  c.hidden_sizes = {1, 4096, 37};
+  c.shared_actor = false;
+  c.episodes = 123457;
+  c.total_steps = 9000000000123;
+  c.num_envs = 4096;
+  c.threads = 1;
+  c.gamma = 0.1 + 0.2;
+  c.reward_scale = 1.0 / 3.0;
+  c.bootstrap_on_arena_exit = false;
+  c.grad_clip_norm = 1e-300;
+  c.checkpoint_every = 3;
+  c.tau = 1.0;
+  c.actor_lr = 2.0 / 3.0 * 1e-4;
+  c.critic_lr = 1.2345678901234567e-5;
+  c.buffer_size = 5000000000;
+  c.batch_size = 1000001;
+  c.warmup_steps = 0;
+  c.updates_per_step = 0.1;
+  c.auto_alpha = false;
+  c.alpha = std::numeric_limits<double>::denorm_min();
+  c.alpha_lr = 0.7;
+  c.target_entropy = -std::numeric_limits<double>::max();
+  c.noise_start = 0.9;
+  c.noise_end = 1e-17;
+  c.noise_decay_steps = 1;
+  c.rollout_steps = 1;
+  c.ppo_epochs = 99;
+  c.minibatches = 4096;
+  c.gae_lambda = std::nextafter(1.0, 0.0);
+  c.clip_ratio = 0.123456789012345678;
+  c.value_clip = -0.0;
+  c.entropy_coef = 1e-3;
+  c.value_coef = 123.456;
+  c.ppo_lr = 4.9e-5;
+  return c;
+}
+
+// key -> value text of the "key = value" lines of a train file.
+std::map<std::string, std::string> Values(const std::string& text) {
+  std::map<std::string, std::string> values;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    const std::size_t equals = line.find(" = ");
+    if (equals != std::string::npos) values[line.substr(0, equals)] = line.substr(equals + 3);
+  }
+  return values;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Presets
+
+TEST(TrainConfigPresets, ListsThePresetsDefaultFirst) {
+  const std::vector<TrainPresetInfo>& presets = train_config_presets();
+  ASSERT_EQ(presets.size(), 2u);
+  EXPECT_EQ(presets[0].name, "tuned");
+  EXPECT_EQ(presets[0].name, kDefaultTrainPresetName);
+  EXPECT_EQ(presets[1].name, "paper");
+  for (const TrainPresetInfo& preset : presets) {
+    EXPECT_FALSE(preset.description.empty()) << preset.name;
+    EXPECT_EQ(preset.description.find('\n'), std::string::npos) << preset.name;
+    const TrainConfig config = load_train_config(preset.name);
+    EXPECT_EQ(config.preset, preset.name);
+    EXPECT_EQ(ValidateError(config), "") << preset.name;
+  }
+}
+
+TEST(TrainConfigPresets, TunedIsTheDefaultConstructedStruct) {
+  ExpectSameTrain(TrainConfig{}, load_train_config("tuned"));
+  EXPECT_EQ(TrainConfig{}.preset, "tuned");
+  EXPECT_EQ(ValidateError(TrainConfig{}), "");
+}
+
+// Every field, so that the preset cannot follow a change of the tuned defaults.
+TEST(TrainConfigPresets, PaperHasTableOneAndSacsUsualValues) {
+  const TrainConfig c = load_train_config("paper");
+  EXPECT_EQ(c.preset, "paper");
+  EXPECT_EQ(c.algorithm, Algorithm::kMasac);
+  // Table I.
+  EXPECT_EQ(c.gamma, 0.99);
+  EXPECT_EQ(c.tau, 0.005);
+  EXPECT_EQ(c.actor_lr, 3e-4);
+  EXPECT_EQ(c.critic_lr, 3e-4);
+  EXPECT_EQ(c.buffer_size, 1000000);
+  EXPECT_EQ(c.batch_size, 256);
+  EXPECT_EQ(c.episodes, 500);
+  // Not in the paper: SAC's usual values (NOTES §7).
+  EXPECT_EQ(c.hidden_sizes, (std::vector<int>{256, 256}));
+  EXPECT_FALSE(c.shared_actor);
+  EXPECT_EQ(c.reward_scale, 1.0);
+  EXPECT_EQ(c.num_envs, 1);
+  EXPECT_EQ(c.updates_per_step, 1.0);
+  EXPECT_TRUE(c.auto_alpha);
+  EXPECT_EQ(c.alpha_lr, 3e-4);
+  EXPECT_EQ(c.ppo_lr, 3e-4);
+  EXPECT_EQ(c.warmup_steps, 5000);
+  EXPECT_EQ(c.alpha, 0.2);
+  EXPECT_EQ(c.target_entropy, -1.0);
+  EXPECT_FALSE(c.bootstrap_on_arena_exit);
+  EXPECT_EQ(c.grad_clip_norm, 0.0);
+  EXPECT_EQ(c.total_steps, 0);
+  EXPECT_EQ(c.threads, 2);
+  EXPECT_EQ(c.checkpoint_every, 10);
+  EXPECT_EQ(c.noise_start, 0.3);
+  EXPECT_EQ(c.noise_end, 0.05);
+  EXPECT_EQ(c.noise_decay_steps, 100000);
+  EXPECT_EQ(c.rollout_steps, 2048);
+  EXPECT_EQ(c.ppo_epochs, 10);
+  EXPECT_EQ(c.minibatches, 8);
+  EXPECT_EQ(c.gae_lambda, 0.95);
+  EXPECT_EQ(c.clip_ratio, 0.2);
+  EXPECT_EQ(c.value_clip, 0.2);
+  EXPECT_EQ(c.entropy_coef, 0.0);
+  EXPECT_EQ(c.value_coef, 0.5);
+}
+
+TEST(TrainConfigPresets, AlgorithmNames) {
+  EXPECT_STREQ(algorithm_name(Algorithm::kMasac), "masac");
+  EXPECT_STREQ(algorithm_name(Algorithm::kMaddpg), "maddpg");
+  EXPECT_STREQ(algorithm_name(Algorithm::kMappo), "mappo");
+  for (const Algorithm algorithm : {Algorithm::kMasac, Algorithm::kMaddpg, Algorithm::kMappo}) {
+    const std::string text =
+        std::string("[train]\nalgorithm = \"") + algorithm_name(algorithm) + "\"\n";
+    EXPECT_EQ(parse_train_config(text, "cfg.toml").algorithm, algorithm);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Round trips
+
+TEST(TrainConfigRoundTrip, EveryPresetReadsBackExactly) {
+  for (const TrainPresetInfo& preset : train_config_presets()) {
+    SCOPED_TRACE(preset.name);
+    const TrainConfig original = load_train_config(preset.name);
+    ExpectSameTrain(original, parse_train_config(train_config_to_toml(original), "round-trip"));
+    toml::table table = train_config_to_table(original);
+    table.erase("preset");
+    ExpectSameTrain(
+        original, train_config_from_table(table, "table", TrainConfig{.preset = original.preset}));
+  }
+}
+
+TEST(TrainConfigRoundTrip, EveryFieldAndAwkwardDoublesReadBackExactly) {
+  const TrainConfig original = UnusualTrainConfig();
+  ASSERT_EQ(ValidateError(original), "");
+  const std::string text = train_config_to_toml(original);
+  ExpectSameTrain(original, parse_train_config(text, "round-trip"));
+
+  // Every key is written, and each differs from the default.
+  const std::map<std::string, std::string> unusual = Values(text);
+  const std::map<std::string, std::string> defaults = Values(train_config_to_toml(TrainConfig{}));
+  ASSERT_EQ(unusual.size(), defaults.size());
+  EXPECT_EQ(unusual.size(), 36u);  // `base` and the 35 keys of [train]
+  for (const auto& [key, value] : defaults) {
+    ASSERT_TRUE(unusual.contains(key)) << key;
+    EXPECT_NE(unusual.at(key), value) << key;
+  }
+}
+
+TEST(TrainConfigRoundTrip, WritesBaseThenTheTrainTableWithShortDoubles) {
+  const std::string text = train_config_to_toml(load_train_config("paper"));
+  EXPECT_THAT(text, StartsWith("base = \"paper\"\n\n[train]\n"));
+  EXPECT_THAT(text, HasSubstr("\nactor_lr = 0.0003\n"));
+  EXPECT_THAT(text, HasSubstr("\nalgorithm = \"masac\"\n"));
+  EXPECT_THAT(text, HasSubstr("\nbuffer_size = 1000000\n"));
+  EXPECT_THAT(text, HasSubstr("\ngamma = 0.99\n"));
+  EXPECT_THAT(text, HasSubstr("\nhidden_sizes = [256, 256]\n"));
+  EXPECT_THAT(text, HasSubstr("\nreward_scale = 1.0\n"));
+  EXPECT_THAT(text, HasSubstr("\nshared_actor = false\n"));
+  EXPECT_THAT(text, Not(HasSubstr("preset")));
+}
+
+TEST(TrainConfigRoundTrip, TableHasEveryFieldAndThePreset) {
+  const toml::table table = train_config_to_table(UnusualTrainConfig());
+  EXPECT_EQ(table.size(), 36u);
+  EXPECT_EQ(table["preset"].value<std::string>(), "paper");
+  EXPECT_EQ(table["algorithm"].value<std::string>(), "mappo");
+  EXPECT_EQ(table["total_steps"].value<std::int64_t>(), 9000000000123);
+  EXPECT_EQ(table["buffer_size"].value<std::int64_t>(), 5000000000);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Accepted forms
+
+TEST(TrainConfigParse, EmptyFileIsTheTunedPreset) {
+  ExpectSameTrain(load_train_config("tuned"), parse_train_config("", "empty.toml"));
+  ExpectSameTrain(load_train_config("tuned"), parse_train_config("[train]\n", "empty.toml"));
+}
+
+TEST(TrainConfigParse, OmittedKeysKeepTheTunedDefaults) {
+  TrainConfig expected;
+  expected.episodes = 7;
+  expected.algorithm = Algorithm::kMaddpg;
+  ExpectSameTrain(expected, parse_train_config(R"([train]
+episodes = 7
+algorithm = "maddpg"
+)",
+                                               "cfg.toml"));
+}
+
+TEST(TrainConfigParse, BaseChoosesThePresetTheFileOverrides) {
+  TrainConfig expected = load_train_config("paper");
+  expected.episodes = 100;
+  expected.hidden_sizes = {64, 64, 64};
+  const TrainConfig c = parse_train_config(R"(base = "paper"
+[train]
+episodes = 100
+hidden_sizes = [64, 64, 64]
+)",
+                                           "cfg.toml");
+  EXPECT_EQ(c.preset, "paper");
+  ExpectSameTrain(expected, c);
+
+  TrainConfig tuned;
+  tuned.episodes = 100;
+  ExpectSameTrain(tuned, parse_train_config("base = \"tuned\"\n[train]\nepisodes = 100\n", "x"));
+}
+
+TEST(TrainConfigParse, IntegersAreAcceptedForFloats) {
+  const TrainConfig c = parse_train_config(R"([train]
+reward_scale = 2
+updates_per_step = 64
+tau = 1
+gae_lambda = 0
+)",
+                                           "cfg.toml");
+  EXPECT_EQ(c.reward_scale, 2.0);
+  EXPECT_EQ(c.updates_per_step, 64.0);
+  EXPECT_EQ(c.tau, 1.0);
+  EXPECT_EQ(c.gae_lambda, 0.0);
+}
+
+TEST(TrainConfigParse, RangeLimitsAreAccepted) {
+  const TrainConfig c = parse_train_config(R"([train]
+hidden_sizes = [1, 4096]
+total_steps = 0
+num_envs = 4096
+threads = 1
+grad_clip_norm = 0.0
+tau = 1.0
+buffer_size = 1
+batch_size = 1
+warmup_steps = 0
+updates_per_step = 64.0
+noise_start = 0.0
+noise_end = 0.0
+noise_decay_steps = 1
+rollout_steps = 1
+minibatches = 4096
+gae_lambda = 1.0
+value_clip = 0.0
+entropy_coef = 0.0
+)",
+                                           "cfg.toml");
+  EXPECT_EQ(c.minibatches, 4096);
+  EXPECT_EQ(c.buffer_size, 1);
+}
+
+TEST(TrainConfigParse, TableOfALargerFile) {
+  const toml::table document = toml::parse(std::string_view(R"(other = 1
+[train]
+gamma = 0.5
+)"),
+                                           std::string_view("big.toml"));
+  const TrainConfig base = load_train_config("paper");
+  const TrainConfig c = train_config_from_table(*document["train"].as_table(), "big.toml", base);
+  EXPECT_EQ(c.preset, "paper");
+  EXPECT_EQ(c.gamma, 0.5);
+  EXPECT_EQ(c.batch_size, base.batch_size);
+
+  const toml::table bad =
+      toml::parse(std::string_view("[train]\ngamma = 1.5\n"), std::string_view("big.toml"));
+  EXPECT_THROW(
+      {
+        try {
+          train_config_from_table(*bad["train"].as_table(), "big.toml", base);
+        } catch (const ConfigError& error) {
+          EXPECT_STREQ(error.what(), "big.toml:2:9: train.gamma: must be in (0, 1) (got 1.5)");
+          throw;
+        }
+      },
+      ConfigError);
+  const toml::table preset =
+      toml::parse(std::string_view("[train]\npreset = \"paper\"\n"), std::string_view("big.toml"));
+  EXPECT_THROW(train_config_from_table(*preset["train"].as_table(), "big.toml", base), ConfigError);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Errors: each names the file, the line (and column) and the key.
+
+struct ErrorCase {
+  const char* name;
+  const char* toml;
+  const char* where;    // the message starts with this: "cfg.toml:LINE:" or "cfg.toml:LINE:COL:"
+  const char* key;      // the key the message names
+  const char* message;  // a fragment of the explanation
+};
+
+// Line 1 of each text follows R"( directly.
+constexpr ErrorCase kErrorCases[] = {
+    // Malformed TOML.
+    {"SyntaxError", "[train]\ngamma = = 1\n", "cfg.toml:2:", "", "TOML syntax error"},
+    {"DuplicateKey", "[train]\ngamma = 0.9\ngamma = 0.8\n", "cfg.toml:3:", "gamma",
+     "TOML syntax error"},
+    // Unknown keys and tables.
+    {"UnknownKey", "[train]\ngama = 0.9\n", "cfg.toml:2:1:", "unknown key 'train.gama'",
+     "did you mean 'train.gamma'?"},
+    {"UnknownKeyFarFromAny", "[train]\nlearning_rate_schedule = 1\n",
+     "cfg.toml:2:1:", "unknown key 'train.learning_rate_schedule'", ""},
+    {"UnknownTable", "[trian]\ngamma = 0.9\n", "cfg.toml:1:", "unknown key 'trian'",
+     "did you mean 'train'?"},
+    {"UnknownSubTable", "[train.network]\nwidth = 3\n",
+     "cfg.toml:1:", "unknown key 'train.network'", ""},
+    {"TrainKeyAtTopLevel", "gamma = 0.9\n", "cfg.toml:1:1:", "unknown key 'gamma'",
+     "did you mean 'train.gamma'?"},
+    {"PresetAtTopLevel", "preset = \"paper\"\n", "cfg.toml:1:1:", "unknown key 'preset'",
+     "did you mean 'base'?"},
+    {"PresetInTrain", "[train]\npreset = \"paper\"\n", "cfg.toml:2:1:", "train.preset",
+     "is set by the loader"},
+    {"UnknownBase", "base = \"papr\"\n", "cfg.toml:1:", "base",
+     "unknown value \"papr\" (allowed: \"tuned\", \"paper\")"},
+    // Wrong types.
+    {"NumberForBase", "base = 1\n", "cfg.toml:1:", "base", "expected a string, got an integer"},
+    {"ValueForTrainTable", "train = 1\n", "cfg.toml:1:", "train",
+     "expected a table, got an integer"},
+    {"StringForNumber", "[train]\ngamma = \"high\"\n", "cfg.toml:2:9:", "train.gamma",
+     "expected a number, got a string"},
+    {"FloatForInteger", "[train]\nepisodes = 10.0\n", "cfg.toml:2:12:", "train.episodes",
+     "expected an integer, got a floating-point number"},
+    {"FloatForInt64", "[train]\nbuffer_size = 1e6\n", "cfg.toml:2:", "train.buffer_size",
+     "expected an integer, got a floating-point number"},
+    {"IntegerOutOfRange", "[train]\nepisodes = 3000000000\n", "cfg.toml:2:", "train.episodes",
+     "out of range for a 32-bit integer (got 3000000000)"},
+    {"NumberForBoolean", "[train]\nshared_actor = 1\n", "cfg.toml:2:", "train.shared_actor",
+     "expected a boolean, got an integer"},
+    {"NumberForAlgorithm", "[train]\nalgorithm = 1\n", "cfg.toml:2:", "train.algorithm",
+     "expected a string, got an integer"},
+    {"UnknownAlgorithm", "[train]\nalgorithm = \"sac\"\n", "cfg.toml:2:", "train.algorithm",
+     "unknown value \"sac\" (allowed: \"masac\", \"maddpg\", \"mappo\")"},
+    {"NumberForHiddenSizes", "[train]\nhidden_sizes = 256\n", "cfg.toml:2:", "train.hidden_sizes",
+     "expected an array of integers, got an integer"},
+    {"FloatInHiddenSizes", "[train]\nhidden_sizes = [256, 1.5]\n",
+     "cfg.toml:2:", "train.hidden_sizes[1]", "expected an integer, got a floating-point number"},
+    {"HugeHiddenSize", "[train]\nhidden_sizes = [5000000000]\n",
+     "cfg.toml:2:", "train.hidden_sizes[0]", "out of range for a 32-bit integer"},
+    // Non-finite values.
+    {"NanGamma", "[train]\ngamma = nan\n", "cfg.toml:2:9:", "train.gamma",
+     "must be finite (got nan)"},
+    {"InfRewardScale", "[train]\nreward_scale = inf\n", "cfg.toml:2:", "train.reward_scale",
+     "must be finite (got inf)"},
+    {"InfLearningRate", "[train]\nactor_lr = inf\n", "cfg.toml:2:", "train.actor_lr",
+     "must be finite (got inf)"},
+    {"NanTargetEntropy", "[train]\ntarget_entropy = nan\n", "cfg.toml:2:", "train.target_entropy",
+     "must be finite (got nan)"},
+    {"MinusInfTargetEntropy", "[train]\ntarget_entropy = -inf\n",
+     "cfg.toml:2:", "train.target_entropy", "must be finite (got -inf)"},
+    {"InfNoiseStart", "[train]\nnoise_start = inf\n", "cfg.toml:2:", "train.noise_start",
+     "must be finite (got inf)"},
+    {"NanGaeLambda", "[train]\ngae_lambda = nan\n", "cfg.toml:2:", "train.gae_lambda",
+     "must be finite"},
+    {"NanUpdatesPerStep", "[train]\nupdates_per_step = nan\n",
+     "cfg.toml:2:", "train.updates_per_step", "must be finite"},
+    // Out of range.
+    {"HiddenSizesEmpty", "[train]\nhidden_sizes = []\n", "cfg.toml:2:", "train.hidden_sizes",
+     "must list at least one layer width"},
+    {"HiddenWidthZero", "[train]\nhidden_sizes = [256, 0]\n",
+     "cfg.toml:2:22:", "train.hidden_sizes[1]", "must be in [1, 4096] (got 0)"},
+    {"HiddenWidthTooLarge", "[train]\nhidden_sizes = [4097]\n",
+     "cfg.toml:2:", "train.hidden_sizes[0]", "must be in [1, 4096] (got 4097)"},
+    {"EpisodesZero", "[train]\nepisodes = 0\n", "cfg.toml:2:", "train.episodes",
+     "must be >= 1 (got 0)"},
+    {"TotalStepsNegative", "[train]\ntotal_steps = -1\n", "cfg.toml:2:", "train.total_steps",
+     "must be >= 0 (got -1)"},
+    {"NumEnvsZero", "[train]\nnum_envs = 0\n", "cfg.toml:2:", "train.num_envs",
+     "must be in [1, 4096] (got 0)"},
+    {"NumEnvsTooMany", "[train]\nnum_envs = 4097\n", "cfg.toml:2:", "train.num_envs",
+     "must be in [1, 4096] (got 4097)"},
+    {"ThreadsZero", "[train]\nthreads = 0\n", "cfg.toml:2:", "train.threads",
+     "must be 1 or 2 (got 0)"},
+    {"ThreadsThree", "[train]\nthreads = 3\n", "cfg.toml:2:", "train.threads",
+     "must be 1 or 2 (got 3)"},
+    {"GammaZero", "[train]\ngamma = 0.0\n", "cfg.toml:2:", "train.gamma",
+     "must be in (0, 1) (got 0)"},
+    {"GammaOne", "[train]\ngamma = 1\n", "cfg.toml:2:", "train.gamma", "must be in (0, 1) (got 1)"},
+    {"GammaNegative", "[train]\ngamma = -0.5\n", "cfg.toml:2:", "train.gamma",
+     "must be in (0, 1) (got -0.5)"},
+    {"RewardScaleZero", "[train]\nreward_scale = 0\n", "cfg.toml:2:", "train.reward_scale",
+     "must be > 0 (got 0)"},
+    {"GradClipNegative", "[train]\ngrad_clip_norm = -1.0\n", "cfg.toml:2:", "train.grad_clip_norm",
+     "must be >= 0 (got -1)"},
+    {"CheckpointEveryZero", "[train]\ncheckpoint_every = 0\n",
+     "cfg.toml:2:", "train.checkpoint_every", "must be >= 1 (got 0)"},
+    {"TauZero", "[train]\ntau = 0.0\n", "cfg.toml:2:", "train.tau", "must be in (0, 1] (got 0)"},
+    {"TauAboveOne", "[train]\ntau = 1.5\n", "cfg.toml:2:", "train.tau",
+     "must be in (0, 1] (got 1.5)"},
+    {"ActorLrZero", "[train]\nactor_lr = 0.0\n", "cfg.toml:2:", "train.actor_lr",
+     "must be > 0 (got 0)"},
+    {"CriticLrNegative", "[train]\ncritic_lr = -3e-4\n", "cfg.toml:2:", "train.critic_lr",
+     "must be > 0 (got -0.0003)"},
+    {"BatchSizeZero", "[train]\nbatch_size = 0\n", "cfg.toml:2:", "train.batch_size",
+     "must be >= 1 (got 0)"},
+    {"BufferSmallerThanBatch", "[train]\nbatch_size = 256\nbuffer_size = 255\n",
+     "cfg.toml:3:", "train.buffer_size", "must be >= train.batch_size (got 255 < 256)"},
+    {"WarmupNegative", "[train]\nwarmup_steps = -1\n", "cfg.toml:2:", "train.warmup_steps",
+     "must be >= 0 (got -1)"},
+    {"UpdatesPerStepZero", "[train]\nupdates_per_step = 0\n",
+     "cfg.toml:2:", "train.updates_per_step", "must be > 0 (got 0)"},
+    {"UpdatesPerStepAbove64", "[train]\nupdates_per_step = 64.5\n",
+     "cfg.toml:2:", "train.updates_per_step", "must be <= 64 (got 64.5)"},
+    {"AlphaZero", "[train]\nalpha = 0\n", "cfg.toml:2:", "train.alpha", "must be > 0 (got 0)"},
+    {"AlphaLrNegative", "[train]\nalpha_lr = -1\n", "cfg.toml:2:", "train.alpha_lr",
+     "must be > 0 (got -1)"},
+    {"NoiseEndNegative", "[train]\nnoise_end = -0.1\n", "cfg.toml:2:", "train.noise_end",
+     "must be >= 0 (got -0.1)"},
+    {"NoiseEndAboveStart", "[train]\nnoise_start = 0.1\nnoise_end = 0.2\n",
+     "cfg.toml:3:", "train.noise_end", "must be <= train.noise_start (got 0.2 > 0.1)"},
+    {"NoiseDecayZero", "[train]\nnoise_decay_steps = 0\n", "cfg.toml:2:", "train.noise_decay_steps",
+     "must be >= 1 (got 0)"},
+    {"RolloutStepsZero", "[train]\nrollout_steps = 0\n", "cfg.toml:2:", "train.rollout_steps",
+     "must be >= 1 (got 0)"},
+    {"PpoEpochsZero", "[train]\nppo_epochs = 0\n", "cfg.toml:2:", "train.ppo_epochs",
+     "must be >= 1 (got 0)"},
+    {"MinibatchesZero", "[train]\nminibatches = 0\n", "cfg.toml:2:", "train.minibatches",
+     "must be >= 1 (got 0)"},
+    {"MinibatchesAboveSamples", "[train]\nrollout_steps = 4\nnum_envs = 2\nminibatches = 9\n",
+     "cfg.toml:4:", "train.minibatches",
+     "must be <= train.rollout_steps * train.num_envs = 8 (got 9)"},
+    {"GaeLambdaNegative", "[train]\ngae_lambda = -0.01\n", "cfg.toml:2:", "train.gae_lambda",
+     "must be in [0, 1] (got -0.01)"},
+    {"GaeLambdaAboveOne", "[train]\ngae_lambda = 1.01\n", "cfg.toml:2:", "train.gae_lambda",
+     "must be in [0, 1] (got 1.01)"},
+    {"ClipRatioZero", "[train]\nclip_ratio = 0\n", "cfg.toml:2:", "train.clip_ratio",
+     "must be > 0 (got 0)"},
+    {"ValueClipNegative", "[train]\nvalue_clip = -0.2\n", "cfg.toml:2:", "train.value_clip",
+     "must be >= 0 (got -0.2)"},
+    {"EntropyCoefNegative", "[train]\nentropy_coef = -0.01\n", "cfg.toml:2:", "train.entropy_coef",
+     "must be >= 0 (got -0.01)"},
+    {"ValueCoefZero", "[train]\nvalue_coef = 0.0\n", "cfg.toml:2:", "train.value_coef",
+     "must be > 0 (got 0)"},
+    {"PpoLrZero", "[train]\nppo_lr = 0\n", "cfg.toml:2:", "train.ppo_lr", "must be > 0 (got 0)"},
+    // The base's values take part in the checks.
+    {"BatchAbovePaperBuffer", "base = \"paper\"\n[train]\nbatch_size = 2000000\n",
+     "cfg.toml:2:1:", "train.buffer_size", "must be >= train.batch_size (got 1000000 < 2000000)"},
+};
+
+void PrintTo(const ErrorCase& c, std::ostream* os) { *os << c.name; }
+
+class TrainConfigErrorTest : public testing::TestWithParam<ErrorCase> {};
+
+TEST_P(TrainConfigErrorTest, NamesFileLineAndKey) {
+  const ErrorCase& c = GetParam();
+  EXPECT_THAT(ParseError(c.toml),
+              AllOf(StartsWith(c.where), HasSubstr(c.key), HasSubstr(c.message)));
+}
+
+INSTANTIATE_TEST_SUITE_P(TrainConfig, TrainConfigErrorTest, testing::ValuesIn(kErrorCases),
+                         [](const testing::TestParamInfo<ErrorCase>& info) {
+                           return std::string(info.param.name);
+                         });
+
+TEST(TrainConfigErrors, MessageHasTheDocumentedForm) {
+  EXPECT_EQ(ParseError("[train]\ngamma = 1.5\n"),
+            "cfg.toml:2:9: train.gamma: must be in (0, 1) (got 1.5)");
+  EXPECT_EQ(ParseError("[train]\ngama = 0.9\n"),
+            "cfg.toml:2:1: unknown key 'train.gama' (did you mean 'train.gamma'?)");
+  EXPECT_EQ(ParseError("[train]\nepisodes = 10.0\n"),
+            "cfg.toml:2:12: train.episodes: expected an integer, got a floating-point number");
+  EXPECT_EQ(ParseError("[train]\npreset = \"paper\"\n"),
+            "cfg.toml:2:1: train.preset: is set by the loader, not by the file (choose the "
+            "preset to start from with a top-level base = \"tuned\" | \"paper\")");
+}
+
+TEST(TrainConfigErrors, ValidateNamesTheKeyWithoutAPosition) {
+  TrainConfig c;
+  c.gamma = 1.0;
+  EXPECT_EQ(ValidateError(c), "train.gamma: must be in (0, 1) (got 1)");
+
+  c = TrainConfig{};
+  c.hidden_sizes = {256, -3};
+  EXPECT_EQ(ValidateError(c), "train.hidden_sizes[1]: must be in [1, 4096] (got -3)");
+
+  c = TrainConfig{};
+  c.ppo_lr = std::nan("");
+  EXPECT_EQ(ValidateError(c), "train.ppo_lr: must be finite (got nan)");
+
+  c = TrainConfig{};
+  c.preset = "custom";
+  EXPECT_EQ(ValidateError(c),
+            "train.preset: unknown preset \"custom\" (allowed: \"tuned\", \"paper\")");
+
+  c = TrainConfig{};
+  c.algorithm = static_cast<Algorithm>(7);
+  EXPECT_THAT(ValidateError(c), StartsWith("train.algorithm: "));
+
+  c = TrainConfig{};
+  c.num_envs = 2;
+  c.rollout_steps = 3;
+  c.minibatches = 7;
+  EXPECT_EQ(ValidateError(c),
+            "train.minibatches: must be <= train.rollout_steps * train.num_envs = 6 (got 7)");
+
+  EXPECT_EQ(ValidateError(UnusualTrainConfig()), "");
+}
+
+// ---------------------------------------------------------------------------------------------
+// Run files
+
+// A scenario away from the presets, with awkward doubles.
+Scenario UnusualScenario() {
+  Scenario s = load_scenario("strong-currents");
+  s.name = "odd \"run\" é";
+  s.description = "line one\nline two";
+  s.time.physics_dt_s = 0.1 + 0.2;
+  s.current.vortices[1].drift_mps = {1e-5, -1.0 / 3.0};
+  s.auv.starts_m.push_back({std::nextafter(5.0, 6.0), -10.0});
+  s.reward.mode = RewardMode::kIndividual;
+  return s;
+}
+
+TEST(TrainConfigRunFile, RoundTripIsExact) {
+  for (const std::uint64_t seed : {std::uint64_t{0}, std::uint64_t{12345}, kMaxRunSeed}) {
+    SCOPED_TRACE(seed);
+    const RunConfig original{UnusualScenario(), UnusualTrainConfig(), seed};
+    const std::string text = run_config_to_toml(original);
+    const RunConfig copy = parse_run_config(text, "run.toml");
+    EXPECT_EQ(copy.seed, seed);
+    ExpectSameTrain(original.train, copy.train);
+    EXPECT_EQ(scenario_to_toml(original.scenario), scenario_to_toml(copy.scenario));
+    ExpectSame(original.scenario.time.physics_dt_s, copy.scenario.time.physics_dt_s, "dt");
+    ExpectSame(original.scenario.current.vortices[1].drift_mps.y,
+               copy.scenario.current.vortices[1].drift_mps.y, "drift");
+    EXPECT_EQ(copy.scenario.num_auvs(), 4);
+    EXPECT_EQ(run_config_to_toml(copy), text);
+  }
+}
+
+TEST(TrainConfigRunFile, PresetsRoundTrip) {
+  for (const TrainPresetInfo& preset : train_config_presets()) {
+    const RunConfig original{load_scenario("paper"), load_train_config(preset.name), 7};
+    const RunConfig copy = parse_run_config(run_config_to_toml(original), "run.toml");
+    ExpectSameTrain(original.train, copy.train);
+    EXPECT_EQ(copy.train.preset, preset.name);
+  }
+}
+
+TEST(TrainConfigRunFile, WritesSeedScenarioAndTrain) {
+  const std::string text =
+      run_config_to_toml({load_scenario("paper"), load_train_config("paper"), 42});
+  EXPECT_THAT(text, StartsWith("seed = 42\n\n[scenario]\n"));
+  EXPECT_THAT(text, HasSubstr("\n[scenario.time]\nmax_decisions = 2000\n"));
+  EXPECT_THAT(text, HasSubstr("\n[[scenario.current.vortex]]\n"));
+  EXPECT_THAT(text, HasSubstr("\n[[scenario.obstacle]]\n"));
+  EXPECT_THAT(text, HasSubstr("\n[train]\n"));
+  EXPECT_THAT(text, HasSubstr("\npreset = \"paper\"\n"));
+}
+
+TEST(TrainConfigRunFile, SeedsNeedSixtyThreeBits) {
+  EXPECT_NO_THROW(validate_run_seed(0));
+  EXPECT_NO_THROW(validate_run_seed(kMaxRunSeed));
+  EXPECT_EQ(kMaxRunSeed, (std::uint64_t{1} << 63) - 1);
+  try {
+    run_config_to_toml({load_scenario("paper"), TrainConfig{}, kMaxRunSeed + 1});
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& error) {
+    EXPECT_EQ(std::string(error.what()),
+              "seed: must be < 2^63 = 9223372036854775808 to be written as a TOML integer (got "
+              "9223372036854775808)");
+  }
+}
+
+TEST(TrainConfigRunFile, TrainKeysAreReadOnTopOfTheNamedPreset) {
+  const RunConfig run = parse_run_config(R"(seed = 3
+[scenario.auv]
+starts_m = [[16.0, 16.0]]
+[train]
+preset = "paper"
+gamma = 0.9
+)",
+                                         "run.toml");
+  TrainConfig expected = load_train_config("paper");
+  expected.gamma = 0.9;
+  ExpectSameTrain(expected, run.train);
+  EXPECT_EQ(run.seed, 3u);
+  EXPECT_EQ(run.scenario.num_auvs(), 1);
+
+  const RunConfig tuned =
+      parse_run_config("seed = 3\n[scenario.auv]\nstarts_m = [[1.0, 1.0]]\n[train]\n", "run.toml");
+  ExpectSameTrain(TrainConfig{}, tuned.train);
+}
+
+constexpr ErrorCase kRunErrorCases[] = {
+    {"MissingSeed", "[scenario.auv]\nstarts_m = [[16.0, 16.0]]\n[train]\n", "run.toml:1:1:", "seed",
+     "required key is missing"},
+    {"MissingScenario", "seed = 1\n[train]\n", "run.toml:1:1:", "scenario",
+     "required table is missing"},
+    {"MissingTrain", "seed = 1\n[scenario.auv]\nstarts_m = [[16.0, 16.0]]\n",
+     "run.toml:1:1:", "train", "required table is missing"},
+    {"NegativeSeed", "seed = -1\n[scenario.auv]\nstarts_m = [[16.0, 16.0]]\n[train]\n",
+     "run.toml:1:8:", "seed", "must be >= 0 (got -1)"},
+    {"FloatSeed", "seed = 1.0\n[scenario.auv]\nstarts_m = [[16.0, 16.0]]\n[train]\n",
+     "run.toml:1:", "seed", "expected an integer, got a floating-point number"},
+    {"SeedBeyond64Bits",
+     "seed = 9223372036854775808\n[scenario.auv]\nstarts_m = [[16.0, 16.0]]\n[train]\n",
+     "run.toml:1:", "", "TOML syntax error"},
+    {"ScenarioNotATable", "seed = 1\nscenario = 2\n[train]\n", "run.toml:2:", "scenario",
+     "expected a table, got an integer"},
+    {"UnknownRootKey", "seed = 1\nsede = 2\n[scenario.auv]\nstarts_m = [[16.0, 16.0]]\n[train]\n",
+     "run.toml:2:1:", "unknown key 'sede'", "did you mean 'seed'?"},
+    {"ScenarioValueOutOfRange",
+     "seed = 1\n[scenario.auv]\nstarts_m = [[16.0, 16.0]]\nspeed_mps = -1\n[train]\n",
+     "run.toml:4:13:", "scenario.auv.speed_mps", "must be > 0 (got -1)"},
+    {"ScenarioUnknownKey",
+     "seed = 1\n[scenario.auv]\nstarts_m = [[16.0, 16.0]]\nsped_mps = 1\n[train]\n",
+     "run.toml:4:1:", "unknown key 'scenario.auv.sped_mps'",
+     "did you mean 'scenario.auv.speed_mps'?"},
+    {"ScenarioRequiredKey", "seed = 1\n[scenario.auv]\nspeed_mps = 0.1\n[train]\n",
+     "run.toml:2:", "scenario.auv.starts_m", "required key is missing"},
+    {"ScenarioGeometry", "seed = 1\n[scenario.auv]\nstarts_m = [[30.0, 0.0]]\n[train]\n",
+     "run.toml:3:", "scenario.auv.starts_m[0]", "is outside the arena"},
+    {"TrainValueOutOfRange",
+     "seed = 1\n[scenario.auv]\nstarts_m = [[16.0, 16.0]]\n[train]\ntau = 2\n",
+     "run.toml:5:7:", "train.tau", "must be in (0, 1] (got 2)"},
+    {"TrainUnknownKey",
+     "seed = 1\n[scenario.auv]\nstarts_m = [[16.0, 16.0]]\n[train]\nbach_size = 2\n",
+     "run.toml:5:1:", "unknown key 'train.bach_size'", "did you mean 'train.batch_size'?"},
+    {"TrainUnknownPreset",
+     "seed = 1\n[scenario.auv]\nstarts_m = [[16.0, 16.0]]\n[train]\npreset = \"best\"\n",
+     "run.toml:5:", "train.preset", "unknown value \"best\" (allowed: \"tuned\", \"paper\")"},
+};
+
+class TrainConfigRunErrorTest : public testing::TestWithParam<ErrorCase> {};
+
+TEST_P(TrainConfigRunErrorTest, NamesFileLineAndKey) {
+  const ErrorCase& c = GetParam();
+  EXPECT_THAT(RunParseError(c.toml),
+              AllOf(StartsWith(c.where), HasSubstr(c.key), HasSubstr(c.message)));
+}
+
+INSTANTIATE_TEST_SUITE_P(TrainConfig, TrainConfigRunErrorTest, testing::ValuesIn(kRunErrorCases),
+                         [](const testing::TestParamInfo<ErrorCase>& info) {
+                           return std::string(info.param.name);
+                         });
+
+// ---------------------------------------------------------------------------------------------
+// Files
+
+class TrainConfigFile : public testing::Test {
+ protected:
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+
+  // A fresh directory for this test.
+  const std::filesystem::path& Dir() {
+    if (dir_.empty()) {
+      dir_ = std::filesystem::path(testing::TempDir()) /
+             (std::string("auvtrack_train_") +
+              testing::UnitTest::GetInstance()->current_test_info()->name());
+      std::filesystem::remove_all(dir_);
+      std::filesystem::create_directories(dir_);
+    }
+    return dir_;
+  }
+
+  std::string Write(const std::string& name, std::string_view text) {
+    const std::filesystem::path path = Dir() / name;
+    std::ofstream(path) << text;
+    return path.string();
+  }
+
+  std::filesystem::path dir_;
+};
+
+TEST_F(TrainConfigFile, LoadsAFile) {
+  const std::string path = Write("train.toml", R"(base = "paper"
+[train]
+episodes = 50
+algorithm = "maddpg"
+)");
+  const TrainConfig c = load_train_config(path);
+  EXPECT_EQ(c.preset, "paper");
+  EXPECT_EQ(c.episodes, 50);
+  EXPECT_EQ(c.algorithm, Algorithm::kMaddpg);
+  ExpectSameTrain(c, load_train_config(Write("copy.toml", train_config_to_toml(c))));
+}
+
+TEST_F(TrainConfigFile, ErrorsNameThePath) {
+  const std::string path = Write("train.toml", "[train]\n\nepisodes = 0\n");
+  try {
+    load_train_config(path);
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& error) {
+    EXPECT_EQ(std::string(error.what()), path + ":3:12: train.episodes: must be >= 1 (got 0)");
+  }
+}
+
+TEST_F(TrainConfigFile, LoadsARunFileOrItsDirectory) {
+  const RunConfig original{UnusualScenario(), UnusualTrainConfig(), 99};
+  const std::string path = Write(std::string(kRunConfigFileName), run_config_to_toml(original));
+  for (const std::string& name : {path, Dir().string()}) {
+    SCOPED_TRACE(name);
+    const RunConfig copy = load_run_config(name);
+    EXPECT_EQ(copy.seed, 99u);
+    ExpectSameTrain(original.train, copy.train);
+    EXPECT_EQ(scenario_to_toml(original.scenario), scenario_to_toml(copy.scenario));
+  }
+}
+
+TEST_F(TrainConfigFile, RunFileErrorsNameThePath) {
+  const std::string path = Write(std::string(kRunConfigFileName),
+                                 "seed = 1\n[scenario.auv]\nstarts_m = [[16.0, 16.0]]\n"
+                                 "[train]\nthreads = 4\n");
+  try {
+    load_run_config(Dir().string());
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& error) {
+    EXPECT_EQ(std::string(error.what()), path + ":5:11: train.threads: must be 1 or 2 (got 4)");
+  }
+}
+
+TEST_F(TrainConfigFile, MissingRunFile) {
+  try {
+    load_run_config(Dir().string());
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& error) {
+    EXPECT_EQ(std::string(error.what()), "cannot read run config file '" +
+                                             (Dir() / "config.toml").string() +
+                                             "': No such file or directory");
+  }
+}
+
+TEST(TrainConfigLoad, MissingFile) {
+  EXPECT_EQ(LoadError("/nonexistent/dir/train.toml"),
+            "cannot read train config file '/nonexistent/dir/train.toml': No such file or "
+            "directory");
+  EXPECT_THAT(LoadError("missing.toml"),
+              StartsWith("cannot read train config file 'missing.toml': "));
+  EXPECT_THAT(LoadError("./tuned"), StartsWith("cannot read train config file './tuned': "));
+}
+
+TEST(TrainConfigLoad, DirectoryIsNotAFile) {
+  EXPECT_THAT(LoadError(testing::TempDir()), StartsWith("cannot read train config file"));
+}
+
+TEST(TrainConfigLoad, UnknownNameListsThePresets) {
+  EXPECT_EQ(LoadError("papr"),
+            "unknown train config 'papr': neither a preset (\"tuned\", \"paper\") nor an existing "
+            "file (did you mean 'paper'?)");
+  EXPECT_THAT(LoadError("best"),
+              AllOf(HasSubstr("unknown train config 'best'"), Not(HasSubstr("did you mean"))));
+}
+
+}  // namespace
+}  // namespace auvtrack

@@ -1,0 +1,81 @@
+// Learning sanity: on an easy one-AUV scenario each learner must clearly beat a random
+// policy within a short CPU budget. Fails when learning is broken (wrong signs, targets,
+// gradients), not merely slow.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "control/policy.h"
+#include "eval/evaluate.h"
+#include "eval/statistics.h"
+#include "rl/learned_policy.h"
+#include "rl/trainer.h"
+
+namespace auvtrack::rl {
+namespace {
+
+namespace fs = std::filesystem;
+
+Scenario easy_scenario() {
+  Scenario s;
+  s.name = "easy";
+  s.arena_half_width_m = 10.0;
+  s.observation.position_scale_m = 10.0;
+  s.auv.starts_m = {{5.0, 5.0}};
+  s.target.speed_mps = 0.01;
+  s.time.max_decisions = 200;
+  return s;
+}
+
+double mean_success(const EvaluationResult& r) {
+  std::vector<double> v;
+  for (const auto& m : r.episodes) v.push_back(m.per_auv_success[0]);
+  return mean_of(v);
+}
+
+double mean_return(const EvaluationResult& r) { return mean_of(r.returns); }
+
+struct Outcome {
+  double learned_success, random_success, learned_return, random_return;
+};
+
+Outcome train_and_compare(Algorithm algorithm, const std::string& name) {
+  RunConfig run;
+  run.scenario = easy_scenario();
+  run.train.algorithm = algorithm;
+  run.train.hidden_sizes = {64, 64};
+  run.train.batch_size = 128;
+  run.train.buffer_size = 100000;
+  run.train.warmup_steps = 1000;
+  run.train.episodes = 80;
+  run.train.reward_scale = 0.1;
+  run.train.checkpoint_every = 100;
+  run.train.threads = 2;
+  run.train.actor_lr = run.train.critic_lr = 1e-3;
+  run.seed = 1;
+  const fs::path dir = fs::temp_directory_path() / ("auvtrack_learning_" + name);
+  fs::remove_all(dir);
+  train_new_run(run, dir, TrainOptions{std::nullopt, std::nullopt, true});
+  auto learned = LearnedPolicy::load(dir);
+  RandomPolicy random;
+  const EvaluationResult a = evaluate_policy(run.scenario, *learned, 10, 77);
+  const EvaluationResult b = evaluate_policy(run.scenario, random, 10, 77);
+  return {mean_success(a), mean_success(b), mean_return(a), mean_return(b)};
+}
+
+TEST(LearningTest, MasacClearlyBeatsRandomOnAnEasyScenario) {
+  const Outcome o = train_and_compare(Algorithm::kMasac, "masac");
+  EXPECT_GT(o.learned_success, o.random_success + 0.3)
+      << "learned " << o.learned_success << " random " << o.random_success;
+  EXPECT_GT(o.learned_return, o.random_return);
+}
+
+TEST(LearningTest, MaddpgClearlyBeatsRandomOnAnEasyScenario) {
+  const Outcome o = train_and_compare(Algorithm::kMaddpg, "maddpg");
+  EXPECT_GT(o.learned_success, o.random_success + 0.3)
+      << "learned " << o.learned_success << " random " << o.random_success;
+  EXPECT_GT(o.learned_return, o.random_return);
+}
+
+}  // namespace
+}  // namespace auvtrack::rl

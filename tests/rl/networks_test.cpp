@@ -1,0 +1,110 @@
+#include "rl/networks.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "rl/replay_buffer.h"
+
+namespace auvtrack::rl {
+namespace {
+
+double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+TEST(SquashedGaussianTest, LogProbMatchesTheNumericalDensityOfTanhZ) {
+  const double mean = 0.3, log_std = std::log(0.7);
+  const double sigma = std::exp(log_std);
+  for (double a : {-0.95, -0.5, 0.0, 0.2, 0.7, 0.99}) {
+    const double z = std::atanh(a);
+    const double h = 1e-6;
+    // P(tanh(Z) ∈ [a − h, a + h]) / 2h from the Gaussian CDF.
+    const double numeric = (normal_cdf((std::atanh(a + h) - mean) / sigma) -
+                            normal_cdf((std::atanh(a - h) - mean) / sigma)) /
+                           (2 * h);
+    const torch::Tensor lp = squashed_gaussian_log_prob(
+        torch::full({1, 1}, z, torch::kDouble), torch::full({1, 1}, mean, torch::kDouble),
+        torch::full({1, 1}, log_std, torch::kDouble));
+    EXPECT_NEAR(std::exp(lp.item<double>()), numeric, 1e-6 * std::max(1.0, numeric)) << "a = " << a;
+  }
+}
+
+TEST(SquashedGaussianTest, DensityIntegratesToOne) {
+  const int n = 200000;
+  const torch::Tensor a = torch::linspace(-1 + 1e-7, 1 - 1e-7, n, torch::kDouble);
+  const torch::Tensor z = torch::atanh(a).unsqueeze(-1);
+  const torch::Tensor lp =
+      squashed_gaussian_log_prob(z, torch::full_like(z, -0.4), torch::full_like(z, std::log(0.5)));
+  const double integral = torch::trapezoid(lp.exp(), a).item<double>();
+  EXPECT_NEAR(integral, 1.0, 1e-3);
+}
+
+TEST(SquashedGaussianTest, GradientMatchesFiniteDifferences) {
+  torch::Tensor mean = torch::full({1, 1}, 0.2, torch::kDouble).set_requires_grad(true);
+  torch::Tensor log_std = torch::full({1, 1}, -0.3, torch::kDouble).set_requires_grad(true);
+  const torch::Tensor z = torch::full({1, 1}, 0.9, torch::kDouble);
+  squashed_gaussian_log_prob(z, mean, log_std).sum().backward();
+  const double h = 1e-6;
+  auto f = [&](double m, double s) {
+    return squashed_gaussian_log_prob(z, torch::full({1, 1}, m, torch::kDouble),
+                                      torch::full({1, 1}, s, torch::kDouble))
+        .item<double>();
+  };
+  EXPECT_NEAR(mean.grad().item<double>(), (f(0.2 + h, -0.3) - f(0.2 - h, -0.3)) / (2 * h), 1e-6);
+  EXPECT_NEAR(log_std.grad().item<double>(), (f(0.2, -0.3 + h) - f(0.2, -0.3 - h)) / (2 * h), 1e-6);
+}
+
+TEST(ActorTest, SampleShapesRangeAndSharedIndex) {
+  torch::manual_seed(1);
+  for (bool shared : {true, false}) {
+    MultiAgentActor actor(3, 5, 1, std::vector<int>{16, 16}, shared, true);
+    const torch::Tensor obs = torch::zeros({4, 3, 5});  // identical observations
+    const auto s = actor->sample(obs, torch::randn({4, 3, 1}));
+    EXPECT_EQ(s.action.sizes(), (std::vector<int64_t>{4, 3, 1}));
+    EXPECT_EQ(s.log_prob.sizes(), (std::vector<int64_t>{4, 3}));
+    EXPECT_LE(s.action.abs().max().item<float>(), 1.0f);
+    // Agents differ even on identical observations: by index (shared) or by network.
+    const torch::Tensor m = actor->mean_action(obs);
+    EXPECT_GT((m.select(1, 0) - m.select(1, 1)).abs().max().item<float>(), 0.0f);
+  }
+}
+
+TEST(PolyakTest, MovesTargetByTau) {
+  torch::manual_seed(2);
+  Mlp source(3, std::vector<int>{4}, 2), target(3, std::vector<int>{4}, 2);
+  const auto before = target->parameters()[0].clone();
+  polyak_update(*target, *source, 0.25);
+  const auto expected = 0.75 * before + 0.25 * source->parameters()[0];
+  EXPECT_TRUE(torch::allclose(target->parameters()[0], expected));
+  hard_update(*target, *source);
+  EXPECT_TRUE(torch::equal(target->parameters()[1], source->parameters()[1]));
+}
+
+TEST(ReplayBufferTest, WrapsAroundAndSamplesOnlyFilledRows) {
+  ReplayBuffer buffer(5, 2, 3, 1, 1);
+  EXPECT_EQ(buffer.bytes_per_transition(), (2 * 2 * 3 + 2 + 1 + 1) * 4);
+  std::vector<float> obs(2 * 3), act(2), rew(1), term(1);
+  auto add = [&](float value) {
+    std::fill(obs.begin(), obs.end(), value);
+    std::fill(act.begin(), act.end(), value);
+    rew[0] = value;
+    term[0] = 0.0f;
+    buffer.add(1, obs.data(), act.data(), rew.data(), obs.data(), term.data());
+  };
+  for (int k = 0; k < 3; ++k) add(static_cast<float>(k));
+  Rng rng(1);
+  EXPECT_EQ(buffer.size(), 3);
+  auto batch = buffer.sample(200, rng);
+  EXPECT_LE(batch.rewards.max().item<float>(), 2.0f);  // rows 3, 4 never written
+  for (int k = 3; k < 8; ++k) add(static_cast<float>(k));
+  EXPECT_EQ(buffer.size(), 5);
+  EXPECT_EQ(buffer.position(), 3);
+  batch = buffer.sample(500, rng);
+  EXPECT_GE(batch.rewards.min().item<float>(), 3.0f);  // 0..2 overwritten
+  EXPECT_LE(batch.rewards.max().item<float>(), 7.0f);
+  EXPECT_TRUE(torch::equal(batch.observations.select(2, 0).select(1, 0), batch.rewards.squeeze(1)));
+  ReplayBuffer empty(4, 1, 1, 1, 1);
+  EXPECT_THROW(empty.sample(1, rng), std::logic_error);
+}
+
+}  // namespace
+}  // namespace auvtrack::rl

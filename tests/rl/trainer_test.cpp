@@ -1,0 +1,237 @@
+#include "rl/trainer.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "config/scenario_loader.h"
+#include "eval/evaluate.h"
+#include "rl/learned_policy.h"
+#include "rl/masac.h"
+#include "rl/run_files.h"
+
+namespace auvtrack::rl {
+namespace {
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+RunConfig tiny_run(Algorithm algorithm = Algorithm::kMasac) {
+  RunConfig run;
+  run.scenario.name = "tiny";
+  run.scenario.auv.starts_m = {{4.0, 4.0}, {4.0, 3.0}};
+  run.scenario.obstacles.push_back({{-5.0, 5.0}, 1.0});
+  run.scenario.current.vortices.push_back({{2.0, -2.0}, 1.0, 0.05, {}, 0.0});
+  run.scenario.time.max_decisions = 25;
+  run.train.algorithm = algorithm;
+  run.train.hidden_sizes = {16, 16};
+  run.train.batch_size = 16;
+  run.train.buffer_size = 2000;
+  run.train.warmup_steps = 30;
+  run.train.episodes = 4;
+  run.train.checkpoint_every = 2;
+  run.train.threads = 1;
+  run.train.reward_scale = 0.01;
+  run.seed = 5;
+  return run;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("auvtrack_rl_test_" + name);
+  fs::remove_all(dir);
+  return dir;
+}
+
+// metrics.csv without the timing columns (steps_per_s, wall_s), which differ run to run.
+std::string metrics_without_timing(const fs::path& dir) {
+  std::ifstream in(dir / kMetricsFile);
+  std::string line, out;
+  while (std::getline(in, line)) {
+    for (int k = 0; k < 2; ++k) line.resize(line.rfind(','));
+    out += line + "\n";
+  }
+  return out;
+}
+
+TrainOptions quiet() { return TrainOptions{std::nullopt, std::nullopt, true}; }
+
+TEST(TrainerTest, WritesTheRunFiles) {
+  const fs::path dir = fresh_dir("files");
+  const TrainSummary s = train_new_run(tiny_run(), dir, quiet());
+  EXPECT_EQ(s.episodes, 4);
+  EXPECT_EQ(s.env_steps, 4 * 25);
+  EXPECT_GT(s.updates, 0);
+  for (const char* f : {kConfigFile, kMetricsFile, kCheckpointFile, kPolicyFile}) {
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  }
+  std::ifstream in(dir / kMetricsFile);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_THAT(header, HasSubstr("episode,env_steps,updates,return,r_approach"));
+  EXPECT_THAT(header, HasSubstr("success_auv1,system_success"));
+  int rows = 0;
+  for (std::string line; std::getline(in, line);) ++rows;
+  EXPECT_EQ(rows, 4);
+  const RunConfig back = read_run_config(dir);
+  EXPECT_EQ(back.seed, 5u);
+  EXPECT_EQ(back.train.hidden_sizes, (std::vector<int>{16, 16}));
+  EXPECT_THROW(train_new_run(tiny_run(), dir, quiet()), std::runtime_error);  // occupied
+}
+
+TEST(TrainerTest, SameSeedSameMetricsWithOneOrTwoThreads) {
+  const fs::path a = fresh_dir("det_a"), b = fresh_dir("det_b"), c = fresh_dir("det_c");
+  train_new_run(tiny_run(), a, quiet());
+  train_new_run(tiny_run(), b, quiet());
+  RunConfig two = tiny_run();
+  two.train.threads = 2;
+  train_new_run(two, c, quiet());
+  EXPECT_EQ(metrics_without_timing(a), metrics_without_timing(b));
+  EXPECT_EQ(metrics_without_timing(a), metrics_without_timing(c));
+  RunConfig other = tiny_run();
+  other.seed = 6;
+  const fs::path d = fresh_dir("det_d");
+  train_new_run(other, d, quiet());
+  EXPECT_NE(metrics_without_timing(a), metrics_without_timing(d));
+}
+
+TEST(TrainerTest, ResumeContinuesExactly) {
+  for (Algorithm algorithm : {Algorithm::kMasac, Algorithm::kMaddpg}) {
+    const fs::path straight = fresh_dir("straight"), split = fresh_dir("split");
+    train_new_run(tiny_run(algorithm), straight, quiet());
+    train_new_run(tiny_run(algorithm), split, TrainOptions{std::nullopt, 2, true});
+    const TrainSummary s = resume_run(split, TrainOptions{std::nullopt, 4, true});
+    EXPECT_EQ(s.episodes, 4);
+    EXPECT_EQ(metrics_without_timing(straight), metrics_without_timing(split))
+        << algorithm_name(algorithm);
+  }
+}
+
+TEST(TrainerTest, TotalStepsStopsEarly) {
+  const fs::path dir = fresh_dir("steps");
+  const TrainSummary s = train_new_run(tiny_run(), dir, TrainOptions{40, std::nullopt, true});
+  EXPECT_EQ(s.env_steps, 40);
+  EXPECT_EQ(s.episodes, 1);
+  EXPECT_EQ(read_run_config(dir).train.total_steps, 40);
+}
+
+TEST(TrainerTest, PolicyFileReproducesTheTrainedActor) {
+  const fs::path dir = fresh_dir("policy");
+  train_new_run(tiny_run(), dir, quiet());
+  auto policy = LearnedPolicy::load(dir);
+  auto again = LearnedPolicy::load(dir);
+  TrackingEnv env(tiny_run().scenario);
+  env.reset(3);
+  std::vector<double> a(2), b(2);
+  policy->act(env, a);
+  again->act(env, b);
+  EXPECT_EQ(a, b);
+  for (double w : a) {
+    EXPECT_GE(w, env.action_low());
+    EXPECT_LE(w, env.action_high());
+  }
+  const EvaluationResult r1 = evaluate_policy(env.scenario(), *policy, 2, 9);
+  const EvaluationResult r2 = evaluate_policy(env.scenario(), *again, 2, 9);
+  EXPECT_EQ(r1.returns, r2.returns);
+}
+
+TEST(TrainerTest, CheckpointRoundTripGivesIdenticalActions) {
+  const RunConfig run = tiny_run();
+  torch::manual_seed(3);
+  Masac agent(run.train, 2, 17, 1, 11);
+  ReplayBuffer replay(100, 2, 17, 1, 1);
+  std::vector<float> obs(2 * 17, 0.1f), act(2, 0.5f), rew(1, -1.0f), term(1, 0.0f);
+  for (int k = 0; k < 20; ++k)
+    replay.add(1, obs.data(), act.data(), rew.data(), obs.data(), term.data());
+  Rng rng(1);
+  for (int k = 0; k < 3; ++k) agent.update(replay.sample(8, rng));
+  const fs::path file = fresh_dir("roundtrip.pt");
+  {
+    torch::serialize::OutputArchive archive;
+    agent.save(archive);
+    archive.save_to(file.string());
+  }
+  torch::manual_seed(99);
+  Masac restored(run.train, 2, 17, 1, 12);
+  torch::serialize::InputArchive in;
+  in.load_from(file.string());
+  restored.load(in);
+  const torch::Tensor o = torch::randn({5, 2, 17});
+  EXPECT_TRUE(torch::equal(agent.act(o, false), restored.act(o, false)));
+  EXPECT_TRUE(torch::equal(agent.act(o, true), restored.act(o, true)));  // same noise stream
+  // Identical optimiser and noise state: the next update matches too.
+  Rng rng_a(4), rng_b(4);
+  const auto u1 = agent.update(replay.sample(8, rng_a));
+  const auto u2 = restored.update(replay.sample(8, rng_b));
+  EXPECT_EQ(u1.at("critic_loss"), u2.at("critic_loss"));
+  EXPECT_TRUE(torch::equal(agent.act(o, false), restored.act(o, false)));
+}
+
+TEST(TrainerTest, RefusesBadCheckpoints) {
+  const fs::path dir = fresh_dir("bad");
+  train_new_run(tiny_run(), dir, quiet());
+  const fs::path ckpt = dir / kCheckpointFile;
+  const auto size = fs::file_size(ckpt);
+  std::string bytes(size, '\0');
+  {
+    std::ifstream in(ckpt, std::ios::binary);
+    in.read(bytes.data(), static_cast<std::streamsize>(size));
+  }
+  auto expect_refused = [&](const std::string& needle) {
+    try {
+      resume_run(dir, TrainOptions{std::nullopt, 6, true});
+      ADD_FAILURE() << "accepted a bad checkpoint (" << needle << ")";
+    } catch (const std::runtime_error& e) {
+      EXPECT_THAT(e.what(), HasSubstr(needle));
+    }
+  };
+  // Truncated.
+  { std::ofstream(ckpt, std::ios::binary | std::ios::trunc).write(bytes.data(), size / 2); }
+  expect_refused("corrupt or truncated");
+  // Garbage.
+  { std::ofstream(ckpt, std::ios::binary | std::ios::trunc) << "not a checkpoint at all"; }
+  expect_refused("corrupt or truncated");
+  // Missing.
+  fs::remove(ckpt);
+  expect_refused("does not exist");
+  { std::ofstream(ckpt, std::ios::binary | std::ios::trunc).write(bytes.data(), size); }
+
+  // Another scenario in config.toml.
+  RunConfig changed = tiny_run();
+  changed.scenario.obstacles[0].radius_m = 1.5;
+  const std::string original_config = run_config_to_toml(read_run_config(dir));
+  { std::ofstream(dir / kConfigFile) << run_config_to_toml(changed); }
+  expect_refused("another scenario");
+  // Another network shape.
+  changed = read_run_config(dir);
+  changed.scenario = tiny_run().scenario;
+  changed.train.hidden_sizes = {32, 16};
+  { std::ofstream(dir / kConfigFile) << run_config_to_toml(changed); }
+  expect_refused("another shape");
+  // Restored, it resumes.
+  { std::ofstream(dir / kConfigFile) << original_config; }
+  EXPECT_EQ(resume_run(dir, TrainOptions{std::nullopt, 6, true}).episodes, 6);
+  EXPECT_THROW(resume_run(fresh_dir("nowhere"), quiet()), std::runtime_error);
+  EXPECT_THROW(LearnedPolicy::load(fresh_dir("nowhere2")), std::runtime_error);
+}
+
+TEST(TrainerTest, NonFiniteLossStopsWithTheStepAndKeepsTheCheckpoint) {
+  const fs::path dir = fresh_dir("nan");
+  RunConfig run = tiny_run();
+  run.train.reward_scale = 1e38;  // rewards overflow float: the critic loss becomes inf
+  run.train.checkpoint_every = 1;
+  try {
+    train_new_run(run, dir, quiet());
+    ADD_FAILURE() << "training went on with a non-finite loss";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("at update 1"));
+    EXPECT_THAT(e.what(), HasSubstr("env step"));
+  }
+  EXPECT_TRUE(fs::exists(dir / kCheckpointFile));  // from episode 1, before updates began
+  EXPECT_NO_THROW(LearnedPolicy::load(dir));
+}
+
+}  // namespace
+}  // namespace auvtrack::rl
