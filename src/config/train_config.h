@@ -22,6 +22,11 @@ struct TrainConfig {
   int threads = 2;               // learner threads (1 or 2; results do not depend on it)
   double gamma = 0.99;           // β of Algorithm 1
   double reward_scale = 1.0;     // rewards are multiplied by this before learning
+  // Learner-side shaping: the collision term R3 counts this many times in the learning
+  // reward (1 = the scenario's reward as is). The success metric fails an AUV for the rest
+  // of the episode after one contact, which Eq. 13's −5 per step barely reflects. The env's
+  // reported rewards and returns are never changed. Team rewards only.
+  double collision_penalty_multiplier = 1.0;
   // Arena exit ends the episode (NOTES §4); true = still bootstrap from the last state
   // when learning, so that leaving cannot look like an escape from negative rewards.
   bool bootstrap_on_arena_exit = true;

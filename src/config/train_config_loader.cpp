@@ -54,6 +54,7 @@ num_envs = 1                    # vectorized env copies, in [1, 4096]
 threads = 2                     # learner threads, 1 or 2 (results do not depend on it)
 gamma = 0.99                    # β, Table I: discount factor, in (0, 1)
 reward_scale = 1.0              # rewards are multiplied by this before learning, > 0
+collision_penalty_multiplier = 1.0 # R3 counts this many times in the learning reward, >= 1
 bootstrap_on_arena_exit = false # SAC's usual: the end of an episode is terminal
 grad_clip_norm = 0.0            # max global gradient norm per network (0 = off), >= 0
 checkpoint_every = 10           # episodes between checkpoints, >= 1
@@ -130,6 +131,7 @@ void read_train_fields(TableReader& t, TrainConfig& c) {
   t.read("threads", c.threads);
   t.read("gamma", c.gamma);
   t.read("reward_scale", c.reward_scale);
+  t.read("collision_penalty_multiplier", c.collision_penalty_multiplier);
   t.read("bootstrap_on_arena_exit", c.bootstrap_on_arena_exit);
   t.read("grad_clip_norm", c.grad_clip_norm);
   t.read("checkpoint_every", c.checkpoint_every);
@@ -202,6 +204,11 @@ void check_train(const TrainConfig& c, const Checker& check) {
     check.fail("train.gamma", fmt::format("must be in (0, 1) (got {})", c.gamma));
   }
   check.positive("train.reward_scale", c.reward_scale);
+  check.finite("train.collision_penalty_multiplier", c.collision_penalty_multiplier);
+  if (c.collision_penalty_multiplier < 1.0) {
+    check.fail("train.collision_penalty_multiplier",
+               fmt::format("must be >= 1 (got {})", c.collision_penalty_multiplier));
+  }
   check.non_negative("train.grad_clip_norm", c.grad_clip_norm);
   check.at_least("train.checkpoint_every", c.checkpoint_every, 1);
 
@@ -401,6 +408,7 @@ toml::table train_config_to_table(const TrainConfig& c) {
       {"threads", c.threads},
       {"gamma", c.gamma},
       {"reward_scale", c.reward_scale},
+      {"collision_penalty_multiplier", c.collision_penalty_multiplier},
       {"bootstrap_on_arena_exit", c.bootstrap_on_arena_exit},
       {"grad_clip_norm", c.grad_clip_norm},
       {"checkpoint_every", c.checkpoint_every},

@@ -11,7 +11,7 @@ namespace auvtrack {
 namespace {
 // Elements before the per-other-AUV and per-obstacle blocks (see observation_labels()).
 constexpr int kOwnObservationSize = 11;
-constexpr int kPerOtherAuv = 2;
+constexpr int kPerOtherAuv = 3;
 constexpr int kPerObstacle = 3;
 }  // namespace
 
@@ -40,6 +40,7 @@ std::vector<std::string> TrackingEnv::observation_labels() const {
   for (int k = 1; k < num_auvs_; ++k) {
     labels.push_back(fmt::format("auv+{}_rel_x", k));
     labels.push_back(fmt::format("auv+{}_rel_y", k));
+    labels.push_back(fmt::format("auv+{}_clearance", k));
   }
   for (std::size_t b = 0; b < model_.scenario.obstacles.size(); ++b) {
     labels.push_back(fmt::format("obstacle{}_rel_x", b));
@@ -181,7 +182,11 @@ void TrackingEnv::write_observations(float* out) const {
     put(inv_speed * frame(me.current_mps));
     for (int k = 1; k < num_auvs_; ++k) {
       const VehicleState& other = world_.auvs[(i + k) % num_auvs_];
-      put(inv_scale * frame(other.position_m - me.position_m));
+      const Vec2 rel = other.position_m - me.position_m;
+      put(inv_scale * frame(rel));
+      // Clearance squashed on the standoff scale: resolves the 0.1 m contact distance that
+      // position_scale alone would flatten to 0.005.
+      *o++ = static_cast<float>(std::tanh((norm(rel) - 2.0 * s.auv.safety_radius_m) / r0));
     }
     for (const Obstacle& b : s.obstacles) {
       const Vec2 rel = b.centre_m - me.position_m;

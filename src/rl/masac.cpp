@@ -45,6 +45,12 @@ Masac::Masac(const TrainConfig& config, int num_agents, int observation_size, in
       critic_parameters, torch::optim::AdamOptions(config.critic_lr));
   alpha_optimizer_ = std::make_unique<torch::optim::Adam>(
       std::vector<torch::Tensor>{log_alpha_}, torch::optim::AdamOptions(config.alpha_lr));
+  if (config.threads >= 2) {
+    pool_ = std::make_unique<ThreadPool>(2);
+    // OpenMP's thread count is per thread: give the worker torch's setting (1), or each of
+    // its ops would fan out over both cores and fight the other half of the update.
+    pool_->parallel_for(2, [](int, int) { at::init_num_threads(); });
+  }
 }
 
 torch::Tensor Masac::act(const torch::Tensor& observations, bool explore) {
@@ -62,10 +68,14 @@ UpdateStats Masac::update(const ReplayBatch& batch) {
   const torch::Tensor alpha = log_alpha_.exp().detach();
 
   UpdateStats critic_stats, actor_stats;
-  if (config_.threads >= 2) {
-    std::thread critic_thread([&] { critic_stats = update_critics(batch, next_noise, alpha); });
-    actor_stats = update_actor_and_alpha(batch, noise);
-    critic_thread.join();
+  if (pool_) {
+    pool_->parallel_for(2, [&](int half, int) {
+      if (half == 0) {
+        actor_stats = update_actor_and_alpha(batch, noise);
+      } else {
+        critic_stats = update_critics(batch, next_noise, alpha);
+      }
+    });
   } else {
     critic_stats = update_critics(batch, next_noise, alpha);
     actor_stats = update_actor_and_alpha(batch, noise);

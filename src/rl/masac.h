@@ -4,9 +4,9 @@
 #pragma once
 
 #include <memory>
-#include <thread>
 
 #include "config/train_config.h"
+#include "core/thread_pool.h"
 #include "rl/agent.h"
 
 namespace auvtrack::rl {
@@ -45,6 +45,7 @@ class Masac final : public OffPolicyAgent {
   CentralCritic q1_mirror_, q2_mirror_;
   torch::Tensor log_alpha_;  // [L]
   std::unique_ptr<torch::optim::Adam> actor_optimizer_, critic_optimizer_, alpha_optimizer_;
+  std::unique_ptr<ThreadPool> pool_;  // 2 threads when config.threads = 2: critic ∥ actor
 };
 
 }  // namespace auvtrack::rl

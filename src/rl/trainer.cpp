@@ -135,9 +135,13 @@ void OffPolicyRun::store_transitions(const std::vector<float>& previous_observat
   std::vector<float> terminals(n);
   std::vector<float> next(buffers_.observations.size());
   for (int k = 0; k < n; ++k) {
+    // Extra collision shaping (team rewards only, checked at start): R3 counted m times.
+    const double shaping = (run_.train.collision_penalty_multiplier - 1.0) *
+                           run_.scenario.reward.weight_collision *
+                           buffers_.reward_terms[k * kNumRewardTerms + 2];
     for (int h = 0; h < reward_heads_; ++h) {
-      rewards[k * reward_heads_ + h] =
-          static_cast<float>(run_.train.reward_scale * buffers_.rewards[k * agents + h]);
+      rewards[k * reward_heads_ + h] = static_cast<float>(
+          run_.train.reward_scale * (buffers_.rewards[k * agents + h] + shaping));
     }
     const bool done = buffers_.terminations[k] > 0.0f || buffers_.truncations[k] > 0.0f;
     const float* next_obs = done ? &buffers_.final_observations[k * obs_stride]
@@ -364,6 +368,16 @@ TrainSummary OffPolicyRun::train(const TrainOptions& options, bool resumed) {
   return summary;
 }
 
+// Settings of the train config that only make sense with some scenarios.
+void check_compatible(const RunConfig& run) {
+  if (run.train.collision_penalty_multiplier != 1.0 &&
+      run.scenario.reward.mode != RewardMode::kTeam) {
+    throw std::invalid_argument(
+        "train.collision_penalty_multiplier needs reward.mode = \"team\" (the per-agent "
+        "collision terms are not separated in individual mode)");
+  }
+}
+
 }  // namespace
 
 void request_stop() { g_stop_requested.store(true); }
@@ -380,6 +394,7 @@ TrainSummary train_new_run(RunConfig run, const std::filesystem::path& run_dir,
   if (options.total_steps) run.train.total_steps = *options.total_steps;
   if (options.episodes) run.train.episodes = *options.episodes;
   validate_train_config(run.train);
+  check_compatible(run);
   if (run.train.algorithm == Algorithm::kMappo) {
     throw std::invalid_argument("mappo is not available yet");
   }
@@ -403,6 +418,7 @@ TrainSummary resume_run(const std::filesystem::path& run_dir, const TrainOptions
   if (options.total_steps) run.train.total_steps = *options.total_steps;
   if (options.episodes) run.train.episodes = *options.episodes;
   validate_train_config(run.train);
+  check_compatible(run);
   torch::manual_seed(static_cast<std::uint64_t>(derive_seed(run.seed, 0x696e6974ULL)));
   OffPolicyRun loop(run, run_dir);
   loop.load_checkpoint();

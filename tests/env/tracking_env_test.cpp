@@ -42,7 +42,7 @@ double reward_with_auvs_at(std::vector<Vec2> starts, RewardTerms* terms = nullpt
 TEST(TrackingEnvTest, SizesFollowTheScenario) {
   TrackingEnv env(three_auvs());
   EXPECT_EQ(env.num_agents(), 3);
-  EXPECT_EQ(env.observation_size(), 11 + 2 * 2 + 3);
+  EXPECT_EQ(env.observation_size(), 11 + 3 * 2 + 3);
   EXPECT_EQ(static_cast<int>(env.observation_labels().size()), env.observation_size());
   EXPECT_EQ(env.state_size(), 4 + 4 * 3 + 1);
 }
