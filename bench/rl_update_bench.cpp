@@ -1,4 +1,4 @@
-// MASAC gradient updates per second on `paper`-shaped batches (3 agents, 20 observations,
+// MASAC gradient updates per second on `paper`-shaped batches (3 agents, 22 observations,
 // batch 256) for hidden widths 64 and 256 and 1 or 2 learner threads, with the GFLOP/s
 // achieved counted from the layer shapes (forward 2·B·in·out; backward twice that).
 #include <benchmark/benchmark.h>
@@ -10,7 +10,7 @@
 namespace auvtrack::rl {
 namespace {
 
-constexpr int kAgents = 3, kObs = 20, kBatch = 256;
+constexpr int kAgents = 3, kObs = 22, kBatch = 256;
 
 // FLOPs of one forward pass of an MLP over `rows` rows.
 double mlp_flops(int rows, int in, int width, int out) {

@@ -74,7 +74,7 @@ struct Obstacle {
 
 enum class RewardMode {
   kTeam,        // every agent gets R(t) of Eq. 15 (the paper's)
-  kIndividual,  // agent i gets −d_i + R2_i + R3_i + Σ_j R4_ij (pairs that contain i)
+  kIndividual,  // agent i gets −d_i + R2_i + R3_i + ½Σ_j R4_ij: its share, Σ shares = Eq. 15
 };
 
 // Eq. 11–15 with the NOTES §2 readings.

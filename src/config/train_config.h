@@ -11,6 +11,12 @@ namespace auvtrack {
 
 enum class Algorithm { kMasac, kMaddpg, kMappo };
 
+// What the learner optimises (the env's reported rewards never change).
+enum class RewardDecomposition {
+  kScenario,  // the scenario's reward as given: one team head, or per-agent in individual mode
+  kPerAgent,  // each agent's share of Eq. 15 (TrackingEnv::reward_shares), one critic head each
+};
+
 struct TrainConfig {
   std::string preset = "tuned";  // the preset this config started from (informational)
   Algorithm algorithm = Algorithm::kMasac;
@@ -27,6 +33,7 @@ struct TrainConfig {
   // of the episode after one contact, which Eq. 13's −5 per step barely reflects. The env's
   // reported rewards and returns are never changed. Team rewards only.
   double collision_penalty_multiplier = 1.0;
+  RewardDecomposition reward_decomposition = RewardDecomposition::kScenario;
   // Arena exit ends the episode (NOTES §4); true = still bootstrap from the last state
   // when learning, so that leaving cannot look like an escape from negative rewards.
   bool bootstrap_on_arena_exit = true;

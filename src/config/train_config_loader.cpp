@@ -29,6 +29,11 @@ constexpr std::array<EnumName<Algorithm>, 3> kAlgorithms{{
     {"mappo", Algorithm::kMappo},
 }};
 
+constexpr std::array<EnumName<RewardDecomposition>, 2> kDecompositions{{
+    {"scenario", RewardDecomposition::kScenario},
+    {"per-agent", RewardDecomposition::kPerAgent},
+}};
+
 // ---------------------------------------------------------------------------------------------
 // Presets (TOML text, read by the same code as user files)
 
@@ -55,6 +60,7 @@ threads = 2                     # learner threads, 1 or 2 (results do not depend
 gamma = 0.99                    # β, Table I: discount factor, in (0, 1)
 reward_scale = 1.0              # rewards are multiplied by this before learning, > 0
 collision_penalty_multiplier = 1.0 # R3 counts this many times in the learning reward, >= 1
+reward_decomposition = "scenario"  # "scenario" (Eq. 15 team reward) | "per-agent" (shares)
 bootstrap_on_arena_exit = false # SAC's usual: the end of an episode is terminal
 grad_clip_norm = 0.0            # max global gradient norm per network (0 = off), >= 0
 checkpoint_every = 10           # episodes between checkpoints, >= 1
@@ -132,6 +138,7 @@ void read_train_fields(TableReader& t, TrainConfig& c) {
   t.read("gamma", c.gamma);
   t.read("reward_scale", c.reward_scale);
   t.read("collision_penalty_multiplier", c.collision_penalty_multiplier);
+  t.read("reward_decomposition", c.reward_decomposition, kDecompositions);
   t.read("bootstrap_on_arena_exit", c.bootstrap_on_arena_exit);
   t.read("grad_clip_norm", c.grad_clip_norm);
   t.read("checkpoint_every", c.checkpoint_every);
@@ -409,6 +416,7 @@ toml::table train_config_to_table(const TrainConfig& c) {
       {"gamma", c.gamma},
       {"reward_scale", c.reward_scale},
       {"collision_penalty_multiplier", c.collision_penalty_multiplier},
+      {"reward_decomposition", name_of(kDecompositions, c.reward_decomposition)},
       {"bootstrap_on_arena_exit", c.bootstrap_on_arena_exit},
       {"grad_clip_norm", c.grad_clip_norm},
       {"checkpoint_every", c.checkpoint_every},

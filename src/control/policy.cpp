@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "control/lgvf.h"
+
 namespace auvtrack {
 
 void StraightPolicy::act(const TrackingEnv&, std::span<double> yaw_rates_radps) {
@@ -20,13 +22,14 @@ void RandomPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps
 }
 
 const std::vector<std::string>& builtin_policy_names() {
-  static const std::vector<std::string> names = {"straight", "random"};
+  static const std::vector<std::string> names = {"straight", "random", "lgvf"};
   return names;
 }
 
-std::unique_ptr<Policy> make_builtin_policy(const std::string& name, const Scenario&) {
+std::unique_ptr<Policy> make_builtin_policy(const std::string& name, const Scenario& scenario) {
   if (name == "straight") return std::make_unique<StraightPolicy>();
   if (name == "random") return std::make_unique<RandomPolicy>();
+  if (name == "lgvf") return std::make_unique<LgvfPolicy>(scenario);
   throw std::invalid_argument(fmt::format("unknown policy '{}' (choose one of: {})", name,
                                           fmt::join(builtin_policy_names(), ", ")));
 }

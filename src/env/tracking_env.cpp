@@ -10,7 +10,7 @@ namespace auvtrack {
 
 namespace {
 // Elements before the per-other-AUV and per-obstacle blocks (see observation_labels()).
-constexpr int kOwnObservationSize = 11;
+constexpr int kOwnObservationSize = 13;
 constexpr int kPerOtherAuv = 3;
 constexpr int kPerObstacle = 3;
 }  // namespace
@@ -29,14 +29,16 @@ TrackingEnv::TrackingEnv(Scenario scenario) : model_(std::move(scenario)) {
   rewards_.assign(num_auvs_, 0.0);
   in_contact_.assign(num_auvs_, 0);
   formation_of_auv_.assign(num_auvs_, 0.0);
+  reward_shares_.assign(num_auvs_, 0.0);
+  collision_terms_.assign(num_auvs_, 0.0);
   reset(0);
 }
 
 std::vector<std::string> TrackingEnv::observation_labels() const {
-  std::vector<std::string> labels = {"target_rel_x", "target_rel_y", "standoff_error",
-                                     "target_vel_x", "target_vel_y", "heading_cos",
-                                     "heading_sin",  "own_vel_x",    "own_vel_y",
-                                     "current_x",    "current_y"};
+  std::vector<std::string> labels = {
+      "target_rel_x", "target_rel_y", "target_bearing_x", "target_bearing_y", "standoff_error",
+      "target_vel_x", "target_vel_y", "heading_cos",      "heading_sin",      "own_vel_x",
+      "own_vel_y",    "current_x",    "current_y"};
   for (int k = 1; k < num_auvs_; ++k) {
     labels.push_back(fmt::format("auv+{}_rel_x", k));
     labels.push_back(fmt::format("auv+{}_rel_y", k));
@@ -55,6 +57,8 @@ void TrackingEnv::reset(std::uint64_t seed) {
   terminated_ = false;
   truncated_ = false;
   std::fill(rewards_.begin(), rewards_.end(), 0.0);
+  std::fill(reward_shares_.begin(), reward_shares_.end(), 0.0);
+  std::fill(collision_terms_.begin(), collision_terms_.end(), 0.0);
   terms_ = {};
   metrics_.reset(model_.scenario);
   compute_geometry();
@@ -142,12 +146,15 @@ void TrackingEnv::compute_rewards() {
     terms_.approach -= d;                                          // Eq. 11
     terms_.follow += r2;
     terms_.collision += r3;
-    if (r.mode == RewardMode::kIndividual) {
-      rewards_[i] = -r.weight_approach * d + r.weight_follow * r2 + r.weight_collision * r3 +
-                    r.weight_formation * formation_of[i];
-    }
+    // Agent i's share: its own terms and half of each pair it belongs to, so that the
+    // shares add up to Eq. 15 exactly.
+    reward_shares_[i] = -r.weight_approach * d + r.weight_follow * r2 + r.weight_collision * r3 +
+                        0.5 * r.weight_formation * formation_of[i];
+    collision_terms_[i] = r3;
   }
-  if (r.mode == RewardMode::kTeam) {
+  if (r.mode == RewardMode::kIndividual) {
+    std::copy(reward_shares_.begin(), reward_shares_.end(), rewards_.begin());
+  } else {
     // Eq. 15: one team reward for every agent.
     const double team = r.weight_approach * terms_.approach + r.weight_follow * terms_.follow +
                         r.weight_collision * terms_.collision +
@@ -174,7 +181,11 @@ void TrackingEnv::write_observations(float* out) const {
       *o++ = static_cast<float>(v.x);
       *o++ = static_cast<float>(v.y);
     };
-    put(inv_scale * frame(target.position_m - me.position_m));
+    const Vec2 to_target = frame(target.position_m - me.position_m);
+    put(inv_scale * to_target);
+    // Unit bearing: the steering quantity, order 1 at every range (at the standoff circle
+    // the relative position is only r0/s = 0.1).
+    put(distance_[i] > 1e-9 ? (1.0 / distance_[i]) * to_target : Vec2{1.0, 0.0});
     *o++ = static_cast<float>(std::tanh((distance_[i] - r0) / r0));
     put(inv_speed * frame(target.ground_velocity_mps));
     put({c, sn});

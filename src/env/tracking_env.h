@@ -50,6 +50,11 @@ class TrackingEnv {
   void write_state(float* out) const;                           // [state_size]
   std::span<const double> rewards() const { return rewards_; }  // one per agent
   const RewardTerms& reward_terms() const { return terms_; }
+  // Each agent's share of Eq. 15 (own R1, R2, R3 terms and half of each R4 pair it is in,
+  // weighted); the shares sum to the team reward. `individual` mode rewards are these.
+  std::span<const double> reward_shares() const { return reward_shares_; }
+  // R3_i of each agent (unweighted, Eq. 13).
+  std::span<const double> collision_terms() const { return collision_terms_; }
   bool terminated() const { return terminated_; }  // left the arena (or collision if set)
   bool truncated() const { return truncated_; }    // reached max_decisions
   bool done() const { return terminated_ || truncated_; }
@@ -73,7 +78,9 @@ class TrackingEnv {
   std::vector<double> pair_distance_;  // d_ij, i < j
   std::vector<double> rewards_;
   std::vector<unsigned char> in_contact_;  // per AUV, for the metrics
-  std::vector<double> formation_of_auv_;   // Σ_j R4_ij per AUV (individual rewards)
+  std::vector<double> formation_of_auv_;   // Σ_j R4_ij per AUV
+  std::vector<double> reward_shares_;
+  std::vector<double> collision_terms_;
   RewardTerms terms_;
   bool terminated_ = false;
   bool truncated_ = false;

@@ -7,9 +7,10 @@
 namespace auvtrack {
 
 VectorEnvBuffers OwnedVectorEnvBuffers::view() {
-  return {observations.data(), states.data(),      rewards.data(),
-          terminations.data(), truncations.data(), final_observations.data(),
-          final_states.data(), reward_terms.data()};
+  return {observations.data(),   states.data(),       rewards.data(),
+          terminations.data(),   truncations.data(),  final_observations.data(),
+          final_states.data(),   reward_terms.data(), reward_shares.data(),
+          collision_terms.data()};
 }
 
 VectorEnv::VectorEnv(const Scenario& scenario, int num_envs, std::uint64_t seed, int num_threads) {
@@ -42,6 +43,8 @@ OwnedVectorEnvBuffers VectorEnv::allocate_buffers() const {
   b.terminations.assign(n, 0.0f);
   b.truncations.assign(n, 0.0f);
   b.reward_terms.assign(n * kNumRewardTerms, 0.0f);
+  b.reward_shares.assign(n * num_agents(), 0.0f);
+  b.collision_terms.assign(n * num_agents(), 0.0f);
   return b;
 }
 
@@ -113,6 +116,16 @@ void VectorEnv::step(const float* actions) {
       env.step(std::span<const float>(actions + static_cast<std::ptrdiff_t>(k) * agents, agents));
       const std::span<const double> r = env.rewards();
       for (int i = 0; i < agents; ++i) buffers_.rewards[k * agents + i] = static_cast<float>(r[i]);
+      if (buffers_.reward_shares) {
+        for (int i = 0; i < agents; ++i) {
+          buffers_.reward_shares[k * agents + i] = static_cast<float>(env.reward_shares()[i]);
+        }
+      }
+      if (buffers_.collision_terms) {
+        for (int i = 0; i < agents; ++i) {
+          buffers_.collision_terms[k * agents + i] = static_cast<float>(env.collision_terms()[i]);
+        }
+      }
       if (buffers_.reward_terms) {
         const RewardTerms& t = env.reward_terms();
         float* out = buffers_.reward_terms + static_cast<std::ptrdiff_t>(k) * kNumRewardTerms;

@@ -25,12 +25,14 @@ struct VectorEnvBuffers {
   float* final_observations = nullptr;  // [N, L, observation_size] last obs of an ended episode
   float* final_states = nullptr;        // [N, state_size] (optional: may be null)
   float* reward_terms = nullptr;        // [N, 4] R1..R4 team sums (optional: may be null)
+  float* reward_shares = nullptr;       // [N, L] each agent's share of Eq. 15 (optional)
+  float* collision_terms = nullptr;     // [N, L] R3_i of each agent (optional)
 };
 
 // Owns buffers of the right size, for callers that do not bring their own.
 struct OwnedVectorEnvBuffers {
   std::vector<float> observations, states, rewards, terminations, truncations, final_observations,
-      final_states, reward_terms;
+      final_states, reward_terms, reward_shares, collision_terms;
   VectorEnvBuffers view();
 };
 

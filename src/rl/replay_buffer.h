@@ -1,7 +1,7 @@
 // Preallocated ring buffer of joint transitions for the off-policy learners (MASAC, MADDPG).
 // One row = (o [L, obs], a [L, A], r [heads], o' [L, obs], terminal). For `paper` with
-// 3 agents, 20 observations and a team reward a row is (2·60 + 3 + 1 + 1)·4 = 500 bytes,
-// so 1e6 transitions take 500 MB (bytes_per_transition() tells for any shape).
+// 3 agents, 22 observations and a team reward a row is (2·66 + 3 + 1 + 1)·4 = 548 bytes,
+// so 1e6 transitions take 548 MB (bytes_per_transition() tells for any shape).
 #pragma once
 
 #include <torch/torch.h>

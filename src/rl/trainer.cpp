@@ -27,6 +27,12 @@ namespace {
 
 std::atomic<bool> g_stop_requested{false};
 
+// One team critic head (Eq. 15) unless the learner or the scenario splits the reward.
+bool learns_team_reward(const RunConfig& run) {
+  return run.train.reward_decomposition == RewardDecomposition::kScenario &&
+         run.scenario.reward.mode == RewardMode::kTeam;
+}
+
 extern "C" void handle_stop_signal(int) { g_stop_requested.store(true); }
 
 std::unique_ptr<OffPolicyAgent> make_agent(const RunConfig& run, const TrackingEnv& env,
@@ -54,7 +60,7 @@ class OffPolicyRun {
         dir_(std::move(dir)),
         venv_(run_.scenario, run_.train.num_envs, run_.seed, 1),
         buffers_(venv_.allocate_buffers()),
-        reward_heads_(run_.scenario.reward.mode == RewardMode::kTeam ? 1 : venv_.num_agents()),
+        reward_heads_(learns_team_reward(run_) ? 1 : venv_.num_agents()),
         agent_(make_agent(run_, venv_.env(0), reward_heads_)),
         replay_(run_.train.buffer_size, venv_.num_agents(), venv_.observation_size(), 1,
                 reward_heads_),
@@ -135,13 +141,20 @@ void OffPolicyRun::store_transitions(const std::vector<float>& previous_observat
   std::vector<float> terminals(n);
   std::vector<float> next(buffers_.observations.size());
   for (int k = 0; k < n; ++k) {
-    // Extra collision shaping (team rewards only, checked at start): R3 counted m times.
-    const double shaping = (run_.train.collision_penalty_multiplier - 1.0) *
-                           run_.scenario.reward.weight_collision *
-                           buffers_.reward_terms[k * kNumRewardTerms + 2];
-    for (int h = 0; h < reward_heads_; ++h) {
-      rewards[k * reward_heads_ + h] = static_cast<float>(
-          run_.train.reward_scale * (buffers_.rewards[k * agents + h] + shaping));
+    // Collision shaping: R3 counted m times (m = 1: the scenario's reward unchanged).
+    const double extra =
+        (run_.train.collision_penalty_multiplier - 1.0) * run_.scenario.reward.weight_collision;
+    const float* shares = &buffers_.reward_shares[k * agents];
+    const float* r3 = &buffers_.collision_terms[k * agents];
+    if (reward_heads_ == 1) {
+      rewards[k] = static_cast<float>(
+          run_.train.reward_scale *
+          (buffers_.rewards[k * agents] + extra * buffers_.reward_terms[k * kNumRewardTerms + 2]));
+    } else {
+      for (int i = 0; i < agents; ++i) {
+        rewards[k * agents + i] =
+            static_cast<float>(run_.train.reward_scale * (shares[i] + extra * r3[i]));
+      }
     }
     const bool done = buffers_.terminations[k] > 0.0f || buffers_.truncations[k] > 0.0f;
     const float* next_obs = done ? &buffers_.final_observations[k * obs_stride]
@@ -368,16 +381,6 @@ TrainSummary OffPolicyRun::train(const TrainOptions& options, bool resumed) {
   return summary;
 }
 
-// Settings of the train config that only make sense with some scenarios.
-void check_compatible(const RunConfig& run) {
-  if (run.train.collision_penalty_multiplier != 1.0 &&
-      run.scenario.reward.mode != RewardMode::kTeam) {
-    throw std::invalid_argument(
-        "train.collision_penalty_multiplier needs reward.mode = \"team\" (the per-agent "
-        "collision terms are not separated in individual mode)");
-  }
-}
-
 }  // namespace
 
 void request_stop() { g_stop_requested.store(true); }
@@ -394,7 +397,6 @@ TrainSummary train_new_run(RunConfig run, const std::filesystem::path& run_dir,
   if (options.total_steps) run.train.total_steps = *options.total_steps;
   if (options.episodes) run.train.episodes = *options.episodes;
   validate_train_config(run.train);
-  check_compatible(run);
   if (run.train.algorithm == Algorithm::kMappo) {
     throw std::invalid_argument("mappo is not available yet");
   }
@@ -418,7 +420,6 @@ TrainSummary resume_run(const std::filesystem::path& run_dir, const TrainOptions
   if (options.total_steps) run.train.total_steps = *options.total_steps;
   if (options.episodes) run.train.episodes = *options.episodes;
   validate_train_config(run.train);
-  check_compatible(run);
   torch::manual_seed(static_cast<std::uint64_t>(derive_seed(run.seed, 0x696e6974ULL)));
   OffPolicyRun loop(run, run_dir);
   loop.load_checkpoint();

@@ -78,6 +78,7 @@ void ExpectSameTrain(const TrainConfig& e, const TrainConfig& a) {
   ExpectSame(e.reward_scale, a.reward_scale, "reward_scale");
   ExpectSame(e.collision_penalty_multiplier, a.collision_penalty_multiplier,
              "collision_penalty_multiplier");
+  EXPECT_EQ(e.reward_decomposition, a.reward_decomposition);
   EXPECT_EQ(e.bootstrap_on_arena_exit, a.bootstrap_on_arena_exit);
   ExpectSame(e.grad_clip_norm, a.grad_clip_norm, "grad_clip_norm");
   EXPECT_EQ(e.checkpoint_every, a.checkpoint_every);
@@ -125,6 +126,7 @@ TrainConfig UnusualTrainConfig() {
   c.gamma = 0.1 + 0.2;
   c.reward_scale = 1.0 / 3.0;
   c.collision_penalty_multiplier = 7.5;
+  c.reward_decomposition = RewardDecomposition::kPerAgent;
   c.bootstrap_on_arena_exit = false;
   c.grad_clip_norm = 1e-300;
   c.checkpoint_every = 3;
@@ -268,7 +270,7 @@ TEST(TrainConfigRoundTrip, EveryFieldAndAwkwardDoublesReadBackExactly) {
   const std::map<std::string, std::string> unusual = Values(text);
   const std::map<std::string, std::string> defaults = Values(train_config_to_toml(TrainConfig{}));
   ASSERT_EQ(unusual.size(), defaults.size());
-  EXPECT_EQ(unusual.size(), 37u);  // `base` and the 36 keys of [train]
+  EXPECT_EQ(unusual.size(), 38u);  // `base` and the 37 keys of [train]
   for (const auto& [key, value] : defaults) {
     ASSERT_TRUE(unusual.contains(key)) << key;
     EXPECT_NE(unusual.at(key), value) << key;
@@ -290,7 +292,7 @@ TEST(TrainConfigRoundTrip, WritesBaseThenTheTrainTableWithShortDoubles) {
 
 TEST(TrainConfigRoundTrip, TableHasEveryFieldAndThePreset) {
   const toml::table table = train_config_to_table(UnusualTrainConfig());
-  EXPECT_EQ(table.size(), 37u);
+  EXPECT_EQ(table.size(), 38u);
   EXPECT_EQ(table["preset"].value<std::string>(), "paper");
   EXPECT_EQ(table["algorithm"].value<std::string>(), "mappo");
   EXPECT_EQ(table["total_steps"].value<std::int64_t>(), 9000000000123);
@@ -502,8 +504,10 @@ constexpr ErrorCase kErrorCases[] = {
     {"GammaOne", "[train]\ngamma = 1\n", "cfg.toml:2:", "train.gamma", "must be in (0, 1) (got 1)"},
     {"GammaNegative", "[train]\ngamma = -0.5\n", "cfg.toml:2:", "train.gamma",
      "must be in (0, 1) (got -0.5)"},
-    {"CollisionMultiplierBelowOne", "[train]\ncollision_penalty_multiplier = 0.5\n", "cfg.toml:2:",
-     "train.collision_penalty_multiplier", ">= 1"},
+    {"UnknownDecomposition", "[train]\nreward_decomposition = \"team\"\n",
+     "cfg.toml:2:", "train.reward_decomposition", "per-agent"},
+    {"CollisionMultiplierBelowOne", "[train]\ncollision_penalty_multiplier = 0.5\n",
+     "cfg.toml:2:", "train.collision_penalty_multiplier", ">= 1"},
     {"RewardScaleZero", "[train]\nreward_scale = 0\n", "cfg.toml:2:", "train.reward_scale",
      "must be > 0 (got 0)"},
     {"GradClipNegative", "[train]\ngrad_clip_norm = -1.0\n", "cfg.toml:2:", "train.grad_clip_norm",

@@ -42,7 +42,7 @@ double reward_with_auvs_at(std::vector<Vec2> starts, RewardTerms* terms = nullpt
 TEST(TrackingEnvTest, SizesFollowTheScenario) {
   TrackingEnv env(three_auvs());
   EXPECT_EQ(env.num_agents(), 3);
-  EXPECT_EQ(env.observation_size(), 11 + 3 * 2 + 3);
+  EXPECT_EQ(env.observation_size(), 13 + 3 * 2 + 3);
   EXPECT_EQ(static_cast<int>(env.observation_labels().size()), env.observation_size());
   EXPECT_EQ(env.state_size(), 4 + 4 * 3 + 1);
 }
@@ -111,8 +111,11 @@ TEST(TrackingEnvTest, IndividualRewardsSplitTheTerms) {
   env.step(std::span<const double>(a));
   const RewardTerms& t = env.reward_terms();
   const double r2_0 = -6.0 * 1.0 + 24.0 * 1.0 - 25.0;
-  EXPECT_NEAR(env.rewards()[0], -1.0 + r2_0 + t.formation, 1e-6);
-  EXPECT_NEAR(env.rewards()[1], -3.0 + t.formation, 1e-6);
+  EXPECT_NEAR(env.rewards()[0], -1.0 + r2_0 + 0.5 * t.formation, 1e-6);
+  EXPECT_NEAR(env.rewards()[1], -3.0 + 0.5 * t.formation, 1e-6);
+  // The shares add up to the team reward of Eq. 15.
+  EXPECT_NEAR(env.rewards()[0] + env.rewards()[1],
+              t.approach + t.follow + t.collision + t.formation, 1e-9);
 }
 
 TEST(TrackingEnvTest, ObservationIsScaledAndInTheBodyFrame) {
@@ -125,9 +128,11 @@ TEST(TrackingEnvTest, ObservationIsScaledAndInTheBodyFrame) {
   // Target at world (−4, 0) relative; facing +y, world −x is the body frame's left (+y).
   EXPECT_NEAR(obs[0], 0.0, 1e-6);
   EXPECT_NEAR(obs[1], 4.0 / 20.0, 1e-6);
-  EXPECT_NEAR(obs[2], std::tanh(1.0), 1e-6);  // (d − r0)/r0 = 1
-  EXPECT_NEAR(obs[5], 0.0, 1e-6);             // cos φ
-  EXPECT_NEAR(obs[6], 1.0, 1e-6);             // sin φ
+  EXPECT_NEAR(obs[2], 0.0, 1e-6);  // unit bearing: to port
+  EXPECT_NEAR(obs[3], 1.0, 1e-6);
+  EXPECT_NEAR(obs[4], std::tanh(1.0), 1e-6);  // (d − r0)/r0 = 1
+  EXPECT_NEAR(obs[7], 0.0, 1e-6);             // cos φ
+  EXPECT_NEAR(obs[8], 1.0, 1e-6);             // sin φ
   for (float v : obs) EXPECT_LE(std::abs(v), 2.0f);
 
   s.observation.frame = ObservationFrame::kWorld;

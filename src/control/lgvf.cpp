@@ -1,0 +1,356 @@
+#include "control/lgvf.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+namespace auvtrack {
+namespace lgvf {
+
+Vec2 guidance_field(Vec2 relative_m, double radius_m, double direction) {
+  const double x = relative_m.x, y = relative_m.y;
+  const double r2 = x * x + y * y;
+  const double r = std::sqrt(r2);
+  if (r == 0.0) return {1.0, 0.0};
+  const double rd2 = radius_m * radius_m;
+  const double k = -1.0 / (r * (r2 + rd2));
+  const double cross = 2.0 * direction * r * radius_m;
+  return {k * (x * (r2 - rd2) + cross * y), k * (y * (r2 - rd2) - cross * x)};
+}
+
+std::optional<double> speed_along(Vec2 base, Vec2 dir, double speed) {
+  // |base + α·dir|² = speed² with |dir| = 1: α² + 2pα + q = 0.
+  const double p = dot(base, dir);
+  const double q = norm_squared(base) - speed * speed;
+  const double disc = p * p - q;
+  if (disc < 0.0) return std::nullopt;
+  const double root = -p + std::sqrt(disc);
+  if (root < 0.0) return std::nullopt;
+  return root;
+}
+
+double wrap_angle(double a) {
+  a = std::remainder(a, 2.0 * kPi);  // [−π, π]
+  return a <= -kPi ? a + 2.0 * kPi : a;
+}
+
+}  // namespace lgvf
+
+namespace {
+
+Vec2 normalized_or(Vec2 a, Vec2 fallback) {
+  const double n = norm(a);
+  return n > 1e-12 ? (1.0 / n) * a : fallback;
+}
+
+double positive_mod_2pi(double a) {
+  double m = std::fmod(a, 2.0 * kPi);
+  if (m < 0.0) m += 2.0 * kPi;
+  return m >= 2.0 * kPi ? 0.0 : m;
+}
+
+}  // namespace
+
+LgvfPolicy::LgvfPolicy(const Scenario& scenario, LgvfGains gains) : gains_(gains) {
+  if (gains_.orbit_direction != 1.0 && gains_.orbit_direction != -1.0) {
+    throw std::invalid_argument(
+        fmt::format("lgvf: orbit_direction must be +1 or -1 (got {})", gains_.orbit_direction));
+  }
+  const auto require_non_negative = [](double value, const char* name) {
+    if (!(value >= 0.0) || !std::isfinite(value)) {
+      throw std::invalid_argument(
+          fmt::format("lgvf: {} must be finite and >= 0 (got {})", name, value));
+    }
+  };
+  require_non_negative(gains_.spread_gain_m_per_rad, "spread_gain_m_per_rad");
+  require_non_negative(gains_.radius_modulation_m, "radius_modulation_m");
+  require_non_negative(gains_.band_margin_m, "band_margin_m");
+  require_non_negative(gains_.approach_widening, "approach_widening");
+  if (gains_.approach_widening >= 1.0) {
+    throw std::invalid_argument("lgvf: approach_widening must be < 1");
+  }
+  require_non_negative(gains_.obstacle_influence_m, "obstacle_influence_m");
+  require_non_negative(gains_.obstacle_margin_m, "obstacle_margin_m");
+  require_non_negative(gains_.obstacle_push, "obstacle_push");
+  require_non_negative(gains_.auv_repulsion_distance_m, "auv_repulsion_distance_m");
+  require_non_negative(gains_.auv_repulsion_gain, "auv_repulsion_gain");
+  require_non_negative(gains_.wall_influence_m, "wall_influence_m");
+  require_non_negative(gains_.wall_margin_m, "wall_margin_m");
+  require_non_negative(gains_.wall_reverse_distance_m, "wall_reverse_distance_m");
+  if (!std::isfinite(gains_.heading_feedforward)) {
+    throw std::invalid_argument("lgvf: heading_feedforward must be finite");
+  }
+  if (!std::isfinite(gains_.heading_gain_per_s)) {
+    throw std::invalid_argument("lgvf: heading_gain_per_s must be finite");
+  }
+
+  standoff_ = scenario.reward.standoff_radius_m;
+  band_outer_ = scenario.success.band_outer_m;
+  heading_gain_ =
+      gains_.heading_gain_per_s > 0.0 ? gains_.heading_gain_per_s : 1.0 / scenario.decision_dt_s();
+  radius_low_ = std::max(standoff_ - gains_.radius_modulation_m,
+                         scenario.success.band_inner_m + gains_.band_margin_m);
+  radius_high_ = std::min(standoff_ + gains_.radius_modulation_m,
+                          scenario.success.band_outer_m - gains_.band_margin_m);
+  if (radius_low_ > standoff_ || radius_high_ < standoff_) {
+    // r0 outside the (shrunk) band: no room for modulation inside it.
+    radius_low_ = radius_high_ = standoff_;
+  }
+  if (!std::isfinite(gains_.wall_lane_offset_m)) {
+    throw std::invalid_argument("lgvf: wall_lane_offset_m must be finite");
+  }
+  lane_offset_ = gains_.wall_lane_offset_m > 0.0
+                     ? gains_.wall_lane_offset_m
+                     : scenario.auv.speed_mps / std::max(std::abs(scenario.auv.yaw_rate_min_radps),
+                                                         std::abs(scenario.auv.yaw_rate_max_radps));
+}
+
+void LgvfPolicy::reset(const TrackingEnv& env, std::uint64_t) {
+  const std::size_t n = static_cast<std::size_t>(env.num_agents());
+  radii_.assign(n, standoff_);
+  water_velocity_.assign(n, Vec2{});
+  desired_heading_.assign(n, 0.0);
+  outrun_.assign(n, 0);
+  direction_ = gains_.orbit_direction;
+  reversals_ = 0;
+  phase_.assign(n, 0.0);
+  order_.assign(n, 0);
+}
+
+void LgvfPolicy::compute_radii(const WorldState& w, bool lanes) {
+  const int n = static_cast<int>(w.auvs.size());
+  if (lanes) {
+    radii_.assign(n, std::clamp(standoff_ + direction_ * lane_offset_, radius_low_, radius_high_));
+    return;
+  }
+  radii_.assign(n, standoff_);
+  if (n < 2) return;
+  const double s = direction_;
+  phase_.resize(n);
+  order_.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const Vec2 rel = w.auvs[i].position_m - w.target.position_m;
+    // Phase measured along the orbit direction, in [0, 2π).
+    phase_[i] = positive_mod_2pi(s * std::atan2(rel.y, rel.x));
+  }
+  std::iota(order_.begin(), order_.end(), 0);
+  std::sort(order_.begin(), order_.end(), [&](int a, int b) {
+    return phase_[a] < phase_[b] || (phase_[a] == phase_[b] && a < b);
+  });
+  // gap_ahead of the k-th AUV in order; the gaps are ≥ 0 and add up to 2π.
+  const auto gap_ahead = [&](int k) {
+    const int i = order_[k];
+    const int j = order_[(k + 1) % n];
+    return k + 1 < n ? phase_[j] - phase_[i] : phase_[j] + 2.0 * kPi - phase_[i];
+  };
+  for (int k = 0; k < n; ++k) {
+    const double ahead = gap_ahead(k);
+    const double behind = gap_ahead((k + n - 1) % n);
+    const double r = standoff_ - gains_.spread_gain_m_per_rad * 0.5 * (ahead - behind);
+    // Outside the band the interval widens (never below r0/2): the spread starts on the
+    // approach, where it is free (success counts from first contact).
+    const int i = order_[k];
+    const double outside =
+        std::max(0.0, norm(w.auvs[i].position_m - w.target.position_m) - band_outer_);
+    const double widen = gains_.approach_widening * outside;
+    radii_[i] = std::clamp(r, std::max(0.5 * standoff_, radius_low_ - widen), radius_high_ + widen);
+  }
+}
+
+namespace {
+
+// The LGVF part of the command at one target-relative position.
+struct FieldCommand {
+  Vec2 field;              // unit field f
+  Vec2 water;              // w, the AUV's own velocity [m/s]
+  Vec2 relative_velocity;  // g − v_T [m/s]
+  bool outrun = false;     // no non-negative α: w = v·f
+};
+
+FieldCommand field_command(Vec2 relative_m, double radius_m, double direction, Vec2 b,
+                           double speed) {
+  FieldCommand cmd;
+  cmd.field = lgvf::guidance_field(relative_m, radius_m, direction);
+  if (const std::optional<double> alpha = lgvf::speed_along(b, cmd.field, speed)) {
+    cmd.water = b + *alpha * cmd.field;
+  } else {
+    cmd.water = speed * cmd.field;
+    cmd.outrun = true;
+  }
+  cmd.relative_velocity = cmd.water - b;  // w + c − v_T
+  return cmd;
+}
+
+double heading_of(Vec2 a) { return std::atan2(a.y, a.x); }
+
+// Bends the unit ground direction d away from a surface whose inward (free-side) unit normal
+// is `out`, at the given clearance. Returns whether d changed.
+bool avoid_surface(Vec2 out, double clearance, double influence, double margin, double push,
+                   double tie_sign, Vec2& d) {
+  if (clearance >= influence) return false;
+  bool modified = false;
+  if (dot(d, out) < 0.0) {
+    const double span = influence - margin;
+    const double weight = span > 0.0 ? std::clamp((influence - clearance) / span, 0.0, 1.0) : 1.0;
+    Vec2 tangent{-out.y, out.x};
+    const double side = dot(tangent, d);
+    if (side < 0.0 || (side == 0.0 && tie_sign < 0.0)) tangent = -1.0 * tangent;
+    d = normalized_or((1.0 - weight) * d + weight * tangent, tangent);
+    modified = true;
+  }
+  if (clearance < margin && margin > 0.0 && push > 0.0) {
+    const double lack = (margin - clearance) / margin;
+    d = normalized_or(d + (push * lack) * out, out);
+    modified = true;
+  }
+  return modified;
+}
+
+// The four arena walls: inward normal and clearance of a point.
+struct Wall {
+  Vec2 inward;
+  double clearance;
+};
+std::array<Wall, 4> walls_at(double half_width, Vec2 p) {
+  return {Wall{{-1.0, 0.0}, half_width - p.x}, Wall{{1.0, 0.0}, half_width + p.x},
+          Wall{{0.0, -1.0}, half_width - p.y}, Wall{{0.0, 1.0}, half_width + p.y}};
+}
+
+}  // namespace
+
+bool LgvfPolicy::orbit_blocked(const WorldState& w, double half_width, double direction) const {
+  if (gains_.wall_reverse_distance_m <= 0.0) return false;
+  for (const VehicleState& auv : w.auvs) {
+    const Vec2 rel = auv.position_m - w.target.position_m;
+    const double r = norm(rel);
+    if (r == 0.0 || r > standoff_ + kOrbitNeighbourhoodM) continue;  // not orbiting yet
+    const Vec2 tangent = (direction / r) * Vec2{-rel.y, rel.x};
+    for (const Wall& wall : walls_at(half_width, auv.position_m)) {
+      if (wall.clearance < gains_.wall_reverse_distance_m &&
+          dot(tangent, wall.inward) < -kTowardWallCos) {
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+bool LgvfPolicy::target_near_wall(const WorldState& w, double half_width) const {
+  if (gains_.wall_reverse_distance_m <= 0.0) return false;
+  const double reach = standoff_ + kOrbitNeighbourhoodM + gains_.wall_reverse_distance_m;
+  for (const Wall& wall : walls_at(half_width, w.target.position_m)) {
+    if (wall.clearance < reach) return true;
+  }
+  return false;
+}
+
+void LgvfPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) {
+  const WorldState& w = env.world();
+  const Scenario& sc = env.scenario();
+  const CurrentField& field = env.model().current;
+  const int n = static_cast<int>(w.auvs.size());
+  if (static_cast<int>(radii_.size()) != n) reset(env, 0);
+
+  // Team orbit reversal at the arena edge.
+  const double h = sc.arena_half_width_m;
+  if (orbit_blocked(w, h, direction_) && !orbit_blocked(w, h, -direction_)) {
+    direction_ = -direction_;
+    ++reversals_;
+  }
+  compute_radii(w, target_near_wall(w, h));
+
+  const CurrentField::Snapshot snapshot = field.at(w.time_s);
+  const double v = sc.auv.speed_mps;
+  const double s = direction_;
+  const double dt = sc.decision_dt_s();
+  const Vec2 target_velocity = w.target.ground_velocity_mps;
+  const double auv_contact = 2.0 * sc.auv.safety_radius_m;
+
+  for (int i = 0; i < n; ++i) {
+    const VehicleState& auv = w.auvs[i];
+    const Vec2 q = auv.position_m;
+    const Vec2 rel = q - w.target.position_m;
+    const Vec2 c = field.drift(snapshot.velocity(q));
+
+    // 1–2. The field and g = v_T + α·f with |g − c| = v; b = v_T − c.
+    const Vec2 b = target_velocity - c;
+    const FieldCommand cmd = field_command(rel, radii_[i], s, b, v);
+    Vec2 water = cmd.water;
+    bool outrun = cmd.outrun;
+
+    // 3. Avoidance, on the ground direction.
+    Vec2 d = normalized_or(water + c, cmd.field);
+    bool modified = false;
+    for (const Obstacle& ob : sc.obstacles) {
+      const Vec2 offset = q - ob.centre_m;
+      const double clearance = norm(offset) - ob.radius_m - sc.auv.safety_radius_m;
+      modified |= avoid_surface(normalized_or(offset, Vec2{1.0, 0.0}), clearance,
+                                gains_.obstacle_influence_m, gains_.obstacle_margin_m,
+                                gains_.obstacle_push, s, d);
+    }
+    for (const Wall& wall : walls_at(h, q)) {
+      modified |= avoid_surface(wall.inward, wall.clearance, gains_.wall_influence_m,
+                                gains_.wall_margin_m, gains_.obstacle_push, s, d);
+    }
+    if (gains_.auv_repulsion_gain > 0.0) {
+      Vec2 push{};
+      const double span = gains_.auv_repulsion_distance_m - auv_contact;
+      for (int j = 0; j < n; ++j) {
+        if (j == i) continue;
+        const Vec2 offset = q - w.auvs[j].position_m;
+        const double dist = norm(offset);
+        if (dist >= gains_.auv_repulsion_distance_m) continue;
+        const double weight =
+            span > 0.0 ? std::clamp((gains_.auv_repulsion_distance_m - dist) / span, 0.0, 1.0)
+                       : 1.0;
+        push += weight * normalized_or(offset, Vec2{i < j ? 1.0 : -1.0, 0.0});
+      }
+      if (norm_squared(push) > 0.0) {
+        d = normalized_or(d + gains_.auv_repulsion_gain * push, d);
+        modified = true;
+      }
+    }
+    if (modified) {
+      // Ground speed σ along d with |σ·d − c| = v.
+      if (const std::optional<double> sigma = lgvf::speed_along(-1.0 * c, d, v)) {
+        water = *sigma * d - c;
+      } else {
+        water = v * d;
+        outrun = true;
+      }
+    }
+
+    // 4. Heading control with the feed-forward of the field's rotation over the decision
+    // (midpoint prediction of the relative motion, current and v_T held).
+    double feedforward = 0.0;
+    if (gains_.heading_feedforward != 0.0) {
+      const Vec2 mid = rel + (0.5 * dt) * cmd.relative_velocity;
+      const FieldCommand at_mid = field_command(mid, radii_[i], s, b, v);
+      const FieldCommand at_end =
+          field_command(rel + dt * at_mid.relative_velocity, radii_[i], s, b, v);
+      feedforward = gains_.heading_feedforward *
+                    lgvf::wrap_angle(heading_of(at_end.water) - heading_of(cmd.water)) / dt;
+    }
+    const double psi = heading_of(water);
+    double error = lgvf::wrap_angle(psi - auv.heading_rad);
+    if (std::abs(error) > kPi - kUturnWindowRad) {
+      // A U-turn (e.g. a reversal) moves the AUV 2·v/ω sideways: turn toward r_i's side.
+      const double r = norm(rel);
+      const Vec2 left{-std::sin(auv.heading_rad), std::cos(auv.heading_rad)};
+      const bool left_is_out = dot(left, rel) > 0.0;
+      const bool turn_left = (r < radii_[i]) == left_is_out;
+      error = turn_left ? std::abs(error) : -std::abs(error);
+    }
+    const double omega = heading_gain_ * error + feedforward;
+    yaw_rates_radps[i] = std::clamp(omega, sc.auv.yaw_rate_min_radps, sc.auv.yaw_rate_max_radps);
+    water_velocity_[i] = water;
+    desired_heading_[i] = psi;
+    outrun_[i] = outrun ? 1 : 0;
+  }
+}
+
+}  // namespace auvtrack
