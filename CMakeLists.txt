@@ -105,3 +105,81 @@ if(AUVTRACK_BUILD_BENCH)
     endif()
   endforeach()
 endif()
+
+# ============================================================================================
+# BEGIN Python bindings (python/; see python/README.md)
+# The pybind11 module auvtrack._auvtrack and the pure-Python package `auvtrack`, assembled in
+# <build>/python/auvtrack so that PYTHONPATH=<build>/python makes `import auvtrack` work.
+# Built with Debian's /usr/bin/python3 (its numpy and pybind11), never a pyenv interpreter
+# that happens to come first on PATH; pass -DPython3_EXECUTABLE=... to choose another.
+if(EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter of the bindings")
+endif()
+find_package(Python3 COMPONENTS Interpreter Development QUIET)
+if(Python3_FOUND)
+  find_package(pybind11 CONFIG QUIET)
+endif()
+if(Python3_FOUND AND pybind11_FOUND)
+  set(AUVTRACK_PYTHON_DEFAULT ON)
+else()
+  set(AUVTRACK_PYTHON_DEFAULT OFF)
+endif()
+option(AUVTRACK_BUILD_PYTHON "Build the Python bindings (needs pybind11-dev and python3-dev)"
+  ${AUVTRACK_PYTHON_DEFAULT})
+
+if(AUVTRACK_BUILD_PYTHON)
+  if(NOT (Python3_FOUND AND pybind11_FOUND))
+    message(FATAL_ERROR "AUVTRACK_BUILD_PYTHON=ON needs Python 3 (Interpreter, Development) and "
+      "pybind11 (apt install python3-dev pybind11-dev python3-numpy)")
+  endif()
+  set(AUVTRACK_PYTHON_PACKAGE_DIR ${CMAKE_CURRENT_BINARY_DIR}/python/auvtrack)
+
+  # The .py files are copied next to the module at build time.
+  file(GLOB AUVTRACK_PYTHON_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/auvtrack/*.py)
+  set(AUVTRACK_PYTHON_COPIES)
+  foreach(source ${AUVTRACK_PYTHON_FILES})
+    get_filename_component(name ${source} NAME)
+    add_custom_command(OUTPUT ${AUVTRACK_PYTHON_PACKAGE_DIR}/${name}
+      COMMAND ${CMAKE_COMMAND} -E copy_if_different ${source} ${AUVTRACK_PYTHON_PACKAGE_DIR}/${name}
+      DEPENDS ${source} VERBATIM)
+    list(APPEND AUVTRACK_PYTHON_COPIES ${AUVTRACK_PYTHON_PACKAGE_DIR}/${name})
+  endforeach()
+  add_custom_target(auvtrack_python_files ALL DEPENDS ${AUVTRACK_PYTHON_COPIES})
+
+  # pybind11's and Python's headers come through imported targets, i.e. as SYSTEM includes:
+  # their warnings stay out of -Werror. NO_EXTRAS: no LTO (GCC 12's LTO link of this module
+  # only adds false -Wstringop-overflow warnings and serial LTRANS time) and no strip.
+  pybind11_add_module(_auvtrack MODULE NO_EXTRAS python/src/module.cpp)
+  target_compile_options(_auvtrack PRIVATE ${AUVTRACK_WARNINGS})
+  target_compile_definitions(_auvtrack PRIVATE AUVTRACK_VERSION="${PROJECT_VERSION}")
+  if(TARGET auvtrack_rl)
+    target_link_libraries(_auvtrack PRIVATE auvtrack_rl)  # load_policy
+    target_compile_options(_auvtrack PRIVATE -Wno-pedantic)
+  else()
+    target_link_libraries(_auvtrack PRIVATE auvtrack_core)  # load_policy raises RuntimeError
+  endif()
+  # $<1:...> keeps multi-config generators from adding a per-config subdirectory.
+  set_target_properties(_auvtrack PROPERTIES LIBRARY_OUTPUT_DIRECTORY
+    "$<1:${AUVTRACK_PYTHON_PACKAGE_DIR}>")
+  add_dependencies(_auvtrack auvtrack_python_files)
+
+  # `cmake --install <build> --component python` puts the package into Python's site-packages
+  # (or -DAUVTRACK_PYTHON_INSTALL_DIR=...).
+  set(AUVTRACK_PYTHON_INSTALL_DIR "${Python3_SITEARCH}" CACHE PATH
+    "Directory that receives the auvtrack Python package on install")
+  install(TARGETS _auvtrack LIBRARY DESTINATION ${AUVTRACK_PYTHON_INSTALL_DIR}/auvtrack
+    COMPONENT python)
+  install(FILES ${AUVTRACK_PYTHON_FILES} DESTINATION ${AUVTRACK_PYTHON_INSTALL_DIR}/auvtrack
+    COMPONENT python)
+
+  if(AUVTRACK_BUILD_TESTS)
+    add_test(NAME python.auvtrack
+      COMMAND ${Python3_EXECUTABLE} -B -m unittest discover -v
+        -s ${CMAKE_CURRENT_SOURCE_DIR}/tests/python -p "test_*.py"
+      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(python.auvtrack PROPERTIES TIMEOUT 900 ENVIRONMENT
+      "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}/python;AUVTRACK_BIN=$<TARGET_FILE:auvtrack>;PYTHONDONTWRITEBYTECODE=1")
+  endif()
+endif()
+# END Python bindings
+# ============================================================================================

@@ -1,0 +1,276 @@
+"""The PettingZoo-style parallel environment over the C++ TrackingEnv."""
+
+from __future__ import annotations
+
+import numbers
+from collections.abc import Mapping
+
+import numpy as np
+
+from . import _auvtrack
+from ._render import draw_frame
+from .spaces import Box
+
+try:  # pragma: no cover - depends on the environment
+    from pettingzoo import ParallelEnv as _ParallelBase
+except ImportError:
+    _ParallelBase = object
+
+_MAX_SEED = 2**64 - 1
+_UNIT_BOUNDED = (
+    "standoff_error",
+    "heading_cos",
+    "heading_sin",
+    "target_bearing_x",  # unit vector
+    "target_bearing_y",
+)
+
+
+def check_seed(seed, what: str = "seed") -> int:
+    """`seed` as an int in [0, 2^64), or a clear error."""
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, numbers.Integral):
+        raise TypeError(f"{what} must be an int in [0, 2**64) or None (got {seed!r})")
+    seed = int(seed)
+    if not 0 <= seed <= _MAX_SEED:
+        raise ValueError(f"{what} must be in [0, 2**64) (got {seed})")
+    return seed
+
+
+def observation_bounds(labels, size):
+    """Per-element bounds: [-1, 1] for the tanh/cos/sin elements, unbounded otherwise (all
+    unbounded should the labels not describe `size` elements)."""
+    low = np.full(size, -np.inf, dtype=np.float32)
+    high = np.full(size, np.inf, dtype=np.float32)
+    if len(labels) != size:
+        return low, high
+    for j, name in enumerate(labels):
+        if name in _UNIT_BOUNDED or name.endswith("_clearance"):
+            low[j], high[j] = -1.0, 1.0
+    return low, high
+
+
+def float32_bounds(low, high, size):
+    """(low, high) as float32 arrays of `size` (gymnasium warns about float64 bounds)."""
+    return np.full(size, low, dtype=np.float32), np.full(size, high, dtype=np.float32)
+
+
+def scalar_action(agent: str, value) -> float:
+    """One agent's yaw rate from a scalar or a shape-(1,) array, checked."""
+    try:
+        a = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as e:
+        raise ValueError(
+            f"action of agent '{agent}' must be a number (yaw rate in rad/s), got {value!r}"
+        ) from e
+    if a.shape not in ((1,), ()):
+        raise ValueError(
+            f"action of agent '{agent}' must have shape (1,) (the yaw rate in rad/s), "
+            f"got shape {a.shape}"
+        )
+    yaw = float(a.reshape(()))
+    if not np.isfinite(yaw):
+        raise ValueError(f"action of agent '{agent}' is not finite ({yaw})")
+    return yaw
+
+
+class ParallelEnv(_ParallelBase):
+    """Cooperative multi-AUV target tracking with the PettingZoo parallel API.
+
+    Agents "auv0", "auv1", ... each choose a yaw rate [rad/s] in [ω_min, ω_max] (out-of-range
+    actions are clipped by the simulator). Every agent acts at every decision and the episode
+    ends for all of them at once (leaving the arena: termination; max_decisions: truncation),
+    after which ``agents`` is empty until ``reset()``.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "name": "auvtrack_v0", "is_parallelizable": True}
+
+    def __init__(self, scenario="paper", render_mode=None, render_size=512, **overrides):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array' (got {render_mode!r})")
+        self.render_mode = render_mode
+        size = int(render_size)
+        if size < 16:
+            raise ValueError(f"render_size must be >= 16 pixels (got {render_size})")
+        self._render_size = (size, size)
+        self._scenario = _auvtrack.make_scenario(scenario, overrides)
+        self._scenario_dict = None
+        self._env = _auvtrack.TrackingEnv(self._scenario)
+        count = self._env.num_agents
+        self.possible_agents = [f"auv{i}" for i in range(count)]
+        self.agents = []
+        self._labels = self._env.observation_labels()
+        low, high = observation_bounds(self._labels, self._env.observation_size)
+        self.observation_spaces = {
+            a: Box(low, high, dtype=np.float32) for a in self.possible_agents
+        }
+        yaw_low, yaw_high = float32_bounds(self._env.action_low, self._env.action_high, 1)
+        self.action_spaces = {
+            a: Box(yaw_low, yaw_high, dtype=np.float32) for a in self.possible_agents
+        }
+        self.state_space = Box(
+            *float32_bounds(-np.inf, np.inf, self._env.state_size), dtype=np.float32
+        )
+        self._seed_stream = np.random.default_rng()
+        self._episode_seed = None
+        self._trail = []
+
+    # -- PettingZoo API -------------------------------------------------------------------------
+
+    def observation_space(self, agent):
+        return self.observation_spaces[agent]
+
+    def action_space(self, agent):
+        return self.action_spaces[agent]
+
+    @property
+    def num_agents(self) -> int:
+        return len(self.agents)
+
+    @property
+    def max_num_agents(self) -> int:
+        return len(self.possible_agents)
+
+    @property
+    def unwrapped(self):
+        return self
+
+    def reset(self, seed=None, options=None):
+        """Starts an episode. reset(seed=s) runs episode seed s exactly (as `auvtrack simulate
+        --seed s`); reset() without a seed continues a stream seeded by the last given seed."""
+        if options is not None and not isinstance(options, Mapping):
+            raise TypeError(f"options must be a dict or None (got {type(options).__name__})")
+        if options:
+            raise ValueError(f"reset() takes no options (got {sorted(options)})")
+        if seed is not None:
+            episode_seed = check_seed(seed)
+            self._seed_stream = np.random.default_rng(episode_seed)
+        else:
+            episode_seed = int(self._seed_stream.integers(0, 2**63))
+        self._env.reset(episode_seed)
+        self._episode_seed = episode_seed
+        self.agents = list(self.possible_agents)
+        if self.render_mode == "rgb_array":
+            self._trail = [self._env.positions()]
+        observations = self._observations()
+        distances = self._env.distances_to_target()
+        infos = {
+            a: {"distance_to_target": float(distances[i]), "episode_seed": episode_seed}
+            for i, a in enumerate(self.agents)
+        }
+        return observations, infos
+
+    def step(self, actions):
+        if not self.agents:
+            raise RuntimeError(
+                "step() needs a running episode: call reset() first (the last one has ended)"
+                if self._episode_seed is not None
+                else "step() before reset(): call reset() first"
+            )
+        if not isinstance(actions, Mapping):
+            raise TypeError(
+                f"actions must be a dict {{agent: yaw rate}}, got {type(actions).__name__}"
+            )
+        unknown = [a for a in actions if a not in self.possible_agents]
+        if unknown:
+            raise KeyError(f"actions for unknown agents {unknown} (agents: {self.possible_agents})")
+        missing = [a for a in self.agents if a not in actions]
+        if missing:
+            raise KeyError(f"actions dict lacks the live agents {missing} (every agent must act)")
+        yaw = np.array([scalar_action(a, actions[a]) for a in self.agents], dtype=np.float64)
+        self._env.step(yaw)
+        if self.render_mode == "rgb_array":
+            self._trail.append(self._env.positions())
+
+        agents = self.agents
+        observations = self._observations()
+        reward_values = self._env.rewards()
+        rewards = {a: float(reward_values[i]) for i, a in enumerate(agents)}
+        terminated, truncated = self._env.terminated, self._env.truncated
+        terminations = {a: terminated for a in agents}
+        truncations = {a: truncated for a in agents}
+        distances = self._env.distances_to_target()
+        terms = self._env.reward_terms()
+        contacts = self._env.contacts()
+        step = self._env.decision_step
+        infos = {}
+        for i, a in enumerate(agents):
+            infos[a] = {
+                "distance_to_target": float(distances[i]),
+                "reward_terms": dict(terms),
+                "contact": {
+                    "auv": bool(contacts[i, 0]),
+                    "obstacle": bool(contacts[i, 1]),
+                    "target": bool(contacts[i, 2]),
+                },
+                "decision_step": step,
+            }
+        if terminated or truncated:
+            for i, a in enumerate(agents):
+                metrics = self._env.metrics()
+                infos[a]["episode"] = metrics
+                infos[a]["success"] = metrics["per_auv_success"][i]
+                infos[a]["episode_seed"] = self._episode_seed
+            self.agents = []
+        return observations, rewards, terminations, truncations, infos
+
+    def state(self) -> np.ndarray:
+        """Global state [state_size] float32: target position/velocity, AUV poses, time."""
+        return self._env.state()
+
+    def render(self) -> np.ndarray:
+        """The current frame as an H×W×3 uint8 array (trails when render_mode='rgb_array')."""
+        if self._scenario_dict is None:
+            self._scenario_dict = self._scenario.to_dict()
+        trail = self._trail if self.render_mode == "rgb_array" else None
+        return draw_frame(
+            self._scenario_dict,
+            self._env.target_position(),
+            self._env.positions(),
+            self._env.headings(),
+            trails=trail,
+            size=self._render_size,
+        )
+
+    def close(self) -> None:
+        self._trail = []
+
+    # -- extras ---------------------------------------------------------------------------------
+
+    @property
+    def scenario(self):
+        """The resolved auvtrack.Scenario (overrides applied)."""
+        return self._scenario
+
+    @property
+    def observation_labels(self):
+        """Names of the per-agent observation elements, in order."""
+        return list(self._labels)
+
+    @property
+    def episode_seed(self):
+        """Seed of the current episode (None before the first reset)."""
+        return self._episode_seed
+
+    def positions(self) -> np.ndarray:
+        """AUV positions [L, 2] in metres (float64, world frame)."""
+        return self._env.positions()
+
+    def headings(self) -> np.ndarray:
+        """AUV headings [L] in radians."""
+        return self._env.headings()
+
+    def target_position(self) -> np.ndarray:
+        return self._env.target_position()
+
+    def _observations(self):
+        obs = self._env.observations()  # a fresh [L, obs] float32 array every call
+        return {a: obs[i] for i, a in enumerate(self.possible_agents)}
+
+    def __repr__(self) -> str:
+        return f"<auvtrack.ParallelEnv {self._scenario.name!r}: {self.possible_agents}>"
+
+
+def parallel_env(scenario="paper", render_mode=None, **overrides) -> ParallelEnv:
+    """The PettingZoo parallel env: a preset name or TOML path (or Scenario), plus scenario
+    overrides as double-underscore TOML key paths, e.g. time__max_decisions=300."""
+    return ParallelEnv(scenario, render_mode=render_mode, **overrides)

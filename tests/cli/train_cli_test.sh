@@ -1,0 +1,98 @@
+#!/usr/bin/env bash
+# End-to-end checks of `auvtrack train` and `auvtrack eval` through the real executable.
+set -uo pipefail
+bin="$1"
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+expect_error() {  # expect_error "what" "stderr substring" cmd...
+  local what="$1" needle="$2"; shift 2
+  if "$@" >"$dir/out" 2>"$dir/err"; then fail "$what: exit 0"; return; fi
+  grep -qF -- "$needle" "$dir/err" || fail "$what: stderr lacks '$needle': $(cat "$dir/err")"
+}
+
+if ! "$bin" train --help >/dev/null 2>&1; then fail "train --help"; fi
+cat >"$dir/tiny.toml" <<'TOML'
+name = "tiny"
+[time]
+max_decisions = 30
+[auv]
+starts_m = [[4.0, 4.0], [4.0, 3.0]]
+TOML
+cat >"$dir/train.toml" <<'TOML'
+[train]
+hidden_sizes = [16, 16]
+batch_size = 16
+buffer_size = 5000
+warmup_steps = 20
+checkpoint_every = 1
+threads = 1
+TOML
+
+# A short run writes its files; eval reads them.
+"$bin" train --algo masac --scenario "$dir/tiny.toml" --config "$dir/train.toml" --seed 3 \
+  --out "$dir/run" --episodes 2 >"$dir/train.out" 2>"$dir/train.err" || fail "train exit: $(cat "$dir/train.err")"
+for f in config.toml metrics.csv checkpoint.pt policy.pt; do
+  [ -f "$dir/run/$f" ] || fail "run lacks $f"
+done
+[ "$(wc -l <"$dir/run/metrics.csv")" -eq 3 ] || fail "metrics.csv should have a header and 2 rows"
+grep -q '^seed = 3$' "$dir/run/config.toml" || fail "config.toml lacks the seed"
+grep -q '^\[scenario\]' "$dir/run/config.toml" || fail "config.toml lacks [scenario]"
+"$bin" eval --run "$dir/run" --episodes 3 --seed 5 --trajectory "$dir/ev.csv" >"$dir/eval.json" || fail "eval exit"
+for key in '"episodes":3' '"per_auv_success"' '"ci95"' '"system_success"' '"collisions"' '"formation_error"'; do
+  grep -qF "$key" "$dir/eval.json" || fail "eval JSON lacks $key"
+done
+[ "$(head -1 "$dir/ev.csv")" = "step,t,vehicle,x,y,heading" ] || fail "eval trajectory header"
+"$bin" eval --run "$dir/run" --episodes 3 --seed 5 >"$dir/eval2.json"
+cmp -s <(grep -o '"per_auv_success".*' "$dir/eval.json") <(grep -o '"per_auv_success".*' "$dir/eval2.json") \
+  || fail "eval is not deterministic"
+
+# Resume continues to a larger budget.
+"$bin" train --resume "$dir/run" --episodes 3 >/dev/null 2>&1 || fail "resume exit"
+[ "$(wc -l <"$dir/run/metrics.csv")" -eq 4 ] || fail "resume should add one row"
+
+# SIGINT: checkpoint, message, exit 0.
+cat >"$dir/long.toml" <<'TOML'
+[train]
+hidden_sizes = [16, 16]
+batch_size = 16
+buffer_size = 100000
+warmup_steps = 20
+checkpoint_every = 1000
+threads = 1
+TOML
+"$bin" train --scenario "$dir/tiny.toml" --config "$dir/long.toml" --seed 1 --out "$dir/sig" \
+  --episodes 100000 >/dev/null 2>"$dir/sig.err" &
+pid=$!
+for _ in $(seq 1 600); do
+  [ -f "$dir/sig/metrics.csv" ] && [ "$(wc -l <"$dir/sig/metrics.csv")" -ge 3 ] && break
+  sleep 0.1
+done
+kill -INT "$pid"
+wait "$pid"; rc=$?
+[ "$rc" -eq 0 ] || fail "SIGINT exit code $rc"
+grep -q "interrupted" "$dir/sig.err" || fail "SIGINT message missing: $(tail -2 "$dir/sig.err")"
+[ -f "$dir/sig/checkpoint.pt" ] || fail "SIGINT left no checkpoint"
+"$bin" train --resume "$dir/sig" --total-steps 1 >/dev/null 2>&1 || fail "resume after SIGINT"
+
+# Errors.
+expect_error "out exists" "already holds a run" "$bin" train --scenario "$dir/tiny.toml" --config "$dir/train.toml" --seed 3 --out "$dir/run"
+expect_error "resume + seed" "--seed cannot be combined" "$bin" train --resume "$dir/run" --seed 4
+expect_error "missing out" "--out" "$bin" train --scenario paper --seed 1
+expect_error "missing seed" "--seed" "$bin" train --scenario paper --out "$dir/x"
+expect_error "bad algo" "algo" "$bin" train --algo ppo --scenario paper --seed 1 --out "$dir/x"
+printf '[train]\ngamma = 1.5\n' >"$dir/bad.toml"
+expect_error "bad config" "train.gamma" "$bin" train --config "$dir/bad.toml" --seed 1 --out "$dir/x"
+[ -e "$dir/x" ] && fail "a failed train left a run directory"
+expect_error "resume nowhere" "does not exist" "$bin" train --resume "$dir/nowhere"
+expect_error "eval nowhere" "does not exist" "$bin" eval --run "$dir/nowhere"
+expect_error "eval both" "exactly one" "$bin" eval --run "$dir/run" --policy lgvf
+expect_error "eval neither" "exactly one" "$bin" eval
+printf 'garbage' >"$dir/run/policy.pt"
+expect_error "eval corrupt policy" "corrupt or truncated" "$bin" eval --run "$dir/run"
+"$bin" eval --policy lgvf --scenario paper --episodes 2 >"$dir/lgvf.json" || fail "eval lgvf"
+grep -qF '"policy":"lgvf"' "$dir/lgvf.json" || fail "eval lgvf JSON"
+
+if [ "$failures" -ne 0 ]; then echo "$failures failed"; exit 1; fi
+echo "train CLI: all checks passed"
