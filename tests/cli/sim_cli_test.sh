@@ -2,15 +2,7 @@
 # End-to-end checks of `auvtrack scenarios|field|simulate` through the real executable.
 set -uo pipefail
 bin="$1"
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-expect_error() {  # expect_error "what" "stderr substring" cmd...
-  local what="$1" needle="$2"; shift 2
-  if "$@" >"$dir/out" 2>"$dir/err"; then fail "$what: exit 0"; return; fi
-  grep -qF -- "$needle" "$dir/err" || fail "$what: stderr lacks '$needle': $(cat "$dir/err")"
-}
+source "$(dirname "$0")/common.sh"
 
 # scenarios
 "$bin" scenarios >"$dir/list" || fail "scenarios exit"
@@ -49,5 +41,4 @@ printf '[auv]\nstarts_m = [[1.0, 1.0]]\nspeed_mps = -1.0\n' >"$dir/bad.toml"
 expect_error "simulate bad scenario" "auv.speed_mps" "$bin" simulate --scenario "$dir/bad.toml" --policy random --seed 1 --out "$dir/t2.csv"
 [ -e "$dir/t2.csv" ] && fail "simulate left a trajectory behind after an error"
 
-if [ "$failures" -ne 0 ]; then echo "$failures failed"; exit 1; fi
-echo "sim CLI: all checks passed"
+finish "sim CLI"

@@ -2,15 +2,7 @@
 # End-to-end checks of `auvtrack train` and `auvtrack eval` through the real executable.
 set -uo pipefail
 bin="$1"
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
-failures=0
-fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
-expect_error() {  # expect_error "what" "stderr substring" cmd...
-  local what="$1" needle="$2"; shift 2
-  if "$@" >"$dir/out" 2>"$dir/err"; then fail "$what: exit 0"; return; fi
-  grep -qF -- "$needle" "$dir/err" || fail "$what: stderr lacks '$needle': $(cat "$dir/err")"
-}
+source "$(dirname "$0")/common.sh"
 
 if ! "$bin" train --help >/dev/null 2>&1; then fail "train --help"; fi
 cat >"$dir/tiny.toml" <<'TOML'
@@ -94,5 +86,4 @@ expect_error "eval corrupt policy" "corrupt or truncated" "$bin" eval --run "$di
 "$bin" eval --policy lgvf --scenario paper --episodes 2 >"$dir/lgvf.json" || fail "eval lgvf"
 grep -qF '"policy":"lgvf"' "$dir/lgvf.json" || fail "eval lgvf JSON"
 
-if [ "$failures" -ne 0 ]; then echo "$failures failed"; exit 1; fi
-echo "train CLI: all checks passed"
+finish "train CLI"
