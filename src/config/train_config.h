@@ -20,20 +20,20 @@ enum class RewardDecomposition {
 struct TrainConfig {
   std::string preset = "tuned";  // the preset this config started from (informational)
   Algorithm algorithm = Algorithm::kMasac;
-  std::vector<int> hidden_sizes = {256, 256};  // per hidden layer, actors and critics
+  std::vector<int> hidden_sizes = {64, 64};  // per hidden layer, actors and critics
   bool shared_actor = true;                    // one actor for all agents (+ one-hot agent index)
   int episodes = 500;            // stop after this many finished episodes (N of Table I)
   std::int64_t total_steps = 0;  // also stop after this many env decisions (0 = no limit)
   int num_envs = 1;              // vectorized env copies (the paper: 1)
   int threads = 2;               // learner threads (1 or 2; results do not depend on it)
-  double gamma = 0.99;           // β of Algorithm 1
-  double reward_scale = 1.0;     // rewards are multiplied by this before learning
+  double gamma = 0.95;           // β of Algorithm 1 (Table I: 0.99; see docs/training.md)
+  double reward_scale = 0.1;     // rewards are multiplied by this before learning
   // Learner-side shaping: the collision term R3 counts this many times in the learning
   // reward (1 = the scenario's reward as is). The success metric fails an AUV for the rest
   // of the episode after one contact, which Eq. 13's −5 per step barely reflects. The env's
   // reported rewards and returns are never changed. Team rewards only.
-  double collision_penalty_multiplier = 1.0;
-  RewardDecomposition reward_decomposition = RewardDecomposition::kScenario;
+  double collision_penalty_multiplier = 5.0;
+  RewardDecomposition reward_decomposition = RewardDecomposition::kPerAgent;
   // Arena exit ends the episode (NOTES §4); true = still bootstrap from the last state
   // when learning, so that leaving cannot look like an escape from negative rewards.
   bool bootstrap_on_arena_exit = true;
@@ -42,8 +42,8 @@ struct TrainConfig {
 
   // Off-policy (MASAC, MADDPG).
   double tau = 0.005;  // Polyak rate of the target networks
-  double actor_lr = 3e-4;
-  double critic_lr = 3e-4;
+  double actor_lr = 1e-3;
+  double critic_lr = 1e-3;
   std::int64_t buffer_size = 1000000;
   int batch_size = 256;
   int warmup_steps = 5000;        // env decisions with uniform random actions first

@@ -17,6 +17,7 @@
 #include "env/vector_env.h"
 #include "rl/learned_policy.h"
 #include "rl/maddpg.h"
+#include "rl/mappo.h"
 #include "rl/masac.h"
 #include "rl/run_files.h"
 #include "rl/torch_threads.h"
@@ -398,7 +399,7 @@ TrainSummary train_new_run(RunConfig run, const std::filesystem::path& run_dir,
   if (options.episodes) run.train.episodes = *options.episodes;
   validate_train_config(run.train);
   if (run.train.algorithm == Algorithm::kMappo) {
-    throw std::invalid_argument("mappo is not available yet");
+    return train_mappo_new_run(run, run_dir, options.force_plain_progress, g_stop_requested);
   }
   if (std::filesystem::exists(run_dir / kConfigFile)) {
     throw std::runtime_error(
@@ -420,6 +421,9 @@ TrainSummary resume_run(const std::filesystem::path& run_dir, const TrainOptions
   if (options.total_steps) run.train.total_steps = *options.total_steps;
   if (options.episodes) run.train.episodes = *options.episodes;
   validate_train_config(run.train);
+  if (run.train.algorithm == Algorithm::kMappo) {
+    return resume_mappo_run(run, run_dir, options.force_plain_progress, g_stop_requested);
+  }
   torch::manual_seed(static_cast<std::uint64_t>(derive_seed(run.seed, 0x696e6974ULL)));
   OffPolicyRun loop(run, run_dir);
   loop.load_checkpoint();

@@ -126,7 +126,7 @@ TrainConfig UnusualTrainConfig() {
   c.gamma = 0.1 + 0.2;
   c.reward_scale = 1.0 / 3.0;
   c.collision_penalty_multiplier = 7.5;
-  c.reward_decomposition = RewardDecomposition::kPerAgent;
+  c.reward_decomposition = RewardDecomposition::kScenario;
   c.bootstrap_on_arena_exit = false;
   c.grad_clip_norm = 1e-300;
   c.checkpoint_every = 3;

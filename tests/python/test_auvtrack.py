@@ -597,7 +597,8 @@ class LoadPolicyTest(unittest.TestCase):
         self.assertEqual(batch.shape, (4, 3))
         self.assertEqual(batch.dtype, np.float32)
         for k in range(4):
-            np.testing.assert_array_equal(batch[k], policy(obs[k]))
+            # A batch of 4 and a batch of 1 take different GEMM paths: equal up to rounding.
+            np.testing.assert_allclose(batch[k], policy(obs[k]), rtol=1e-5, atol=1e-6)
         low, high = venv.action_space.low[0], venv.action_space.high[0]
         self.assertTrue(np.all((batch >= low) & (batch <= high)))
         venv.step(batch)

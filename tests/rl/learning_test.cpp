@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
 
 #include "control/policy.h"
 #include "eval/evaluate.h"
@@ -39,7 +40,8 @@ struct Outcome {
   double learned_success, random_success, learned_return, random_return;
 };
 
-Outcome train_and_compare(Algorithm algorithm, const std::string& name) {
+Outcome train_and_compare(Algorithm algorithm, const std::string& name,
+                          const std::function<void(TrainConfig&)>& tune = {}) {
   RunConfig run;
   run.scenario = easy_scenario();
   run.train.algorithm = algorithm;
@@ -53,6 +55,7 @@ Outcome train_and_compare(Algorithm algorithm, const std::string& name) {
   run.train.threads = 2;
   run.train.actor_lr = run.train.critic_lr = 1e-3;
   run.seed = 1;
+  if (tune) tune(run.train);
   const fs::path dir = fs::temp_directory_path() / ("auvtrack_learning_" + name);
   fs::remove_all(dir);
   train_new_run(run, dir, TrainOptions{std::nullopt, std::nullopt, true});
@@ -71,7 +74,24 @@ TEST(LearningTest, MasacClearlyBeatsRandomOnAnEasyScenario) {
 }
 
 TEST(LearningTest, MaddpgClearlyBeatsRandomOnAnEasyScenario) {
-  const Outcome o = train_and_compare(Algorithm::kMaddpg, "maddpg");
+  const Outcome o = train_and_compare(Algorithm::kMaddpg, "maddpg", [](TrainConfig& c) {
+    c.episodes = 150;
+    c.noise_decay_steps = 20000;  // explore early, then refine: the episodes are short here
+  });
+  EXPECT_GT(o.learned_success, o.random_success + 0.3)
+      << "learned " << o.learned_success << " random " << o.random_success;
+  EXPECT_GT(o.learned_return, o.random_return);
+}
+
+// On-policy: more env decisions than the off-policy learners, but they are cheap.
+TEST(LearningTest, MappoClearlyBeatsRandomOnAnEasyScenario) {
+  const Outcome o = train_and_compare(Algorithm::kMappo, "mappo", [](TrainConfig& c) {
+    c.episodes = 300;
+    c.rollout_steps = 1000;
+    c.ppo_epochs = 10;
+    c.minibatches = 4;
+    c.ppo_lr = 1e-3;
+  });
   EXPECT_GT(o.learned_success, o.random_success + 0.3)
       << "learned " << o.learned_success << " random " << o.random_success;
   EXPECT_GT(o.learned_return, o.random_return);
