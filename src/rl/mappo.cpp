@@ -17,6 +17,7 @@
 #include "core/progress.h"
 #include "env/vector_env.h"
 #include "rl/checkpoint.h"
+#include "rl/episode_log.h"
 #include "rl/learned_policy.h"
 #include "rl/run_files.h"
 
@@ -220,8 +221,6 @@ bool learns_team_reward(const RunConfig& run) {
          run.scenario.reward.mode == RewardMode::kTeam;
 }
 
-constexpr const char* kStatColumns[] = {"alpha", "critic_loss", "actor_loss", "q_mean", "entropy"};
-
 // Everything of one MAPPO run that lives between steps.
 class MappoRun {
  public:
@@ -235,21 +234,16 @@ class MappoRun {
                reward_heads_, derive_seed(run_.seed, 0x6167656e74ULL)),  // "agent"
         rollout_(run_.train.rollout_steps, venv_.num_envs(), venv_.num_agents(),
                  venv_.observation_size(), venv_.state_size(), reward_heads_),
-        episode_stats_(run_.train.num_envs) {
+        log_(dir_ / kMetricsFile, venv_.num_envs(), venv_.num_agents()) {
     venv_.bind(buffers_.view());
     venv_.reset();
   }
 
   TrainSummary train(bool force_plain_progress, const std::atomic<bool>& stop);
   void load_checkpoint();
-  void write_metrics_header();
+  void write_metrics_header() { log_.write_header(); }
 
  private:
-  struct EpisodeStats {
-    double return_sum = 0.0;
-    double terms[kNumRewardTerms] = {0, 0, 0, 0};
-  };
-
   torch::Tensor observations_tensor() {
     return torch::from_blob(buffers_.observations.data(),
                             {venv_.num_envs(), venv_.num_agents(), venv_.observation_size()},
@@ -278,11 +272,8 @@ class MappoRun {
   int episodes_ = 0;
   double wall_offset_s_ = 0.0;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
-  std::vector<EpisodeStats> episode_stats_;
+  EpisodeLog log_;
   UpdateStats last_stats_;  // means of the most recent update cycle
-  std::int64_t steps_at_last_row_ = 0;
-  double wall_at_last_row_ = 0.0;
-  std::ofstream metrics_;
 };
 
 double MappoRun::wall_s() const {
@@ -374,41 +365,10 @@ void MappoRun::update() {
   rollout_.clear();
 }
 
-void MappoRun::write_metrics_header() {
-  std::ostringstream header;
-  header << "episode,env_steps,updates,return,r_approach,r_follow,r_collision,r_formation";
-  for (int i = 0; i < venv_.num_agents(); ++i) header << ",success_auv" << i;
-  header << ",system_success,collisions,formation_error,left_arena";
-  for (const char* name : kStatColumns) header << "," << name;
-  header << ",steps_per_s,wall_s\n";
-  write_file_atomically(dir_ / kMetricsFile, header.str());
-}
-
 void MappoRun::finish_episode(int k) {
-  const EpisodeMetrics& m = *venv_.finished_episode(k);
-  EpisodeStats& e = episode_stats_[k];
   ++episodes_;
-  const double wall = wall_s();
-  const double rate = (env_steps_ - steps_at_last_row_) / std::max(1e-9, wall - wall_at_last_row_);
-  steps_at_last_row_ = env_steps_;
-  wall_at_last_row_ = wall;
-  int collisions = 0;
-  for (int c : m.collisions) collisions += c;
-  std::string row = fmt::format("{},{},{},{},{},{},{},{}", episodes_, env_steps_, updates_,
-                                e.return_sum, e.terms[0], e.terms[1], e.terms[2], e.terms[3]);
-  for (double s : m.per_auv_success) row += fmt::format(",{}", s);
-  row +=
-      fmt::format(",{},{},{},{}", m.system_success, collisions,
-                  std::isfinite(m.formation_error_m) ? fmt::format("{}", m.formation_error_m) : "",
-                  m.left_arena ? 1 : 0);
-  for (const char* name : kStatColumns) {
-    const auto it = last_stats_.find(name);
-    row += it == last_stats_.end() ? "," : fmt::format(",{}", it->second);
-  }
-  row += fmt::format(",{:.1f},{:.2f}\n", rate, wall);
-  metrics_ << row;
-  metrics_.flush();
-  e = EpisodeStats{};
+  log_.finish(k, *venv_.finished_episode(k), episodes_, env_steps_, updates_, last_stats_,
+              wall_s());
 }
 
 void MappoRun::save_checkpoint() {
@@ -504,27 +464,16 @@ void MappoRun::load_checkpoint() {
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(fmt::format("checkpoint '{}': {}", path.string(), e.what()));
   }
-  steps_at_last_row_ = env_steps_;
-  wall_at_last_row_ = wall_offset_s_;
-
-  // metrics.csv keeps the header and the rows of the episodes the checkpoint covers.
-  std::ifstream in(dir_ / kMetricsFile);
-  std::string line, kept;
-  for (int k = 0; k <= episodes_ && std::getline(in, line); ++k) kept += line + "\n";
-  write_file_atomically(dir_ / kMetricsFile, kept);
+  log_.keep_rows(episodes_);
 }
 
 TrainSummary MappoRun::train(bool force_plain_progress, const std::atomic<bool>& stop) {
   const TrainConfig& c = run_.train;
   const int max_episodes = c.episodes;
   const std::int64_t max_steps = c.total_steps;
-  metrics_.open(dir_ / kMetricsFile, std::ios::app);
-  if (!metrics_)
-    throw std::runtime_error(fmt::format("cannot append to '{}'", (dir_ / kMetricsFile).string()));
+  log_.open(env_steps_, wall_offset_s_);
 
   ProgressReporter progress("episode", max_episodes, force_plain_progress);
-  double recent_success = 0.0;
-  bool have_recent = false;
   TrainSummary summary;
   start_ = std::chrono::steady_clock::now();
   while (episodes_ < max_episodes && (max_steps == 0 || env_steps_ < max_steps)) {
@@ -533,31 +482,17 @@ TrainSummary MappoRun::train(bool force_plain_progress, const std::atomic<bool>&
       break;
     }
     collect_step();
-    for (int k = 0; k < venv_.num_envs(); ++k) {
-      EpisodeStats& e = episode_stats_[k];
-      e.return_sum += buffers_.rewards[k * venv_.num_agents()];
-      for (int t = 0; t < kNumRewardTerms; ++t)
-        e.terms[t] += buffers_.reward_terms[k * kNumRewardTerms + t];
-    }
+    log_.add_step(buffers_);
     // The update runs as soon as the rollout is full, before this step's episode rows and
     // checkpoints: a checkpoint never holds a full rollout.
     if (rollout_.full()) update();
     for (int k = 0; k < venv_.num_envs(); ++k) {
       if (!venv_.finished_episode(k)) continue;
-      const EpisodeMetrics& m = *venv_.finished_episode(k);
-      double success = 0.0;
-      for (double s : m.per_auv_success) success += s / m.per_auv_success.size();
-      recent_success = have_recent ? 0.9 * recent_success + 0.1 * success : success;
-      have_recent = true;
       finish_episode(k);
       if (episodes_ % c.checkpoint_every == 0) save_checkpoint();
     }
     if (env_steps_ % 50 == 0 || !progress.interactive()) {
-      progress.update(episodes_,
-                      fmt::format("steps {} | {:.0f} steps/s | success(ema) {:.2f}", env_steps_,
-                                  (env_steps_ - steps_at_last_row_) /
-                                      std::max(1e-9, wall_s() - wall_at_last_row_),
-                                  recent_success));
+      progress.update(episodes_, log_.status(env_steps_, wall_s()));
     }
   }
   save_checkpoint();

@@ -15,6 +15,7 @@
 #include "core/atomic_file.h"
 #include "core/progress.h"
 #include "env/vector_env.h"
+#include "rl/episode_log.h"
 #include "rl/learned_policy.h"
 #include "rl/maddpg.h"
 #include "rl/mappo.h"
@@ -66,21 +67,16 @@ class OffPolicyRun {
         replay_(run_.train.buffer_size, venv_.num_agents(), venv_.observation_size(), 1,
                 reward_heads_),
         rng_(derive_seed(run_.seed, 0x7265706c6179ULL)),  // "replay"
-        episode_stats_(run_.train.num_envs) {
+        log_(dir_ / kMetricsFile, venv_.num_envs(), venv_.num_agents()) {
     venv_.bind(buffers_.view());
     venv_.reset();
   }
 
   TrainSummary train(const TrainOptions& options, bool resumed);
   void load_checkpoint();
-  void write_metrics_header();
+  void write_metrics_header() { log_.write_header(); }
 
  private:
-  struct EpisodeStats {
-    double return_sum = 0.0;
-    double terms[kNumRewardTerms] = {0, 0, 0, 0};
-  };
-
   void act(std::vector<float>& normalised, std::vector<float>& yaw_rates);
   void store_transitions(const std::vector<float>& previous_observations,
                          const std::vector<float>& normalised);
@@ -104,12 +100,9 @@ class OffPolicyRun {
   int episodes_ = 0;
   double wall_offset_s_ = 0.0;
   std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
-  std::vector<EpisodeStats> episode_stats_;
-  UpdateStats stat_sums_;
+  EpisodeLog log_;
+  UpdateStats stat_sums_;  // loss sums over the current episode's updates
   int stat_count_ = 0;
-  std::int64_t steps_at_last_row_ = 0;
-  double wall_at_last_row_ = 0.0;
-  std::ofstream metrics_;
 };
 
 double OffPolicyRun::wall_s() const {
@@ -192,47 +185,13 @@ void OffPolicyRun::run_updates() {
   }
 }
 
-void OffPolicyRun::write_metrics_header() {
-  std::ostringstream header;
-  header << "episode,env_steps,updates,return,r_approach,r_follow,r_collision,r_formation";
-  for (int i = 0; i < venv_.num_agents(); ++i) header << ",success_auv" << i;
-  header << ",system_success,collisions,formation_error,left_arena";
-  for (const char* name : {"alpha", "critic_loss", "actor_loss", "q_mean", "entropy"}) {
-    header << "," << name;
-  }
-  header << ",steps_per_s,wall_s\n";
-  write_file_atomically(dir_ / kMetricsFile, header.str());
-}
-
 void OffPolicyRun::finish_episode(int k) {
-  const EpisodeMetrics& m = *venv_.finished_episode(k);
-  EpisodeStats& e = episode_stats_[k];
   ++episodes_;
-  const double wall = wall_s();
-  const double rate = (env_steps_ - steps_at_last_row_) / std::max(1e-9, wall - wall_at_last_row_);
-  steps_at_last_row_ = env_steps_;
-  wall_at_last_row_ = wall;
-  int collisions = 0;
-  for (int c : m.collisions) collisions += c;
-  std::string row = fmt::format("{},{},{},{},{},{},{},{}", episodes_, env_steps_, updates_,
-                                e.return_sum, e.terms[0], e.terms[1], e.terms[2], e.terms[3]);
-  for (double s : m.per_auv_success) row += fmt::format(",{}", s);
-  row +=
-      fmt::format(",{},{},{},{}", m.system_success, collisions,
-                  std::isfinite(m.formation_error_m) ? fmt::format("{}", m.formation_error_m) : "",
-                  m.left_arena ? 1 : 0);
-  for (const char* name : {"alpha", "critic_loss", "actor_loss", "q_mean", "entropy"}) {
-    const auto it = stat_sums_.find(name);
-    row += it == stat_sums_.end() || stat_count_ == 0
-               ? ","
-               : fmt::format(",{}", it->second / stat_count_);
-  }
-  row += fmt::format(",{:.1f},{:.2f}\n", rate, wall);
-  metrics_ << row;
-  metrics_.flush();
+  UpdateStats means;
+  for (const auto& [name, sum] : stat_sums_) means[name] = sum / std::max(1, stat_count_);
+  log_.finish(k, *venv_.finished_episode(k), episodes_, env_steps_, updates_, means, wall_s());
   stat_sums_.clear();
   stat_count_ = 0;
-  e = EpisodeStats{};
 }
 
 void OffPolicyRun::save_checkpoint() {
@@ -308,29 +267,18 @@ void OffPolicyRun::load_checkpoint() {
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(fmt::format("checkpoint '{}': {}", path.string(), e.what()));
   }
-  steps_at_last_row_ = env_steps_;
-  wall_at_last_row_ = wall_offset_s_;
-
-  // metrics.csv keeps the header and the rows of the episodes the checkpoint covers.
-  std::ifstream in(dir_ / kMetricsFile);
-  std::string line, kept;
-  for (int k = 0; k <= episodes_ && std::getline(in, line); ++k) kept += line + "\n";
-  write_file_atomically(dir_ / kMetricsFile, kept);
+  log_.keep_rows(episodes_);
 }
 
 TrainSummary OffPolicyRun::train(const TrainOptions& options, bool resumed) {
   const TrainConfig& c = run_.train;
   const int max_episodes = options.episodes.value_or(c.episodes);
   const std::int64_t max_steps = options.total_steps.value_or(c.total_steps);
-  metrics_.open(dir_ / kMetricsFile, std::ios::app);
-  if (!metrics_)
-    throw std::runtime_error(fmt::format("cannot append to '{}'", (dir_ / kMetricsFile).string()));
+  log_.open(env_steps_, wall_offset_s_);
 
   const int n = venv_.num_envs() * venv_.num_agents();
   std::vector<float> normalised(n), yaw_rates(n), previous(buffers_.observations.size());
   ProgressReporter progress("episode", max_episodes, options.force_plain_progress);
-  double recent_success = 0.0;
-  bool have_recent = false;
   TrainSummary summary;
   start_ = std::chrono::steady_clock::now();
   (void)resumed;
@@ -345,29 +293,15 @@ TrainSummary OffPolicyRun::train(const TrainOptions& options, bool resumed) {
     env_steps_ += venv_.num_envs();
     agent_->on_env_steps(env_steps_);
     store_transitions(previous, normalised);
-    for (int k = 0; k < venv_.num_envs(); ++k) {
-      EpisodeStats& e = episode_stats_[k];
-      e.return_sum += buffers_.rewards[k * venv_.num_agents()];
-      for (int t = 0; t < kNumRewardTerms; ++t)
-        e.terms[t] += buffers_.reward_terms[k * kNumRewardTerms + t];
-    }
+    log_.add_step(buffers_);
     run_updates();
     for (int k = 0; k < venv_.num_envs(); ++k) {
       if (!venv_.finished_episode(k)) continue;
-      const EpisodeMetrics& m = *venv_.finished_episode(k);
-      double success = 0.0;
-      for (double s : m.per_auv_success) success += s / m.per_auv_success.size();
-      recent_success = have_recent ? 0.9 * recent_success + 0.1 * success : success;
-      have_recent = true;
       finish_episode(k);
       if (episodes_ % c.checkpoint_every == 0) save_checkpoint();
     }
     if (env_steps_ % 50 == 0 || !progress.interactive()) {
-      progress.update(episodes_,
-                      fmt::format("steps {} | {:.0f} steps/s | success(ema) {:.2f}", env_steps_,
-                                  (env_steps_ - steps_at_last_row_) /
-                                      std::max(1e-9, wall_s() - wall_at_last_row_),
-                                  recent_success));
+      progress.update(episodes_, log_.status(env_steps_, wall_s()));
     }
   }
   save_checkpoint();

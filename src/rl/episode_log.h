@@ -1,0 +1,55 @@
+// The per-episode record of a training run, shared by every trainer: return and reward-term
+// sums of each env copy, one metrics.csv row per finished episode, and the progress line
+// (rate since the last row, moving success average).
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "env/metrics.h"
+#include "env/tracking_env.h"
+#include "env/vector_env.h"
+#include "rl/agent.h"
+
+namespace auvtrack::rl {
+
+class EpisodeLog {
+ public:
+  EpisodeLog(std::filesystem::path metrics_path, int num_envs, int num_agents);
+
+  // Starts metrics.csv with its header (a new run).
+  void write_header() const;
+  // Opens metrics.csv for appending rows; `env_steps`, `wall_s` are where the run stands.
+  void open(std::int64_t env_steps, double wall_s);
+
+  // After a resume: keeps the header and the first `episodes` rows (those the checkpoint
+  // covers), so that re-run episodes are not listed twice.
+  void keep_rows(int episodes) const;
+  // Adds the last step's team reward (agent 0's) and reward terms of every copy.
+  void add_step(const OwnedVectorEnvBuffers& buffers);
+  // Appends copy k's row for its finished episode; `stats` fills the loss columns (names
+  // missing from it stay empty). Clears copy k's sums.
+  void finish(int k, const EpisodeMetrics& metrics, int episode, std::int64_t env_steps,
+              std::int64_t updates, const UpdateStats& stats, double wall_s);
+  // "steps N | R steps/s | success(ema) S" for the progress reporter.
+  std::string status(std::int64_t env_steps, double wall_s) const;
+
+ private:
+  struct Sums {
+    double return_sum = 0.0;
+    double terms[kNumRewardTerms] = {0, 0, 0, 0};
+  };
+  std::filesystem::path path_;
+  int num_agents_;
+  std::vector<Sums> sums_;
+  std::ofstream out_;
+  std::int64_t steps_at_last_row_ = 0;
+  double wall_at_last_row_ = 0.0;
+  double recent_success_ = 0.0;
+  bool have_recent_ = false;
+};
+
+}  // namespace auvtrack::rl
