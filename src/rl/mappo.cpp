@@ -391,13 +391,7 @@ void MappoRun::save_checkpoint() {
   // V(current state) of every copy: the bootstrap of a copy that is mid-episode now and will
   // restart its episode on resume.
   archive.write("trainer/cut_values", agent_.value(states_tensor(buffers_.states)));
-  const VectorEnv::SeedState seeds = venv_.seed_state();
-  std::vector<std::int64_t> flat;
-  for (const auto& s : seeds.streams) flat.insert(flat.end(), s.begin(), s.end());
-  archive.write("trainer/seed_streams", torch::tensor(flat));
-  archive.write("trainer/episode_seeds",
-                torch::tensor(std::vector<std::int64_t>(seeds.episode_seeds.begin(),
-                                                        seeds.episode_seeds.end())));
+  save_env_seeds(archive, venv_);
   save_archive_atomically(archive, dir_ / kCheckpointFile);
 
   torch::serialize::OutputArchive policy;
@@ -433,23 +427,11 @@ void MappoRun::load_checkpoint() {
       last_stats_["entropy"] = stats[3].item<double>();
     }
     const torch::Tensor cut_values = read("trainer/cut_values");
-    const torch::Tensor streams = read("trainer/seed_streams");
-    const torch::Tensor episode_seeds = read("trainer/episode_seeds");
-    VectorEnv::SeedState seeds;
-    if (streams.numel() != 4 * venv_.num_envs() || episode_seeds.numel() != venv_.num_envs() ||
-        cut_values.dim() != 2 || cut_values.size(0) != venv_.num_envs() ||
+    if (cut_values.dim() != 2 || cut_values.size(0) != venv_.num_envs() ||
         cut_values.size(1) != reward_heads_) {
       throw std::runtime_error("the env seed state is for another num_envs");
     }
-    for (int k = 0; k < venv_.num_envs(); ++k) {
-      std::array<std::uint64_t, 4> s{};
-      for (int j = 0; j < 4; ++j)
-        s[j] = static_cast<std::uint64_t>(streams[4 * k + j].item<std::int64_t>());
-      seeds.streams.push_back(s);
-      seeds.episode_seeds.push_back(
-          static_cast<std::uint64_t>(episode_seeds[k].item<std::int64_t>()));
-    }
-    venv_.restore(seeds);
+    restore_env_seeds(archive, venv_);
     // Copies whose episode had not just ended restart it: their trajectory stops here.
     if (rollout_.size() > 0) {
       const torch::Tensor last_dones = rollout_.dones()[rollout_.size() - 1];

@@ -38,4 +38,34 @@ CheckpointHeader policy_header(const RunConfig& run, const TrackingEnv& env) {
   return h;
 }
 
+void save_env_seeds(torch::serialize::OutputArchive& archive, const VectorEnv& venv) {
+  const VectorEnv::SeedState seeds = venv.seed_state();
+  std::vector<std::int64_t> flat;
+  for (const auto& s : seeds.streams) flat.insert(flat.end(), s.begin(), s.end());
+  archive.write("trainer/seed_streams", torch::tensor(flat));
+  archive.write("trainer/episode_seeds",
+                torch::tensor(std::vector<std::int64_t>(seeds.episode_seeds.begin(),
+                                                        seeds.episode_seeds.end())));
+}
+
+void restore_env_seeds(torch::serialize::InputArchive& archive, VectorEnv& venv) {
+  torch::Tensor streams, episode_seeds;
+  archive.read("trainer/seed_streams", streams);
+  archive.read("trainer/episode_seeds", episode_seeds);
+  if (streams.numel() != 4 * venv.num_envs() || episode_seeds.numel() != venv.num_envs()) {
+    throw std::runtime_error("the env seed state is for another num_envs");
+  }
+  VectorEnv::SeedState seeds;
+  for (int k = 0; k < venv.num_envs(); ++k) {
+    std::array<std::uint64_t, 4> s{};
+    for (int j = 0; j < 4; ++j) {
+      s[j] = static_cast<std::uint64_t>(streams[4 * k + j].item<std::int64_t>());
+    }
+    seeds.streams.push_back(s);
+    seeds.episode_seeds.push_back(
+        static_cast<std::uint64_t>(episode_seeds[k].item<std::int64_t>()));
+  }
+  venv.restore(seeds);
+}
+
 }  // namespace auvtrack::rl

@@ -9,6 +9,7 @@
 
 #include "config/train_config_loader.h"
 #include "env/tracking_env.h"
+#include "env/vector_env.h"
 #include "rl/checkpoint.h"
 
 namespace auvtrack::rl {
@@ -23,5 +24,11 @@ RunConfig read_run_config(const std::filesystem::path& run_dir);
 
 CheckpointHeader training_header(const RunConfig& run, const TrackingEnv& env);
 CheckpointHeader policy_header(const RunConfig& run, const TrackingEnv& env);
+
+// The env copies' seed streams in a training checkpoint ("trainer/seed_streams",
+// "trainer/episode_seeds"); restore_env_seeds throws std::runtime_error when the checkpoint
+// was written for another num_envs, then puts every copy at the start of its episode.
+void save_env_seeds(torch::serialize::OutputArchive& archive, const VectorEnv& venv);
+void restore_env_seeds(torch::serialize::InputArchive& archive, VectorEnv& venv);
 
 }  // namespace auvtrack::rl

@@ -207,13 +207,7 @@ void OffPolicyRun::save_checkpoint() {
   archive.write("trainer/update_debt", torch::tensor(update_debt_, torch::kDouble));
   archive.write("trainer/episodes", torch::tensor(static_cast<std::int64_t>(episodes_)));
   archive.write("trainer/wall_s", torch::tensor(wall_s(), torch::kDouble));
-  const VectorEnv::SeedState seeds = venv_.seed_state();
-  std::vector<std::int64_t> flat;
-  for (const auto& s : seeds.streams) flat.insert(flat.end(), s.begin(), s.end());
-  archive.write("trainer/seed_streams", torch::tensor(flat));
-  archive.write("trainer/episode_seeds",
-                torch::tensor(std::vector<std::int64_t>(seeds.episode_seeds.begin(),
-                                                        seeds.episode_seeds.end())));
+  save_env_seeds(archive, venv_);
   save_archive_atomically(archive, dir_ / kCheckpointFile);
 
   torch::serialize::OutputArchive policy;
@@ -245,21 +239,7 @@ void OffPolicyRun::load_checkpoint() {
     update_debt_ = read_int("trainer/update_debt").item<double>();
     episodes_ = static_cast<int>(read_int("trainer/episodes").item<std::int64_t>());
     wall_offset_s_ = read_int("trainer/wall_s").item<double>();
-    const torch::Tensor streams = read_int("trainer/seed_streams");
-    const torch::Tensor episode_seeds = read_int("trainer/episode_seeds");
-    VectorEnv::SeedState seeds;
-    if (streams.numel() != 4 * venv_.num_envs() || episode_seeds.numel() != venv_.num_envs()) {
-      throw std::runtime_error("the env seed state is for another num_envs");
-    }
-    for (int k = 0; k < venv_.num_envs(); ++k) {
-      std::array<std::uint64_t, 4> s{};
-      for (int j = 0; j < 4; ++j)
-        s[j] = static_cast<std::uint64_t>(streams[4 * k + j].item<std::int64_t>());
-      seeds.streams.push_back(s);
-      seeds.episode_seeds.push_back(
-          static_cast<std::uint64_t>(episode_seeds[k].item<std::int64_t>()));
-    }
-    venv_.restore(seeds);
+    restore_env_seeds(archive, venv_);
   } catch (const c10::Error& e) {
     std::string reason = e.what();
     if (const auto nl = reason.find('\n'); nl != std::string::npos) reason.resize(nl);
