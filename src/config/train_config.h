@@ -21,7 +21,7 @@ struct TrainConfig {
   std::string preset = "tuned";  // the preset this config started from (informational)
   Algorithm algorithm = Algorithm::kMasac;
   std::vector<int> hidden_sizes = {64, 64};  // per hidden layer, actors and critics
-  bool shared_actor = true;                    // one actor for all agents (+ one-hot agent index)
+  bool shared_actor = true;                  // one actor for all agents (+ one-hot agent index)
   int episodes = 500;            // stop after this many finished episodes (N of Table I)
   std::int64_t total_steps = 0;  // also stop after this many env decisions (0 = no limit)
   int num_envs = 1;              // vectorized env copies (the paper: 1)
@@ -33,6 +33,11 @@ struct TrainConfig {
   // of the episode after one contact, which Eq. 13's −5 per step barely reflects. The env's
   // reported rewards and returns are never changed. Team rewards only.
   double collision_penalty_multiplier = 5.0;
+  // Learner-side shaping: −k·|d_i − r0| per AUV and decision [1/m]. The paper's reward is
+  // flat-topped near r0 (R2 has its maximum there and drops to 0 just outside, R1's slope is
+  // only −1/m), so without it policies settle 0.1–0.4 m outside the circle and leave the
+  // ±0.2 m success band (docs/training.md). 0 = off.
+  double standoff_penalty_per_m = 5.0;
   RewardDecomposition reward_decomposition = RewardDecomposition::kPerAgent;
   // Arena exit ends the episode (NOTES §4); true = still bootstrap from the last state
   // when learning, so that leaving cannot look like an escape from negative rewards.

@@ -7,10 +7,10 @@
 namespace auvtrack {
 
 VectorEnvBuffers OwnedVectorEnvBuffers::view() {
-  return {observations.data(),   states.data(),       rewards.data(),
-          terminations.data(),   truncations.data(),  final_observations.data(),
-          final_states.data(),   reward_terms.data(), reward_shares.data(),
-          collision_terms.data()};
+  return {observations.data(),    states.data(),          rewards.data(),
+          terminations.data(),    truncations.data(),     final_observations.data(),
+          final_states.data(),    reward_terms.data(),    reward_shares.data(),
+          collision_terms.data(), target_distances.data()};
 }
 
 VectorEnv::VectorEnv(const Scenario& scenario, int num_envs, std::uint64_t seed, int num_threads) {
@@ -45,6 +45,7 @@ OwnedVectorEnvBuffers VectorEnv::allocate_buffers() const {
   b.reward_terms.assign(n * kNumRewardTerms, 0.0f);
   b.reward_shares.assign(n * num_agents(), 0.0f);
   b.collision_terms.assign(n * num_agents(), 0.0f);
+  b.target_distances.assign(n * num_agents(), 0.0f);
   return b;
 }
 
@@ -124,6 +125,12 @@ void VectorEnv::step(const float* actions) {
       if (buffers_.collision_terms) {
         for (int i = 0; i < agents; ++i) {
           buffers_.collision_terms[k * agents + i] = static_cast<float>(env.collision_terms()[i]);
+        }
+      }
+      if (buffers_.target_distances) {
+        for (int i = 0; i < agents; ++i) {
+          buffers_.target_distances[k * agents + i] =
+              static_cast<float>(env.distances_to_target()[i]);
         }
       }
       if (buffers_.reward_terms) {

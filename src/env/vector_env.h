@@ -27,12 +27,13 @@ struct VectorEnvBuffers {
   float* reward_terms = nullptr;        // [N, 4] R1..R4 team sums (optional: may be null)
   float* reward_shares = nullptr;       // [N, L] each agent's share of Eq. 15 (optional)
   float* collision_terms = nullptr;     // [N, L] R3_i of each agent (optional)
+  float* target_distances = nullptr;    // [N, L] d_i, AUV i to the target [m] (optional)
 };
 
 // Owns buffers of the right size, for callers that do not bring their own.
 struct OwnedVectorEnvBuffers {
   std::vector<float> observations, states, rewards, terminations, truncations, final_observations,
-      final_states, reward_terms, reward_shares, collision_terms;
+      final_states, reward_terms, reward_shares, collision_terms, target_distances;
   VectorEnvBuffers view();
 };
 

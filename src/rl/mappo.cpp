@@ -19,6 +19,7 @@
 #include "rl/checkpoint.h"
 #include "rl/episode_log.h"
 #include "rl/learned_policy.h"
+#include "rl/learning_reward.h"
 #include "rl/run_files.h"
 
 namespace auvtrack::rl {
@@ -300,21 +301,9 @@ void MappoRun::collect_step() {
   std::vector<float> rewards(static_cast<std::size_t>(n) * reward_heads_);
   std::vector<float> dones(n), bootstrapped(n);
   bool any_bootstrapped = false;
-  const double extra =
-      (run_.train.collision_penalty_multiplier - 1.0) * run_.scenario.reward.weight_collision;
   for (int k = 0; k < n; ++k) {
-    const float* shares = &buffers_.reward_shares[k * agents];
-    const float* r3 = &buffers_.collision_terms[k * agents];
-    if (reward_heads_ == 1) {
-      rewards[k] = static_cast<float>(
-          run_.train.reward_scale *
-          (buffers_.rewards[k * agents] + extra * buffers_.reward_terms[k * kNumRewardTerms + 2]));
-    } else {
-      for (int i = 0; i < agents; ++i) {
-        rewards[k * agents + i] =
-            static_cast<float>(run_.train.reward_scale * (shares[i] + extra * r3[i]));
-      }
-    }
+    learning_rewards(run_.train, run_.scenario, buffers_, k, agents, reward_heads_,
+                     &rewards[k * reward_heads_]);
     const bool done = buffers_.terminations[k] > 0.0f || buffers_.truncations[k] > 0.0f;
     bool terminal = buffers_.terminations[k] > 0.0f;
     if (terminal && run_.train.bootstrap_on_arena_exit && venv_.finished_episode(k) &&

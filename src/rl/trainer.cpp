@@ -17,6 +17,7 @@
 #include "env/vector_env.h"
 #include "rl/episode_log.h"
 #include "rl/learned_policy.h"
+#include "rl/learning_reward.h"
 #include "rl/maddpg.h"
 #include "rl/mappo.h"
 #include "rl/masac.h"
@@ -135,21 +136,8 @@ void OffPolicyRun::store_transitions(const std::vector<float>& previous_observat
   std::vector<float> terminals(n);
   std::vector<float> next(buffers_.observations.size());
   for (int k = 0; k < n; ++k) {
-    // Collision shaping: R3 counted m times (m = 1: the scenario's reward unchanged).
-    const double extra =
-        (run_.train.collision_penalty_multiplier - 1.0) * run_.scenario.reward.weight_collision;
-    const float* shares = &buffers_.reward_shares[k * agents];
-    const float* r3 = &buffers_.collision_terms[k * agents];
-    if (reward_heads_ == 1) {
-      rewards[k] = static_cast<float>(
-          run_.train.reward_scale *
-          (buffers_.rewards[k * agents] + extra * buffers_.reward_terms[k * kNumRewardTerms + 2]));
-    } else {
-      for (int i = 0; i < agents; ++i) {
-        rewards[k * agents + i] =
-            static_cast<float>(run_.train.reward_scale * (shares[i] + extra * r3[i]));
-      }
-    }
+    learning_rewards(run_.train, run_.scenario, buffers_, k, agents, reward_heads_,
+                     &rewards[k * reward_heads_]);
     const bool done = buffers_.terminations[k] > 0.0f || buffers_.truncations[k] > 0.0f;
     const float* next_obs = done ? &buffers_.final_observations[k * obs_stride]
                                  : &buffers_.observations[k * obs_stride];

@@ -78,6 +78,7 @@ void ExpectSameTrain(const TrainConfig& e, const TrainConfig& a) {
   ExpectSame(e.reward_scale, a.reward_scale, "reward_scale");
   ExpectSame(e.collision_penalty_multiplier, a.collision_penalty_multiplier,
              "collision_penalty_multiplier");
+  ExpectSame(e.standoff_penalty_per_m, a.standoff_penalty_per_m, "standoff_penalty_per_m");
   EXPECT_EQ(e.reward_decomposition, a.reward_decomposition);
   EXPECT_EQ(e.bootstrap_on_arena_exit, a.bootstrap_on_arena_exit);
   ExpectSame(e.grad_clip_norm, a.grad_clip_norm, "grad_clip_norm");
@@ -126,6 +127,7 @@ TrainConfig UnusualTrainConfig() {
   c.gamma = 0.1 + 0.2;
   c.reward_scale = 1.0 / 3.0;
   c.collision_penalty_multiplier = 7.5;
+  c.standoff_penalty_per_m = 2.5;
   c.reward_decomposition = RewardDecomposition::kScenario;
   c.bootstrap_on_arena_exit = false;
   c.grad_clip_norm = 1e-300;
@@ -506,6 +508,8 @@ constexpr ErrorCase kErrorCases[] = {
      "must be in (0, 1) (got -0.5)"},
     {"UnknownDecomposition", "[train]\nreward_decomposition = \"team\"\n",
      "cfg.toml:2:", "train.reward_decomposition", "per-agent"},
+    {"StandoffPenaltyNegative", "[train]\nstandoff_penalty_per_m = -1.0\n",
+     "cfg.toml:2:", "train.standoff_penalty_per_m", ">= 0"},
     {"CollisionMultiplierBelowOne", "[train]\ncollision_penalty_multiplier = 0.5\n",
      "cfg.toml:2:", "train.collision_penalty_multiplier", ">= 1"},
     {"RewardScaleZero", "[train]\nreward_scale = 0\n", "cfg.toml:2:", "train.reward_scale",

@@ -1,0 +1,30 @@
+#include "rl/learning_reward.h"
+
+#include <cmath>
+
+namespace auvtrack {
+
+void learning_rewards(const TrainConfig& train, const Scenario& scenario,
+                      const OwnedVectorEnvBuffers& buffers, int k, int agents, int heads,
+                      float* out) {
+  const double extra_collision =
+      (train.collision_penalty_multiplier - 1.0) * scenario.reward.weight_collision;
+  const double r0 = scenario.reward.standoff_radius_m;
+  const float* shares = &buffers.reward_shares[k * agents];
+  const float* r3 = &buffers.collision_terms[k * agents];
+  const float* d = &buffers.target_distances[k * agents];
+  const auto shaping = [&](int i) {
+    return extra_collision * r3[i] - train.standoff_penalty_per_m * std::abs(d[i] - r0);
+  };
+  if (heads == 1) {
+    double team = buffers.rewards[k * agents];
+    for (int i = 0; i < agents; ++i) team += shaping(i);
+    out[0] = static_cast<float>(train.reward_scale * team);
+  } else {
+    for (int i = 0; i < agents; ++i) {
+      out[i] = static_cast<float>(train.reward_scale * (shares[i] + shaping(i)));
+    }
+  }
+}
+
+}  // namespace auvtrack

@@ -1,0 +1,123 @@
+#include "eval/experiment.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace auvtrack {
+namespace {
+
+EpisodeMetrics episode(std::vector<double> success, double system, std::vector<int> contact,
+                       std::vector<int> collisions, double formation) {
+  EpisodeMetrics m;
+  m.num_decisions = 100;
+  m.horizon = 100;
+  m.per_auv_success = std::move(success);
+  m.system_success = system;
+  m.first_contact_step = std::move(contact);
+  m.collisions = collisions;
+  m.collision_steps = collisions;
+  m.formation_error_m = formation;
+  return m;
+}
+
+EvaluationResult two_episodes(double offset) {
+  EvaluationResult r;
+  r.episodes.push_back(episode({0.5 + offset, 0.25}, 0.75, {10, -1}, {0, 2}, 0.125));
+  r.episodes.push_back(episode({1.0, 0.0}, 1.0, {30, 40}, {1, 0}, std::nan("")));
+  r.returns = {-10.5, -20.0 + offset};
+  return r;
+}
+
+std::filesystem::path temp_file(const std::string& name, const std::string& contents) {
+  const auto path = std::filesystem::temp_directory_path() / name;
+  std::ofstream(path) << contents;
+  return path;
+}
+
+TEST(EpisodeCsv, RoundTripIsExact) {
+  EvaluationResult r = two_episodes(0.1);
+  r.returns[0] = 1.0 / 3.0;
+  std::ostringstream out;
+  write_episode_csv(out, r);
+  const auto path = temp_file("auvtrack_episode_csv_roundtrip.csv", out.str());
+  const EvaluationResult back = read_episode_csv(path, 2, 2);
+  ASSERT_EQ(back.episodes.size(), 2u);
+  EXPECT_EQ(back.returns, r.returns);
+  for (std::size_t e = 0; e < 2; ++e) {
+    EXPECT_EQ(back.episodes[e].per_auv_success, r.episodes[e].per_auv_success);
+    EXPECT_EQ(back.episodes[e].first_contact_step, r.episodes[e].first_contact_step);
+    EXPECT_EQ(back.episodes[e].collisions, r.episodes[e].collisions);
+    EXPECT_EQ(back.episodes[e].system_success, r.episodes[e].system_success);
+  }
+  EXPECT_EQ(back.episodes[0].formation_error_m, 0.125);
+  EXPECT_TRUE(std::isnan(back.episodes[1].formation_error_m));
+}
+
+TEST(EpisodeCsv, RejectsDamagedFiles) {
+  std::ostringstream out;
+  write_episode_csv(out, two_episodes(0.0));
+  const std::string good = out.str();
+  const auto expect_error = [](const std::filesystem::path& p, int episodes, int auvs,
+                               const std::string& needle) {
+    try {
+      read_episode_csv(p, episodes, auvs);
+      ADD_FAILURE() << "no error for " << needle;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expect_error("/nonexistent/eval.csv", 2, 2, "cannot be read");
+  const auto p = temp_file("auvtrack_episode_csv_bad.csv", good);
+  expect_error(p, 3, 2, "holds 2 episodes, expected 3");
+  expect_error(p, 2, 3, ":1: expected the header");
+  std::string truncated = good.substr(0, good.size() - 5);
+  expect_error(temp_file("auvtrack_episode_csv_trunc.csv", truncated), 2, 2, ":3: expected 14");
+  std::string word = good;
+  word.replace(word.find("-10.5"), 5, "abc");
+  expect_error(temp_file("auvtrack_episode_csv_word.csv", word), 2, 2, "not a number: 'abc'");
+}
+
+TEST(AlgorithmReport, MeansPerSeedIqmAndNeverContact) {
+  AlgorithmEvaluation a{"masac", {{1, two_episodes(0.0)}, {2, two_episodes(0.2)}}};
+  const nlohmann::json j = algorithm_report_json(a, 200, 1);
+  EXPECT_EQ(j["name"], "masac");
+  EXPECT_EQ(j["seeds"], nlohmann::json::array({1, 2}));
+  EXPECT_EQ(j["episodes_per_seed"], 2);
+  // AUV 0: seed 1 episodes 0.5, 1.0 → 0.75; seed 2 episodes 0.7, 1.0 → 0.85.
+  EXPECT_DOUBLE_EQ(j["per_auv_success"][0]["per_seed"][0].get<double>(), 0.75);
+  EXPECT_DOUBLE_EQ(j["per_auv_success"][0]["per_seed"][1].get<double>(), 0.85);
+  EXPECT_DOUBLE_EQ(j["per_auv_success"][0]["mean"].get<double>(), 0.8);
+  EXPECT_DOUBLE_EQ(j["per_auv_success"][0]["iqm"].get<double>(), 0.8);
+  EXPECT_LE(j["per_auv_success"][0]["ci95"][0].get<double>(), 0.8);
+  EXPECT_GE(j["per_auv_success"][0]["ci95"][1].get<double>(), 0.8);
+  EXPECT_DOUBLE_EQ(j["system_success"]["mean"].get<double>(), 0.875);
+  // AUV 1 never made contact in episode 0 of either seed: its first contact averages 40.
+  EXPECT_EQ(j["never_contact_episodes"], nlohmann::json::array({0, 2}));
+  EXPECT_DOUBLE_EQ(j["first_contact_step"][1]["mean"].get<double>(), 40.0);
+  EXPECT_DOUBLE_EQ(j["first_contact_step"][0]["mean"].get<double>(), 20.0);
+  // Formation error is undefined in episode 1: only episode 0's 0.125 counts.
+  EXPECT_DOUBLE_EQ(j["formation_error_m"]["mean"].get<double>(), 0.125);
+  EXPECT_DOUBLE_EQ(j["collisions_per_episode"]["mean"].get<double>(), 1.5);
+
+  const std::string table = results_markdown_table(nlohmann::json::array({j}));
+  EXPECT_NE(table.find("| masac | 2 | 0.800 ["), std::string::npos) << table;
+  EXPECT_NE(table.find("AUV 2 success"), std::string::npos);
+  EXPECT_NE(table.find("Interquartile mean"), std::string::npos);
+}
+
+TEST(AlgorithmReport, RefusesEmptyOrUnequalEvaluations) {
+  EXPECT_THROW(algorithm_report_json({"x", {}}), std::invalid_argument);
+  EvaluationResult shorter = two_episodes(0.0);
+  shorter.episodes.pop_back();
+  shorter.returns.pop_back();
+  EXPECT_THROW(algorithm_report_json({"x", {{1, two_episodes(0.0)}, {2, shorter}}}),
+               std::invalid_argument);
+  EXPECT_THROW(results_markdown_table(nlohmann::json::array()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace auvtrack
