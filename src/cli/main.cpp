@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   auvtrack::cli::register_field(app);
   auvtrack::cli::register_simulate(app);
   auvtrack::cli::register_learning_commands(app);
+  auvtrack::cli::register_reproduce(app);
   auvtrack::cli::register_report_commands(app);
   try {
     app.parse(argc, argv);

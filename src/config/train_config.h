@@ -33,11 +33,18 @@ struct TrainConfig {
   // of the episode after one contact, which Eq. 13's −5 per step barely reflects. The env's
   // reported rewards and returns are never changed. Team rewards only.
   double collision_penalty_multiplier = 5.0;
-  // Learner-side shaping: −k·|d_i − r0| per AUV and decision [1/m]. The paper's reward is
-  // flat-topped near r0 (R2 has its maximum there and drops to 0 just outside, R1's slope is
-  // only −1/m), so without it policies settle 0.1–0.4 m outside the circle and leave the
-  // ±0.2 m success band (docs/training.md). 0 = off.
-  double standoff_penalty_per_m = 5.0;
+  // Learner-side shaping: −k·|d_i − r0| per AUV and decision [1/m]. The paper's reward peaks
+  // just outside r0 (R2 is −1 at r0 and 0 beyond it, R1's slope is only −1/m), so policies
+  // settle 0.1–0.4 m outside the circle and often leave the ±0.2 m success band. k = 5 keeps
+  // them in the band, but crowds the AUVs onto one circle where they touch: off by default
+  // (measurements in docs/training.md). 0 = off.
+  double standoff_penalty_per_m = 0.0;
+  // Learner-side shaping: −k·(1 − d/D) per AUV and decision while its nearest other AUV is
+  // closer than D (0 beyond). Eq. 14's formation term barely changes near contact and Eq. 13
+  // only acts on contact, so without it AUVs crowd on the circle and touch, and one contact
+  // fails that AUV for the rest of the episode. k = 0: off (measured in docs/training.md).
+  double separation_penalty = 0.0;
+  double separation_distance_m = 0.5;  // D [m], > 0
   RewardDecomposition reward_decomposition = RewardDecomposition::kPerAgent;
   // Arena exit ends the episode (NOTES §4); true = still bootstrap from the last state
   // when learning, so that leaving cannot look like an escape from negative rewards.

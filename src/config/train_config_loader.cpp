@@ -61,6 +61,8 @@ gamma = 0.99                    # β, Table I: discount factor, in (0, 1)
 reward_scale = 1.0              # rewards are multiplied by this before learning, > 0
 collision_penalty_multiplier = 1.0 # R3 counts this many times in the learning reward, >= 1
 standoff_penalty_per_m = 0.0    # learning reward −= k·|d_i − r0| per AUV [1/m], >= 0 (0 = off)
+separation_penalty = 0.0        # learning reward −= k·(1 − d/D) when the nearest AUV is closer than D, >= 0
+separation_distance_m = 0.5     # D [m], > 0
 reward_decomposition = "scenario"  # "scenario" (Eq. 15 team reward) | "per-agent" (shares)
 bootstrap_on_arena_exit = false # SAC's usual: the end of an episode is terminal
 grad_clip_norm = 0.0            # max global gradient norm per network (0 = off), >= 0
@@ -140,6 +142,8 @@ void read_train_fields(TableReader& t, TrainConfig& c) {
   t.read("reward_scale", c.reward_scale);
   t.read("collision_penalty_multiplier", c.collision_penalty_multiplier);
   t.read("standoff_penalty_per_m", c.standoff_penalty_per_m);
+  t.read("separation_penalty", c.separation_penalty);
+  t.read("separation_distance_m", c.separation_distance_m);
   t.read("reward_decomposition", c.reward_decomposition, kDecompositions);
   t.read("bootstrap_on_arena_exit", c.bootstrap_on_arena_exit);
   t.read("grad_clip_norm", c.grad_clip_norm);
@@ -219,6 +223,8 @@ void check_train(const TrainConfig& c, const Checker& check) {
                fmt::format("must be >= 1 (got {})", c.collision_penalty_multiplier));
   }
   check.non_negative("train.standoff_penalty_per_m", c.standoff_penalty_per_m);
+  check.non_negative("train.separation_penalty", c.separation_penalty);
+  check.positive("train.separation_distance_m", c.separation_distance_m);
   check.non_negative("train.grad_clip_norm", c.grad_clip_norm);
   check.at_least("train.checkpoint_every", c.checkpoint_every, 1);
 
@@ -420,6 +426,8 @@ toml::table train_config_to_table(const TrainConfig& c) {
       {"reward_scale", c.reward_scale},
       {"collision_penalty_multiplier", c.collision_penalty_multiplier},
       {"standoff_penalty_per_m", c.standoff_penalty_per_m},
+      {"separation_penalty", c.separation_penalty},
+      {"separation_distance_m", c.separation_distance_m},
       {"reward_decomposition", name_of(kDecompositions, c.reward_decomposition)},
       {"bootstrap_on_arena_exit", c.bootstrap_on_arena_exit},
       {"grad_clip_norm", c.grad_clip_norm},

@@ -59,6 +59,8 @@ class TrackingEnv {
   bool truncated() const { return truncated_; }    // reached max_decisions
   bool done() const { return terminated_ || truncated_; }
   std::span<const double> distances_to_target() const { return distance_; }
+  // d_ij [m] for i < j in row-major pair order (0-1, 0-2, ..., 1-2, ...).
+  std::span<const double> pair_distances() const { return pair_distance_; }
   // Metrics of the episode so far (final once done()).
   EpisodeMetrics metrics() const { return metrics_.finish(world_.left_arena); }
 

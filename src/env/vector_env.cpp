@@ -2,15 +2,17 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <limits>
 #include <stdexcept>
 
 namespace auvtrack {
 
 VectorEnvBuffers OwnedVectorEnvBuffers::view() {
-  return {observations.data(),    states.data(),          rewards.data(),
-          terminations.data(),    truncations.data(),     final_observations.data(),
-          final_states.data(),    reward_terms.data(),    reward_shares.data(),
-          collision_terms.data(), target_distances.data()};
+  return {observations.data(),    states.data(),           rewards.data(),
+          terminations.data(),    truncations.data(),      final_observations.data(),
+          final_states.data(),    reward_terms.data(),     reward_shares.data(),
+          collision_terms.data(), target_distances.data(), nearest_auv_distances.data()};
 }
 
 VectorEnv::VectorEnv(const Scenario& scenario, int num_envs, std::uint64_t seed, int num_threads) {
@@ -46,6 +48,7 @@ OwnedVectorEnvBuffers VectorEnv::allocate_buffers() const {
   b.reward_shares.assign(n * num_agents(), 0.0f);
   b.collision_terms.assign(n * num_agents(), 0.0f);
   b.target_distances.assign(n * num_agents(), 0.0f);
+  b.nearest_auv_distances.assign(n * num_agents(), 0.0f);
   return b;
 }
 
@@ -131,6 +134,19 @@ void VectorEnv::step(const float* actions) {
         for (int i = 0; i < agents; ++i) {
           buffers_.target_distances[k * agents + i] =
               static_cast<float>(env.distances_to_target()[i]);
+        }
+      }
+      if (buffers_.nearest_auv_distances) {
+        float* nearest = buffers_.nearest_auv_distances + static_cast<std::ptrdiff_t>(k) * agents;
+        std::fill(nearest, nearest + agents, std::numeric_limits<float>::infinity());
+        const std::span<const double> pairs = env.pair_distances();
+        int pair = 0;
+        for (int i = 0; i < agents; ++i) {
+          for (int j = i + 1; j < agents; ++j, ++pair) {
+            const auto d = static_cast<float>(pairs[pair]);
+            nearest[i] = std::min(nearest[i], d);
+            nearest[j] = std::min(nearest[j], d);
+          }
         }
       }
       if (buffers_.reward_terms) {

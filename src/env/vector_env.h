@@ -17,23 +17,25 @@ namespace auvtrack {
 
 // Row-major float32 arrays owned by the caller; N = num_envs, L = agents.
 struct VectorEnvBuffers {
-  float* observations = nullptr;        // [N, L, observation_size]
-  float* states = nullptr;              // [N, state_size]
-  float* rewards = nullptr;             // [N, L]
-  float* terminations = nullptr;        // [N] 1.0 when the episode ended by termination
-  float* truncations = nullptr;         // [N] 1.0 when it ended at max_decisions
-  float* final_observations = nullptr;  // [N, L, observation_size] last obs of an ended episode
-  float* final_states = nullptr;        // [N, state_size] (optional: may be null)
-  float* reward_terms = nullptr;        // [N, 4] R1..R4 team sums (optional: may be null)
-  float* reward_shares = nullptr;       // [N, L] each agent's share of Eq. 15 (optional)
-  float* collision_terms = nullptr;     // [N, L] R3_i of each agent (optional)
-  float* target_distances = nullptr;    // [N, L] d_i, AUV i to the target [m] (optional)
+  float* observations = nullptr;           // [N, L, observation_size]
+  float* states = nullptr;                 // [N, state_size]
+  float* rewards = nullptr;                // [N, L]
+  float* terminations = nullptr;           // [N] 1.0 when the episode ended by termination
+  float* truncations = nullptr;            // [N] 1.0 when it ended at max_decisions
+  float* final_observations = nullptr;     // [N, L, observation_size] last obs of an ended episode
+  float* final_states = nullptr;           // [N, state_size] (optional: may be null)
+  float* reward_terms = nullptr;           // [N, 4] R1..R4 team sums (optional: may be null)
+  float* reward_shares = nullptr;          // [N, L] each agent's share of Eq. 15 (optional)
+  float* collision_terms = nullptr;        // [N, L] R3_i of each agent (optional)
+  float* target_distances = nullptr;       // [N, L] d_i, AUV i to the target [m] (optional)
+  float* nearest_auv_distances = nullptr;  // [N, L] to the nearest other AUV [m], +inf if L = 1
 };
 
 // Owns buffers of the right size, for callers that do not bring their own.
 struct OwnedVectorEnvBuffers {
   std::vector<float> observations, states, rewards, terminations, truncations, final_observations,
-      final_states, reward_terms, reward_shares, collision_terms, target_distances;
+      final_states, reward_terms, reward_shares, collision_terms, target_distances,
+      nearest_auv_distances;
   VectorEnvBuffers view();
 };
 

@@ -28,12 +28,12 @@ void write_trajectory_rows(std::ostream& out, const TrackingEnv& env) {
 }
 
 EvaluationResult evaluate_policy(const Scenario& scenario, Policy& policy, int episodes,
-                                 std::uint64_t seed, std::ostream* trajectory) {
+                                 std::uint64_t seed, std::ostream* trajectory, int first_episode) {
   EvaluationResult result;
   TrackingEnv env(scenario);
   std::vector<double> actions(env.num_agents());
   for (int e = 0; e < episodes; ++e) {
-    const std::uint64_t episode_seed = evaluation_episode_seed(seed, e);
+    const std::uint64_t episode_seed = evaluation_episode_seed(seed, first_episode + e);
     env.reset(episode_seed);
     policy.reset(env, episode_seed);
     std::ostream* out = e == 0 ? trajectory : nullptr;

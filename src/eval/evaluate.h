@@ -21,10 +21,12 @@ struct EvaluationResult {
   std::vector<double> returns;  // team return (agent 0's), unscaled
 };
 
-// Runs `episodes` episodes; when `trajectory` is given, the first episode's trajectory is
-// written to it (CSV rows without header: step,t,vehicle,x,y,heading).
+// Runs evaluation episodes first_episode .. first_episode + episodes − 1 of `seed`; when
+// `trajectory` is given, the first of them is written to it (CSV rows without header:
+// step,t,vehicle,x,y,heading). Episode k is the same whichever call runs it.
 EvaluationResult evaluate_policy(const Scenario& scenario, Policy& policy, int episodes,
-                                 std::uint64_t seed, std::ostream* trajectory = nullptr);
+                                 std::uint64_t seed, std::ostream* trajectory = nullptr,
+                                 int first_episode = 0);
 
 void write_trajectory_header(std::ostream& out);
 void write_trajectory_rows(std::ostream& out, const TrackingEnv& env);

@@ -1,5 +1,6 @@
 #include "rl/learning_reward.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace auvtrack {
@@ -13,8 +14,12 @@ void learning_rewards(const TrainConfig& train, const Scenario& scenario,
   const float* shares = &buffers.reward_shares[k * agents];
   const float* r3 = &buffers.collision_terms[k * agents];
   const float* d = &buffers.target_distances[k * agents];
+  const float* nearest = &buffers.nearest_auv_distances[k * agents];
+  const double reach = train.separation_distance_m;
   const auto shaping = [&](int i) {
-    return extra_collision * r3[i] - train.standoff_penalty_per_m * std::abs(d[i] - r0);
+    const double crowding = std::max(0.0, 1.0 - static_cast<double>(nearest[i]) / reach);
+    return extra_collision * r3[i] - train.standoff_penalty_per_m * std::abs(d[i] - r0) -
+           train.separation_penalty * crowding;
   };
   if (heads == 1) {
     double team = buffers.rewards[k * agents];

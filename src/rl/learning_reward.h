@@ -11,9 +11,11 @@ namespace auvtrack {
 
 // Learning rewards of env copy k after a step: `heads` = 1 writes one team value,
 // heads = L one value per agent (RewardDecomposition::kPerAgent). out has `heads` floats.
-//   team:      s·(R + (m−1)·w3·ΣR3_i − k_s·Σ|d_i − r0|)
-//   per agent: s·(share_i + (m−1)·w3·R3_i − k_s·|d_i − r0|)
-// with s = reward_scale, m = collision_penalty_multiplier, k_s = standoff_penalty_per_m.
+//   team:      s·(R + Σ_i shaping_i)
+//   per agent: s·(share_i + shaping_i)
+//   shaping_i = (m−1)·w3·R3_i − k_s·|d_i − r0| − k_p·max(0, 1 − n_i/D)
+// with s = reward_scale, m = collision_penalty_multiplier, k_s = standoff_penalty_per_m,
+// k_p = separation_penalty, D = separation_distance_m, n_i = distance to the nearest AUV.
 void learning_rewards(const TrainConfig& train, const Scenario& scenario,
                       const OwnedVectorEnvBuffers& buffers, int k, int agents, int heads,
                       float* out);

@@ -287,6 +287,7 @@ TrainSummary OffPolicyRun::train(const TrainOptions& options, bool resumed) {
 }  // namespace
 
 void request_stop() { g_stop_requested.store(true); }
+bool stop_requested() { return g_stop_requested.load(); }
 
 void install_stop_handlers() {
   std::signal(SIGINT, handle_stop_signal);

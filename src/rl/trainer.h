@@ -35,5 +35,8 @@ TrainSummary resume_run(const std::filesystem::path& run_dir, const TrainOptions
 void install_stop_handlers();
 // What the handlers call (tests call it directly).
 void request_stop();
+// Whether SIGINT/SIGTERM (or request_stop) arrived since the handlers were installed or the
+// last run started.
+bool stop_requested();
 
 }  // namespace auvtrack::rl

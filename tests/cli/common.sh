@@ -1,6 +1,6 @@
 # Shared by the CLI test scripts: a scratch directory, failure counting and error checks.
 dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
+trap '[ -n "${KEEP_TEST_DIR:-}" ] || rm -rf "$dir"' EXIT
 failures=0
 fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
 expect_error() {  # expect_error "what" "stderr substring" cmd...

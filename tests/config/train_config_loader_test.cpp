@@ -79,6 +79,8 @@ void ExpectSameTrain(const TrainConfig& e, const TrainConfig& a) {
   ExpectSame(e.collision_penalty_multiplier, a.collision_penalty_multiplier,
              "collision_penalty_multiplier");
   ExpectSame(e.standoff_penalty_per_m, a.standoff_penalty_per_m, "standoff_penalty_per_m");
+  ExpectSame(e.separation_penalty, a.separation_penalty, "separation_penalty");
+  ExpectSame(e.separation_distance_m, a.separation_distance_m, "separation_distance_m");
   EXPECT_EQ(e.reward_decomposition, a.reward_decomposition);
   EXPECT_EQ(e.bootstrap_on_arena_exit, a.bootstrap_on_arena_exit);
   ExpectSame(e.grad_clip_norm, a.grad_clip_norm, "grad_clip_norm");
@@ -128,6 +130,8 @@ TrainConfig UnusualTrainConfig() {
   c.reward_scale = 1.0 / 3.0;
   c.collision_penalty_multiplier = 7.5;
   c.standoff_penalty_per_m = 2.5;
+  c.separation_penalty = 3.5;
+  c.separation_distance_m = 0.75;
   c.reward_decomposition = RewardDecomposition::kScenario;
   c.bootstrap_on_arena_exit = false;
   c.grad_clip_norm = 1e-300;
@@ -272,7 +276,7 @@ TEST(TrainConfigRoundTrip, EveryFieldAndAwkwardDoublesReadBackExactly) {
   const std::map<std::string, std::string> unusual = Values(text);
   const std::map<std::string, std::string> defaults = Values(train_config_to_toml(TrainConfig{}));
   ASSERT_EQ(unusual.size(), defaults.size());
-  EXPECT_EQ(unusual.size(), 38u);  // `base` and the 37 keys of [train]
+  EXPECT_EQ(unusual.size(), 41u);  // `base` and the 40 keys of [train]
   for (const auto& [key, value] : defaults) {
     ASSERT_TRUE(unusual.contains(key)) << key;
     EXPECT_NE(unusual.at(key), value) << key;
@@ -294,7 +298,7 @@ TEST(TrainConfigRoundTrip, WritesBaseThenTheTrainTableWithShortDoubles) {
 
 TEST(TrainConfigRoundTrip, TableHasEveryFieldAndThePreset) {
   const toml::table table = train_config_to_table(UnusualTrainConfig());
-  EXPECT_EQ(table.size(), 38u);
+  EXPECT_EQ(table.size(), 41u);
   EXPECT_EQ(table["preset"].value<std::string>(), "paper");
   EXPECT_EQ(table["algorithm"].value<std::string>(), "mappo");
   EXPECT_EQ(table["total_steps"].value<std::int64_t>(), 9000000000123);
@@ -508,6 +512,10 @@ constexpr ErrorCase kErrorCases[] = {
      "must be in (0, 1) (got -0.5)"},
     {"UnknownDecomposition", "[train]\nreward_decomposition = \"team\"\n",
      "cfg.toml:2:", "train.reward_decomposition", "per-agent"},
+    {"SeparationPenaltyNegative", "[train]\nseparation_penalty = -0.5\n",
+     "cfg.toml:2:", "train.separation_penalty", ">= 0"},
+    {"SeparationDistanceZero", "[train]\nseparation_distance_m = 0.0\n",
+     "cfg.toml:2:", "train.separation_distance_m", "> 0"},
     {"StandoffPenaltyNegative", "[train]\nstandoff_penalty_per_m = -1.0\n",
      "cfg.toml:2:", "train.standoff_penalty_per_m", ">= 0"},
     {"CollisionMultiplierBelowOne", "[train]\ncollision_penalty_multiplier = 0.5\n",

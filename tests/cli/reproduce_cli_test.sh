@@ -1,0 +1,129 @@
+#!/usr/bin/env bash
+# End-to-end checks of `auvtrack reproduce` through the real executable: a whole tiny
+# experiment, resuming (finished work is skipped, interrupted work continues) and refusals.
+set -uo pipefail
+bin="$1"
+source "$(dirname "$0")/common.sh"
+
+if ! "$bin" train --help >/dev/null 2>&1; then
+  echo "built without LibTorch: reproduce of learning algorithms is not available"
+  expect_error "no torch" "without LibTorch" "$bin" reproduce --algos masac --out "$dir/nt"
+  finish "reproduce CLI (no torch)"
+  exit 0
+fi
+cat >"$dir/tiny.toml" <<'TOML'
+name = "tiny"
+[time]
+max_decisions = 40
+[auv]
+starts_m = [[4.0, 4.0], [4.0, 3.0]]
+TOML
+cat >"$dir/train.toml" <<'TOML'
+[train]
+hidden_sizes = [16, 16]
+batch_size = 16
+buffer_size = 5000
+warmup_steps = 20
+checkpoint_every = 1
+rollout_steps = 40
+minibatches = 2
+ppo_epochs = 2
+TOML
+base=(--scenario "$dir/tiny.toml" --config "$dir/train.toml" --eval-episodes 3 --plain-progress)
+common=("${base[@]}" --algos masac,mappo,lgvf --seeds 2)
+
+# A whole experiment.
+"$bin" reproduce "${common[@]}" --total-steps 120 --out "$dir/x" >"$dir/x.out" 2>"$dir/x.err" ||
+  fail "reproduce exit: $(tail -5 "$dir/x.err")"
+for f in plan.json scenario.toml configs/masac.toml configs/mappo.toml report.json report.md \
+  runs/lgvf/eval.csv runs/lgvf/trajectory.csv; do
+  [ -s "$dir/x/$f" ] || fail "missing $f"
+done
+for run in masac-seed1 masac-seed2 mappo-seed1 mappo-seed2; do
+  for f in trained.json eval.csv trajectory.csv policy.pt metrics.csv; do
+    [ -s "$dir/x/runs/$run/$f" ] || fail "$run lacks $f"
+  done
+  [ "$(wc -l <"$dir/x/runs/$run/eval.csv")" -eq 4 ] || fail "$run eval.csv: header + 3 episodes"
+  grep -q '^total_steps = 120$' "$dir/x/runs/$run/config.toml" || fail "$run budget not 120 steps"
+done
+grep -q '^threads = 1$' "$dir/x/configs/masac.toml" || fail "runs should use one thread each"
+python3 - "$dir/x/report.json" <<'PY' || fail "report.json content"
+import json, sys
+r = json.load(open(sys.argv[1]))
+names = [a["name"] for a in r["algorithms"]]
+assert names == ["masac", "mappo", "lgvf"], names
+for a in r["algorithms"]:
+    assert len(a["per_auv_success"]) == 2
+    for s in a["per_auv_success"] + [a["system_success"]]:
+        assert 0.0 <= s["mean"] <= 1.0 and s["ci95"][0] <= s["mean"] <= s["ci95"][1], s
+        assert "iqm" in s
+assert r["algorithms"][0]["seeds"] == [1, 2] and r["algorithms"][2]["seeds"] == [0]
+assert r["eval_episodes"] == 3 and "machine" in r and "date" in r and "command" in r
+assert len(r["runs"]) == 5
+PY
+grep -q '^| masac | 2 |' "$dir/x/report.md" || fail "report.md lacks the masac row"
+grep -q '^| lgvf | 1 |' "$dir/x/report.md" || fail "report.md lacks the lgvf row"
+if command -v gnuplot >/dev/null; then
+  for fig in fig2_field fig3_trajectory fig4_curves fig5_success; do
+    for ext in png svg gp; do [ -s "$dir/x/figures/$fig.$ext" ] || fail "missing figure $fig.$ext"; done
+  done
+fi
+
+# Rerunning does no work again: same metrics, same evaluations, same numbers.
+md5() { md5sum "$dir"/x/runs/*/metrics.csv "$dir"/x/runs/*/eval.csv | awk '{print $1}'; }
+before=$(md5)
+cp "$dir/x/report.json" "$dir/report1.json"
+"$bin" reproduce "${common[@]}" --total-steps 120 --out "$dir/x" >/dev/null 2>"$dir/x2.err" ||
+  fail "rerun exit: $(tail -3 "$dir/x2.err")"
+[ "$before" = "$(md5)" ] || fail "rerun changed finished runs"
+grep -q "training runs" "$dir/x2.err" && fail "rerun trained again"
+cmp -s <(grep -v '"date"' "$dir/report1.json") <(grep -v '"date"' "$dir/x/report.json") ||
+  fail "rerun changed the report"
+# A lost evaluation is redone alone, identically.
+rm "$dir/x/runs/masac-seed2/eval.csv"
+"$bin" reproduce "${common[@]}" --total-steps 120 --out "$dir/x" --no-figures >/dev/null 2>&1 ||
+  fail "re-evaluation exit"
+[ "$before" = "$(md5)" ] || fail "re-evaluation differs"
+
+# Refusals, each before any work and without leaving a directory behind.
+expect_error "other plan" "seeds = 2, not 3" "$bin" reproduce "${base[@]}" --algos masac,mappo,lgvf \
+  --seeds 3 --total-steps 120 --out "$dir/x"
+mkdir -p "$dir/other" && touch "$dir/other/file"
+expect_error "foreign dir" "not a reproduce directory" "$bin" reproduce --algos lgvf --out "$dir/other"
+expect_error "unknown algo" "unknown algorithm 'foo'" "$bin" reproduce --algos masac,foo --out "$dir/n1"
+expect_error "twice" "'lgvf' is listed twice" "$bin" reproduce --algos lgvf,lgvf --out "$dir/n2"
+expect_error "empty algo" "empty name" "$bin" reproduce --algos masac,,lgvf --out "$dir/n3"
+expect_error "bad scenario" "no-such-scenario" "$bin" reproduce --scenario no-such-scenario --out "$dir/n4"
+expect_error "bad budget" "budget" "$bin" reproduce --budget huge --out "$dir/n5"
+expect_error "bad config" "no-such-config" "$bin" reproduce --config no-such-config --out "$dir/n6"
+expect_error "no out" "--out" "$bin" reproduce --algos lgvf
+AUVTRACK_GNUPLOT=/nonexistent/gnuplot expect_error "no gnuplot" "gnuplot-nox" \
+  "$bin" reproduce --algos lgvf --eval-episodes 1 --out "$dir/n7"
+for n in n1 n2 n3 n4 n5 n6 n7; do [ -e "$dir/$n" ] && fail "$n left a directory"; done
+
+# SIGTERM: the running trainings checkpoint, the command says how to resume and exits 0;
+# the rerun finishes the experiment.
+"$bin" reproduce "${base[@]}" --algos masac --seeds 2 --total-steps 4000 --no-figures --out "$dir/s" \
+  >"$dir/s.out" 2>"$dir/s.err" &
+pid=$!
+for _ in $(seq 1 100); do
+  [ -s "$dir/s/runs/masac-seed1/checkpoint.pt" ] && [ -s "$dir/s/runs/masac-seed2/checkpoint.pt" ] && break
+  sleep 0.2
+done
+expect_error "concurrent" "another \`auvtrack reproduce\` is working" "$bin" reproduce "${base[@]}" \
+  --algos masac --seeds 2 --total-steps 4000 --no-figures --out "$dir/s"
+kill -TERM "$pid"
+wait "$pid"
+rc=$?
+[ "$rc" -eq 0 ] || fail "SIGTERM exit code $rc"
+grep -q "interrupted" "$dir/s.err" || fail "SIGTERM message: $(tail -2 "$dir/s.err")"
+[ -e "$dir/s/runs/masac-seed1/trained.json" ] && fail "interrupted run marked trained"
+[ -e "$dir/s/report.json" ] && fail "interrupted experiment wrote a report"
+"$bin" reproduce "${base[@]}" --algos masac --seeds 2 --total-steps 4000 --no-figures --out "$dir/s" \
+  >/dev/null 2>"$dir/s2.err" || fail "resume exit: $(tail -3 "$dir/s2.err")"
+grep -q -- "--resume" "$dir/s/logs/masac-seed1.log" || fail "the rerun did not resume seed 1"
+grep -q "finished after .* 4000 env steps" "$dir/s/logs/masac-seed1.log" ||
+  fail "resumed run did not reach its budget: $(tail -2 "$dir/s/logs/masac-seed1.log")"
+[ -s "$dir/s/report.json" ] || fail "resumed experiment has no report"
+
+finish "reproduce CLI"
