@@ -15,6 +15,20 @@ constexpr int kPerOtherAuv = 3;
 constexpr int kPerObstacle = 3;
 }  // namespace
 
+float tanh_as_float(double x) {
+  // y = 1 − 2/(e^{2|x|} + 1) is within 2^−50 of tanh|x| (exp within 1 ulp, three more
+  // roundings), and std::tanh is within a few ulps (≤ 2^−51) of it: std::tanh(x) lies within
+  // 2^−49 of ±y. The margin below is 32 times that. Rounding to float is monotonic, so when
+  // both ends of y ± margin round to the same float, std::tanh(x) rounds to it too; otherwise
+  // (rarely: a float rounding boundary is that close, or |x| is tiny and y has too few
+  // significant bits) the library tanh decides.
+  constexpr double kMargin = 0x1p-44;
+  const double y = 1.0 - 2.0 / (std::exp(2.0 * std::abs(x)) + 1.0);
+  const float lo = static_cast<float>(y - kMargin);
+  if (lo == static_cast<float>(y + kMargin)) return x < 0.0 ? -lo : lo;
+  return static_cast<float>(std::tanh(x));
+}
+
 TrackingEnv::TrackingEnv(Scenario scenario) : model_(std::move(scenario)) {
   const Scenario& s = model_.scenario;
   num_auvs_ = s.num_auvs();
@@ -26,6 +40,7 @@ TrackingEnv::TrackingEnv(Scenario scenario) : model_(std::move(scenario)) {
   yaw_rates_.assign(num_auvs_, 0.0);
   distance_.assign(num_auvs_, 0.0);
   pair_distance_.assign(num_auvs_ * (num_auvs_ - 1) / 2, 0.0);
+  heading_.assign(num_auvs_, Vec2{});
   rewards_.assign(num_auvs_, 0.0);
   in_contact_.assign(num_auvs_, 0);
   formation_of_auv_.assign(num_auvs_, 0.0);
@@ -112,6 +127,8 @@ void TrackingEnv::compute_geometry() {
   int pair = 0;
   for (int i = 0; i < num_auvs_; ++i) {
     distance_[i] = norm(target - world_.auvs[i].position_m);
+    const double heading = world_.auvs[i].heading_rad;
+    heading_[i] = {std::cos(heading), std::sin(heading)};
     for (int j = i + 1; j < num_auvs_; ++j) {
       pair_distance_[pair++] = norm(world_.auvs[j].position_m - world_.auvs[i].position_m);
     }
@@ -170,13 +187,14 @@ void TrackingEnv::write_observations(float* out) const {
   const double r0 = s.reward.standoff_radius_m;
   const bool body = s.observation.frame == ObservationFrame::kBody;
   const VehicleState& target = world_.target;
+  const std::ptrdiff_t stride = observation_size_;
   for (int i = 0; i < num_auvs_; ++i) {
     const VehicleState& me = world_.auvs[i];
-    const double c = std::cos(me.heading_rad);
-    const double sn = std::sin(me.heading_rad);
+    const double c = heading_[i].x;
+    const double sn = heading_[i].y;
     // World vectors into the AUV's heading frame (rotation by −φ_i) when frame = body.
     auto frame = [&](Vec2 v) { return body ? rotate(v, c, -sn) : v; };
-    float* o = out + static_cast<std::ptrdiff_t>(i) * observation_size_;
+    float* o = out + i * stride;
     auto put = [&o](Vec2 v) {
       *o++ = static_cast<float>(v.x);
       *o++ = static_cast<float>(v.y);
@@ -186,23 +204,29 @@ void TrackingEnv::write_observations(float* out) const {
     // Unit bearing: the steering quantity, order 1 at every range (at the standoff circle
     // the relative position is only r0/s = 0.1).
     put(distance_[i] > 1e-9 ? (1.0 / distance_[i]) * to_target : Vec2{1.0, 0.0});
-    *o++ = static_cast<float>(std::tanh((distance_[i] - r0) / r0));
+    *o++ = tanh_as_float((distance_[i] - r0) / r0);
     put(inv_speed * frame(target.ground_velocity_mps));
     put({c, sn});
     put(inv_speed * frame(me.ground_velocity_mps));
     put(inv_speed * frame(me.current_mps));
     for (int k = 1; k < num_auvs_; ++k) {
-      const VehicleState& other = world_.auvs[(i + k) % num_auvs_];
-      const Vec2 rel = other.position_m - me.position_m;
+      const int j = (i + k) % num_auvs_;
+      const Vec2 rel = world_.auvs[j].position_m - me.position_m;
       put(inv_scale * frame(rel));
       // Clearance squashed on the standoff scale: resolves the 0.1 m contact distance that
-      // position_scale alone would flatten to 0.005.
-      *o++ = static_cast<float>(std::tanh((norm(rel) - 2.0 * s.auv.safety_radius_m) / r0));
+      // position_scale alone would flatten to 0.005. It is symmetric (|q_j − q_i| is computed
+      // from the negated difference, the same number), so for j < i it is copied from AUV j's
+      // block, where i is the (i − j)-th next AUV.
+      if (j < i) {
+        *o++ = out[j * stride + kOwnObservationSize + kPerOtherAuv * (i - j - 1) + 2];
+      } else {
+        *o++ = tanh_as_float((norm(rel) - 2.0 * s.auv.safety_radius_m) / r0);
+      }
     }
     for (const Obstacle& b : s.obstacles) {
       const Vec2 rel = b.centre_m - me.position_m;
       put(inv_scale * frame(rel));
-      *o++ = static_cast<float>(std::tanh((norm(rel) - b.radius_m - s.auv.safety_radius_m) / r0));
+      *o++ = tanh_as_float((norm(rel) - b.radius_m - s.auv.safety_radius_m) / r0);
     }
   }
 }
@@ -218,9 +242,9 @@ void TrackingEnv::write_state(float* out) const {
   };
   put(inv_scale * world_.target.position_m);
   put(inv_speed * world_.target.ground_velocity_mps);
-  for (const VehicleState& auv : world_.auvs) {
-    put(inv_scale * auv.position_m);
-    put({std::cos(auv.heading_rad), std::sin(auv.heading_rad)});
+  for (int i = 0; i < num_auvs_; ++i) {
+    put(inv_scale * world_.auvs[i].position_m);
+    put(heading_[i]);
   }
   *o++ = static_cast<float>(static_cast<double>(world_.decision_step) / s.time.max_decisions);
 }

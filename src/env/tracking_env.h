@@ -23,6 +23,10 @@ struct RewardTerms {
 };
 inline constexpr int kNumRewardTerms = 4;
 
+// static_cast<float>(std::tanh(x)), bit for bit, mostly without the library tanh (the
+// observation's squashed features; see the .cpp for why it is exact).
+float tanh_as_float(double x);
+
 class TrackingEnv {
  public:
   explicit TrackingEnv(Scenario scenario);
@@ -78,6 +82,7 @@ class TrackingEnv {
   std::vector<double> yaw_rates_;
   std::vector<double> distance_;       // d_i
   std::vector<double> pair_distance_;  // d_ij, i < j
+  std::vector<Vec2> heading_;          // (cos φ_i, sin φ_i), for observations and the state
   std::vector<double> rewards_;
   std::vector<unsigned char> in_contact_;  // per AUV, for the metrics
   std::vector<double> formation_of_auv_;   // Σ_j R4_ij per AUV

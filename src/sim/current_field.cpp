@@ -1,14 +1,12 @@
 #include "sim/current_field.h"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace auvtrack {
 
 namespace {
-// Beyond r² = 40·r_v² the core factor 1 − e^{−r²/r_v²} equals 1 in double precision,
-// so the exponential is skipped: most of the arena is far from every core.
-constexpr double kFarFieldRatio = 40.0;
 constexpr double kTwoPi = 2.0 * kPi;
 }  // namespace
 
@@ -16,9 +14,23 @@ CurrentField::CurrentField(const CurrentConfig& config) : config_(config) {
   const DragCouplingConfig& d = config.drag;
   const double area_m2 = kPi * d.reference_radius_m * d.reference_radius_m;
   drag_gain_ = d.gain_mps_per_n * 0.5 * d.water_density_kgpm3 * area_m2 * d.drag_coefficient;
+  double max_speed_mps = norm(config.background_mps);
   for (const Vortex& v : config.vortices) {
     if (v.drift_mps.x != 0.0 || v.drift_mps.y != 0.0 || v.viscosity_m2ps != 0.0) steady_ = false;
+    max_speed_mps += std::abs(v.strength_m2ps) / (kTwoPi * v.core_radius_m);
+    // A shrinking core (ν < 0, rejected by the loader) has no bound.
+    if (v.viscosity_m2ps < 0.0) max_speed_mps = std::numeric_limits<double>::infinity();
   }
+  max_drift_mps_ = config.coupling == CurrentCoupling::kAdvection
+                       ? max_speed_mps
+                       : std::abs(drag_gain_) * max_speed_mps * max_speed_mps;
+  if (!std::isfinite(max_drift_mps_)) max_drift_mps_ = std::numeric_limits<double>::infinity();
+}
+
+double CurrentField::near_core_factor(double r2, double ratio, double inverse_core_radius_squared) {
+  // expm1 keeps (1 − e^{−x})/ρ² exact near the centre, where it tends to 1/r_v².
+  if (ratio > 1e-12) return -std::expm1(-ratio) / r2;
+  return inverse_core_radius_squared;
 }
 
 CurrentField::Snapshot CurrentField::at(double time_s) const {
@@ -36,29 +48,6 @@ void CurrentField::update(Snapshot& snapshot, double time_s) const {
     snapshot.vortices_[k] = {v.centre_m + time_s * v.drift_mps, rv2, 1.0 / rv2, v.strength_m2ps,
                              v.strength_m2ps / kTwoPi};
   }
-}
-
-Vec2 CurrentField::Snapshot::velocity(Vec2 p) const {
-  Vec2 u = background_mps_;
-  for (const VortexAt& v : vortices_) {
-    const double dx = p.x - v.centre_m.x;
-    const double dy = p.y - v.centre_m.y;
-    const double r2 = dx * dx + dy * dy;
-    const double ratio = r2 * v.inverse_core_radius_squared;
-    // (1 − e^{−r²/r_v²}) / r², with its finite limit 1/r_v² at the centre.
-    double core_over_r2;
-    if (ratio > kFarFieldRatio) {
-      core_over_r2 = 1.0 / r2;
-    } else if (ratio > 1e-12) {
-      core_over_r2 = -std::expm1(-ratio) / r2;
-    } else {
-      core_over_r2 = v.inverse_core_radius_squared;
-    }
-    const double k = v.strength_over_2pi * core_over_r2;
-    u.x -= k * dy;  // Eq. 3
-    u.y += k * dx;  // Eq. 4
-  }
-  return u;
 }
 
 double CurrentField::Snapshot::vorticity(Vec2 p) const {

@@ -27,6 +27,9 @@ class CurrentField {
    public:
     Vec2 velocity(Vec2 p) const;     // Eq. 3–4 summed, plus background [m/s]
     double vorticity(Vec2 p) const;  // Eq. 5 summed [1/s]
+    // The velocities at two points at once (one vectorized pass; inline below), bit for bit
+    // what velocity() gives at each: step_world() moves the vehicles two by two.
+    void velocity_pair(Vec2 a, Vec2 b, Vec2& velocity_a, Vec2& velocity_b) const;
 
    private:
     friend class CurrentField;
@@ -56,12 +59,69 @@ class CurrentField {
   // True when no vortex drifts or diffuses: one snapshot serves every time.
   bool is_steady() const { return steady_; }
 
+  // An upper bound on ‖drift(u(q, t))‖ over every point q and time t ≥ 0 [m/s] (+inf when
+  // none is known), for the contact broad phase of step_world(). Per vortex
+  // ‖u‖ = |Ω|/(2π r_v) · (1 − e^{−x²})/x with x = ρ/r_v, and (1 − e^{−x²})/x ≤ min(x, 1/x) ≤ 1;
+  // r_v(t) ≥ r_v(0) since ν ≥ 0.
+  double max_drift_mps() const { return max_drift_mps_; }
+
+  // The Eq. 3–4 core factor (1 − e^{−ρ²/r_v²})/ρ² at ρ² = r2, ratio = ρ²/r_v².
+  static double core_factor(double r2, double ratio, double inverse_core_radius_squared) {
+    // Beyond ratio 40 the factor is exactly 1/ρ² in double precision: 1 − e^{−x} rounds to 1
+    // once e^{−x} is below half an ulp of the doubles just under 1 (2^−54, x > 54 ln 2 ≈ 37.4),
+    // and e^{−40} < 2^−57. tests/sim/current_field_test.cpp checks it against expm1 bit for bit.
+    if (ratio > kFarFieldRatio) [[likely]] {
+      return 1.0 / r2;
+    }
+    return near_core_factor(r2, ratio, inverse_core_radius_squared);
+  }
+  static constexpr double kFarFieldRatio = 40.0;
+
   const CurrentConfig& config() const { return config_; }
 
  private:
+  // core_factor() inside 40 core radii squared, where the exponential matters.
+  static double near_core_factor(double r2, double ratio, double inverse_core_radius_squared);
+
   CurrentConfig config_;
   double drag_gain_ = 0.0;  // σ0·½ρAC_d [s/m]: drift = gain·‖u‖·u
   bool steady_ = true;
+  double max_drift_mps_ = 0.0;
 };
+
+inline void CurrentField::Snapshot::velocity_pair(Vec2 a, Vec2 b, Vec2& velocity_a,
+                                                  Vec2& velocity_b) const {
+  // One point per lane of an SSE2 register, with the GCC/Clang vector extension (lowered to
+  // scalar code on targets without vectors). The element-wise − × ÷ are the scalar IEEE
+  // operations in the scalar order, so each lane computes the number a scalar loop would.
+  using Double2 = double __attribute__((vector_size(16)));
+  const Double2 x = {a.x, b.x};
+  const Double2 y = {a.y, b.y};
+  Double2 u = {background_mps_.x, background_mps_.x};
+  Double2 v = {background_mps_.y, background_mps_.y};
+  for (const VortexAt& w : vortices_) {
+    const Double2 dx = x - w.centre_m.x;
+    const Double2 dy = y - w.centre_m.y;
+    const Double2 r2 = dx * dx + dy * dy;
+    const Double2 ratio = r2 * w.inverse_core_radius_squared;
+    Double2 factor = 1.0 / r2;  // core_factor() of far points
+    if (!(ratio[0] > kFarFieldRatio && ratio[1] > kFarFieldRatio)) [[unlikely]] {
+      const double inverse = w.inverse_core_radius_squared;
+      factor =
+          Double2{core_factor(r2[0], ratio[0], inverse), core_factor(r2[1], ratio[1], inverse)};
+    }
+    const Double2 k = w.strength_over_2pi * factor;
+    u -= k * dy;  // Eq. 3
+    v += k * dx;  // Eq. 4
+  }
+  velocity_a = {u[0], v[0]};
+  velocity_b = {u[1], v[1]};
+}
+
+inline Vec2 CurrentField::Snapshot::velocity(Vec2 p) const {
+  Vec2 u, unused;
+  velocity_pair(p, p, u, unused);
+  return u;
+}
 
 }  // namespace auvtrack

@@ -1,7 +1,9 @@
 #include "sim/world.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <limits>
 
 namespace auvtrack {
 
@@ -35,6 +37,7 @@ void reset_world(const WorldModel& model, std::uint64_t seed, WorldState& state)
   state.target_next_turn_s = 0.0;
   state.contacts.assign(state.auvs.size(), AuvContacts{});
   state.left_arena = false;
+  state.arcs_started = false;
 }
 
 ArcStepper::ArcStepper(double heading_rad, double speed_mps, double yaw, double dt_s)
@@ -45,22 +48,54 @@ ArcStepper::ArcStepper(double heading_rad, double speed_mps, double yaw, double 
   chord_m = speed_mps * dt_s * sinc;
   turn_rad = 2.0 * half_turn;
   turn = {std::cos(turn_rad), std::sin(turn_rad)};
-  mid_direction = {std::cos(heading_rad + half_turn), std::sin(heading_rad + half_turn)};
+  restart(heading_rad, dt_s);
 }
+
+void ArcStepper::restart(double heading_rad, double dt_s) {
+  const double half_turn = 0.5 * yaw_rate_radps * dt_s;
+  mid_direction = {std::cos(heading_rad + half_turn), std::sin(heading_rad + half_turn)};
+  start_heading_rad = heading_rad;
+  start_mid_direction = mid_direction;
+}
+
+namespace {
+
+// One physics step of one vehicle in two halves around the current evaluation, shared by
+// advance_vehicle() and step_world() so that both compute the same numbers.
+// First half: the own displacement (the arc's chord) and the step's midpoint, predicted
+// with the previous step's current.
+struct StepStart {
+  Vec2 own_displacement;
+  Vec2 predicted_mid;
+};
+
+inline StepStart start_step(const CurrentField& field, double dt_s, const ArcStepper& arc,
+                            const VehicleState& v) {
+  const Vec2 own_displacement = arc.chord_m * arc.mid_direction;
+  return {own_displacement,
+          v.position_m + 0.5 * own_displacement + (0.5 * dt_s) * field.drift(v.current_mps)};
+}
+
+// Second half: moves the vehicle with the current sampled at the midpoint and advances the
+// arc. The ground velocity is only observed after the last step of a decision, so
+// step_world() asks for it there alone.
+inline void finish_step(const CurrentField& field, double dt_s, const StepStart& start,
+                        Vec2 current_mid, bool set_ground_velocity, ArcStepper& arc,
+                        VehicleState& v) {
+  v.current_mps = current_mid;
+  const Vec2 drift = field.drift(current_mid);
+  v.position_m += start.own_displacement + dt_s * drift;
+  v.heading_rad += arc.turn_rad;
+  if (set_ground_velocity) v.ground_velocity_mps = (1.0 / dt_s) * start.own_displacement + drift;
+  arc.mid_direction = rotate(arc.mid_direction, arc.turn.x, arc.turn.y);
+}
+
+}  // namespace
 
 void advance_vehicle(const CurrentField& field, const CurrentField::Snapshot& current_mid,
                      double dt_s, ArcStepper& arc, VehicleState& v) {
-  const Vec2 own_displacement = arc.chord_m * arc.mid_direction;
-  // Current at the step's midpoint, predicted with the previous step's current.
-  const Vec2 predicted_mid =
-      v.position_m + 0.5 * own_displacement + (0.5 * dt_s) * field.drift(v.current_mps);
-  v.current_mps = current_mid.velocity(predicted_mid);
-  const Vec2 drift = field.drift(v.current_mps);
-
-  v.position_m += own_displacement + dt_s * drift;
-  v.heading_rad += arc.turn_rad;
-  v.ground_velocity_mps = (1.0 / dt_s) * own_displacement + drift;
-  arc.mid_direction = rotate(arc.mid_direction, arc.turn.x, arc.turn.y);
+  const StepStart start = start_step(field, dt_s, arc, v);
+  finish_step(field, dt_s, start, current_mid.velocity(start.predicted_mid), true, arc, v);
 }
 
 namespace {
@@ -100,65 +135,185 @@ double target_yaw_rate(const Scenario& s, WorldState& state) {
   return 0.0;
 }
 
-void record_contacts(const Scenario& s, WorldState& state) {
+// Broad phase, once per decision: keeps only the contact and arena tests that some physics
+// step of the decision could fail. A vehicle moves at most its own speed plus the largest
+// drift per unit time (CurrentField::max_drift_mps), so over the decision it stays within
+// reach = decision time × (speed + max drift) of where it started; a test whose distance at
+// the start exceeds the contact distance plus both reaches cannot fail in any step, and
+// skipping it leaves the result unchanged. The slack covers rounding: 1e-6 relative (the
+// bound and the distances are computed to ~1e-15) plus far more than the positions' rounding
+// over the decision (~1e-16 of their magnitude per step).
+void plan_contact_checks(const WorldModel& model, WorldState& state) {
+  const Scenario& s = model.scenario;
+  const int n = static_cast<int>(state.auvs.size());
+  const int steps = s.time.substeps_per_decision;
+  const double duration = steps * s.time.physics_dt_s;
+  const double drift = model.current.max_drift_mps();
+  const double auv_reach = duration * (std::abs(s.auv.speed_mps) + drift);
+  const double target_reach = duration * (std::abs(s.target.speed_mps) + drift);
+  double extent =
+      std::max(std::abs(state.target.position_m.x), std::abs(state.target.position_m.y));
+  for (const VehicleState& auv : state.auvs) {
+    extent = std::max({extent, std::abs(auv.position_m.x), std::abs(auv.position_m.y)});
+  }
+  double rounding = 1e-12 * steps * (1.0 + extent + auv_reach + target_reach);
+  if (!(rounding < std::numeric_limits<double>::infinity())) {
+    rounding = std::numeric_limits<double>::infinity();  // no bound (or NaN): test everything
+  }
+  // Could two points that start `distance` apart and move up to `reach` in all come closer
+  // than `contact`? (The squares compare the same way as the distances; both are ≥ 0.)
+  auto possible = [rounding](double distance_squared, double contact, double reach) {
+    const double limit = (contact + reach) * (1.0 + 1e-6) + rounding;
+    return distance_squared < limit * limit;
+  };
+
   const double r = s.auv.safety_radius_m;
-  const std::size_t n = state.auvs.size();
-  for (std::size_t i = 0; i < n; ++i) {
+  state.contact_checks.clear();
+  state.arena_checks.clear();
+  for (int i = 0; i < n; ++i) {
     const Vec2 p = state.auvs[i].position_m;
-    AuvContacts& c = state.contacts[i];
-    for (std::size_t j = i + 1; j < n; ++j) {
-      if (norm_squared(p - state.auvs[j].position_m) < 4.0 * r * r) {
-        c.with_auv = true;
-        state.contacts[j].with_auv = true;
+    for (int j = i + 1; j < n; ++j) {
+      if (possible(norm_squared(p - state.auvs[j].position_m), 2.0 * r, 2.0 * auv_reach)) {
+        state.contact_checks.push_back({ContactCheck::Kind::kAuv, i, j, 4.0 * r * r});
       }
     }
-    for (const Obstacle& o : s.obstacles) {
+    for (int b = 0; b < static_cast<int>(s.obstacles.size()); ++b) {
+      const Obstacle& o = s.obstacles[b];
       const double reach = o.radius_m + r;
-      if (norm_squared(p - o.centre_m) < reach * reach) c.with_obstacle = true;
+      if (possible(norm_squared(p - o.centre_m), reach, auv_reach)) {
+        state.contact_checks.push_back({ContactCheck::Kind::kObstacle, i, b, reach * reach});
+      }
     }
     const double reach = r + s.target.safety_radius_m;
-    if (norm_squared(p - state.target.position_m) < reach * reach) c.with_target = true;
+    if (possible(norm_squared(p - state.target.position_m), reach, auv_reach + target_reach)) {
+      state.contact_checks.push_back({ContactCheck::Kind::kTarget, i, 0, reach * reach});
+    }
+  }
+  // |x| > h in some step needs |x| > h − reach at the start.
+  auto may_leave = [&](Vec2 p, double reach) {
+    const double limit = s.arena_half_width_m - reach * (1.0 + 1e-6) - rounding;
+    return std::abs(p.x) >= limit || std::abs(p.y) >= limit;
+  };
+  for (int i = 0; i < n; ++i) {
+    if (may_leave(state.auvs[i].position_m, auv_reach)) state.arena_checks.push_back(i);
+  }
+  if (may_leave(state.target.position_m, target_reach)) state.arena_checks.push_back(-1);
+}
+
+// The narrow phase, after every physics step: the tests the broad phase kept.
+void record_contacts(const Scenario& s, WorldState& state) {
+  for (const ContactCheck& c : state.contact_checks) {
+    const Vec2 p = state.auvs[c.auv].position_m;
+    switch (c.kind) {
+      case ContactCheck::Kind::kAuv:
+        if (norm_squared(p - state.auvs[c.other].position_m) < c.reach_squared_m2) {
+          state.contacts[c.auv].with_auv = true;
+          state.contacts[c.other].with_auv = true;
+        }
+        break;
+      case ContactCheck::Kind::kObstacle:
+        if (norm_squared(p - s.obstacles[c.other].centre_m) < c.reach_squared_m2) {
+          state.contacts[c.auv].with_obstacle = true;
+        }
+        break;
+      case ContactCheck::Kind::kTarget:
+        if (norm_squared(p - state.target.position_m) < c.reach_squared_m2) {
+          state.contacts[c.auv].with_target = true;
+        }
+        break;
+    }
+  }
+  for (int i : state.arena_checks) {
+    const Vec2 p = i < 0 ? state.target.position_m : state.auvs[i].position_m;
     if (outside_arena(s, p)) state.left_arena = true;
   }
-  if (outside_arena(s, state.target.position_m)) state.left_arena = true;
+}
+
+bool same_bits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
+
+// Puts `arc` at the start of a decision exactly as ArcStepper(heading, speed, yaw, Δt) would.
+// The constructor is a function of its arguments alone (speed and Δt are the scenario's), so
+// what depends only on arguments equal, bit for bit, to those of the arc's last start is kept:
+// the turn when the yaw rate repeats (a saturated command), and the mid-step direction too
+// when the heading also repeats (a target moving straight).
+void start_arc(double heading_rad, double speed_mps, double yaw_rate_radps, double dt_s,
+               bool started, ArcStepper& arc) {
+  if (!started || !same_bits(arc.yaw_rate_radps, yaw_rate_radps)) {
+    arc = ArcStepper(heading_rad, speed_mps, yaw_rate_radps, dt_s);
+  } else if (!same_bits(arc.start_heading_rad, heading_rad)) {
+    arc.restart(heading_rad, dt_s);
+  } else {
+    arc.mid_direction = arc.start_mid_direction;
+  }
 }
 
 }  // namespace
 
+double wrap_angle(double heading_rad) {
+  // remainder(φ, 2π) = φ − n·2π with n the integer nearest φ/2π (exact quotient, ties to
+  // even). For |φ| ≤ π, n = 0 and the result is φ; for π < |φ| < 3π, n = ±1 and φ ∓ 2π is
+  // computed exactly (Sterbenz: 2π/2 ≤ |φ| ≤ 2·2π). Here 2π is the double 2·kPi, so its half
+  // is kPi exactly. After one decision a heading is usually in one of these two ranges.
+  constexpr double kTwoPi = 2.0 * kPi;
+  const double a = std::abs(heading_rad);
+  if (a <= kPi) return heading_rad;
+  if (a < 3.0 * kPi) return heading_rad > 0.0 ? heading_rad - kTwoPi : heading_rad + kTwoPi;
+  return std::remainder(heading_rad, kTwoPi);
+}
+
 void step_world(const WorldModel& model, WorldState& state,
                 std::span<const double> yaw_rates_radps) {
   const Scenario& s = model.scenario;
+  const CurrentField& field = model.current;
   const double dt = s.time.physics_dt_s;
   state.contacts.assign(state.auvs.size(), AuvContacts{});
   state.left_arena = false;
   const std::size_t n = state.auvs.size();
   state.auv_arcs.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    state.auv_arcs[i] =
-        ArcStepper(state.auvs[i].heading_rad, s.auv.speed_mps, yaw_rates_radps[i], dt);
+    start_arc(state.auvs[i].heading_rad, s.auv.speed_mps, yaw_rates_radps[i], dt,
+              state.arcs_started, state.auv_arcs[i]);
   }
-  state.target_arc =
-      ArcStepper(state.target.heading_rad, s.target.speed_mps, target_yaw_rate(s, state), dt);
+  start_arc(state.target.heading_rad, s.target.speed_mps, target_yaw_rate(s, state), dt,
+            state.arcs_started, state.target_arc);
+  state.arcs_started = true;
+  plan_contact_checks(model, state);
   const double decision_start_s = s.decision_dt_s() * state.decision_step;
-  const bool steady = model.current.is_steady();
-  if (steady) model.current.update(state.current, decision_start_s);
-  for (int sub = 0; sub < s.time.substeps_per_decision; ++sub) {
+  const bool steady = field.is_steady();
+  if (steady) field.update(state.current, decision_start_s);
+  const int steps = s.time.substeps_per_decision;
+  for (int sub = 0; sub < steps; ++sub) {
     if (sub > 0 && s.target.motion != TargetMotion::kStraight) {
       const double rate = target_yaw_rate(s, state);
       if (rate != state.target_arc.yaw_rate_radps) {
         state.target_arc = ArcStepper(state.target.heading_rad, s.target.speed_mps, rate, dt);
       }
     }
-    if (!steady) model.current.update(state.current, state.time_s + 0.5 * dt);
-    advance_vehicle(model.current, state.current, dt, state.target_arc, state.target);
-    for (std::size_t i = 0; i < n; ++i) {
-      advance_vehicle(model.current, state.current, dt, state.auv_arcs[i], state.auvs[i]);
+    if (!steady) field.update(state.current, state.time_s + 0.5 * dt);
+    // The vehicles two by two (the target first, then the AUVs), each pair's midpoint
+    // currents in one vectorized evaluation; a last odd vehicle is paired with itself.
+    const bool last = sub + 1 == steps;
+    for (std::size_t k = 0; k <= n; k += 2) {
+      ArcStepper& arc_a = k == 0 ? state.target_arc : state.auv_arcs[k - 1];
+      VehicleState& a = k == 0 ? state.target : state.auvs[k - 1];
+      const bool pair = k + 1 <= n;
+      ArcStepper& arc_b = pair ? state.auv_arcs[k] : arc_a;
+      VehicleState& b = pair ? state.auvs[k] : a;
+      const StepStart start_a = start_step(field, dt, arc_a, a);
+      const StepStart start_b = start_step(field, dt, arc_b, b);
+      Vec2 current_a, current_b;
+      state.current.velocity_pair(start_a.predicted_mid, start_b.predicted_mid, current_a,
+                                  current_b);
+      finish_step(field, dt, start_a, current_a, last, arc_a, a);
+      if (pair) finish_step(field, dt, start_b, current_b, last, arc_b, b);
     }
     state.time_s = decision_start_s + dt * (sub + 1);  // no accumulated rounding
     record_contacts(s, state);
   }
-  for (VehicleState& v : state.auvs) v.heading_rad = std::remainder(v.heading_rad, 2.0 * kPi);
-  state.target.heading_rad = std::remainder(state.target.heading_rad, 2.0 * kPi);
+  for (VehicleState& v : state.auvs) v.heading_rad = wrap_angle(v.heading_rad);
+  state.target.heading_rad = wrap_angle(state.target.heading_rad);
   ++state.decision_step;
 }
 

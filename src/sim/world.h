@@ -34,11 +34,16 @@ struct VehicleState {
 struct ArcStepper {
   ArcStepper() = default;
   ArcStepper(double heading_rad, double speed_mps, double yaw_rate_radps, double dt_s);
+  // The same arc started from another heading, exactly as the constructor would start it:
+  // only the mid-step direction depends on the heading.
+  void restart(double heading_rad, double dt_s);
   double yaw_rate_radps = 0.0;
-  double chord_m = 0.0;          // length of one step's own displacement
-  double turn_rad = 0.0;         // ωΔt
-  Vec2 turn{1.0, 0.0};           // (cos ωΔt, sin ωΔt)
-  Vec2 mid_direction{1.0, 0.0};  // unit vector of the current step's mid-step heading
+  double chord_m = 0.0;                // length of one step's own displacement
+  double turn_rad = 0.0;               // ωΔt
+  Vec2 turn{1.0, 0.0};                 // (cos ωΔt, sin ωΔt)
+  Vec2 mid_direction{1.0, 0.0};        // unit vector of the current step's mid-step heading
+  double start_heading_rad = 0.0;      // the heading it was (re)started from
+  Vec2 start_mid_direction{1.0, 0.0};  // mid_direction at that start
 };
 
 // What happened to one AUV during the last decision (any of its physics steps).
@@ -47,6 +52,15 @@ struct AuvContacts {
   bool with_obstacle = false;
   bool with_target = false;
   bool any() const { return with_auv || with_obstacle || with_target; }
+};
+
+// One contact test that the broad phase of a decision could not rule out (world.cpp).
+struct ContactCheck {
+  enum class Kind : unsigned char { kAuv, kObstacle, kTarget };
+  Kind kind = Kind::kAuv;
+  int auv = 0;                  // AUV index
+  int other = 0;                // the other AUV (kAuv) or the obstacle (kObstacle)
+  double reach_squared_m2 = 0;  // contact when the squared distance is below this
 };
 
 struct WorldState {
@@ -62,6 +76,11 @@ struct WorldState {
   CurrentField::Snapshot current;     // scratch, refreshed every physics step
   ArcStepper target_arc;              // scratch: the target's arc (kept while ω holds)
   std::vector<ArcStepper> auv_arcs;   // scratch, one per AUV
+  // Scratch of step_world(): the tests the broad phase kept for this decision and the
+  // vehicles that might leave the arena (−1 = the target).
+  std::vector<ContactCheck> contact_checks;
+  std::vector<int> arena_checks;
+  bool arcs_started = false;  // target_arc and auv_arcs hold a decision's arcs (not after reset)
 };
 
 // Puts the world at t = 0: vehicles at their starts, AUV headings drawn uniformly in
@@ -77,6 +96,10 @@ void step_world(const WorldModel& model, WorldState& state,
 // step's midpoint (predicted with the previous step's current), then advances the arc.
 void advance_vehicle(const CurrentField& field, const CurrentField::Snapshot& current_mid,
                      double dt_s, ArcStepper& arc, VehicleState& v);
+
+// std::remainder(heading, 2π), bit for bit: the heading in [−π, π] (the library call only
+// where |heading| ≥ 3π).
+double wrap_angle(double heading_rad);
 
 inline bool outside_arena(const Scenario& scenario, Vec2 p) {
   const double h = scenario.arena_half_width_m;

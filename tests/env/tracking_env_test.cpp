@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <vector>
 
@@ -141,6 +143,97 @@ TEST(TrackingEnvTest, ObservationIsScaledAndInTheBodyFrame) {
   world_env.write_observations(obs.data());
   EXPECT_NEAR(obs[0], -4.0 / 20.0, 1e-6);
   EXPECT_NEAR(obs[1], 0.0, 1e-6);
+}
+
+TEST(TrackingEnvTest, TanhAsFloatIsTheLibraryTanhBitForBit) {
+  auto bits = [](float f) { return std::bit_cast<std::uint32_t>(f); };
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> xs = {0.0, -0.0, 1e-310, -1e-310, inf, -inf, 22.0, 1e300};
+  for (double x = -25.0; x <= 25.0; x += 2.1e-5) xs.push_back(x);
+  for (double x = 1e-300; x < 1e3; x *= 1.0001) xs.insert(xs.end(), {x, -x});
+  for (double x : xs) {
+    ASSERT_EQ(bits(tanh_as_float(x)), bits(static_cast<float>(std::tanh(x)))) << x;
+  }
+  EXPECT_TRUE(std::isnan(tanh_as_float(std::numeric_limits<double>::quiet_NaN())));
+}
+
+// The observation and state written out directly from the world, as first implemented,
+// without the shared heading and clearance values or the fast tanh.
+std::vector<float> reference_observation(const TrackingEnv& env) {
+  const Scenario& s = env.scenario();
+  const WorldState& w = env.world();
+  const int n = env.num_agents();
+  const double r0 = s.reward.standoff_radius_m;
+  const double inv_scale = 1.0 / s.observation.position_scale_m;
+  const double inv_speed = 1.0 / s.auv.speed_mps;
+  const bool body = s.observation.frame == ObservationFrame::kBody;
+  std::vector<float> out;
+  auto put = [&out](Vec2 v) {
+    out.push_back(static_cast<float>(v.x));
+    out.push_back(static_cast<float>(v.y));
+  };
+  for (int i = 0; i < n; ++i) {
+    const VehicleState& me = w.auvs[i];
+    const double c = std::cos(me.heading_rad), sn = std::sin(me.heading_rad);
+    auto frame = [&](Vec2 v) { return body ? rotate(v, c, -sn) : v; };
+    const Vec2 to_target = frame(w.target.position_m - me.position_m);
+    const double d = norm(w.target.position_m - me.position_m);
+    put(inv_scale * to_target);
+    put(d > 1e-9 ? (1.0 / d) * to_target : Vec2{1.0, 0.0});
+    out.push_back(static_cast<float>(std::tanh((d - r0) / r0)));
+    put(inv_speed * frame(w.target.ground_velocity_mps));
+    put({c, sn});
+    put(inv_speed * frame(me.ground_velocity_mps));
+    put(inv_speed * frame(me.current_mps));
+    for (int k = 1; k < n; ++k) {
+      const Vec2 rel = w.auvs[(i + k) % n].position_m - me.position_m;
+      put(inv_scale * frame(rel));
+      out.push_back(static_cast<float>(std::tanh((norm(rel) - 2.0 * s.auv.safety_radius_m) / r0)));
+    }
+    for (const Obstacle& b : s.obstacles) {
+      const Vec2 rel = b.centre_m - me.position_m;
+      put(inv_scale * frame(rel));
+      out.push_back(
+          static_cast<float>(std::tanh((norm(rel) - b.radius_m - s.auv.safety_radius_m) / r0)));
+    }
+  }
+  put(inv_scale * w.target.position_m);
+  put(inv_speed * w.target.ground_velocity_mps);
+  for (const VehicleState& auv : w.auvs) {
+    put(inv_scale * auv.position_m);
+    put({std::cos(auv.heading_rad), std::sin(auv.heading_rad)});
+  }
+  out.push_back(static_cast<float>(static_cast<double>(w.decision_step) / s.time.max_decisions));
+  return out;
+}
+
+TEST(TrackingEnvTest, ObservationAndStateMatchTheirDefinitionBitForBit) {
+  for (ObservationFrame frame : {ObservationFrame::kBody, ObservationFrame::kWorld}) {
+    Scenario s = three_auvs();
+    s.auv.starts_m = {{3.0, 3.0}, {3.0, 2.0}, {2.0, 3.0}, {1.0, 1.0}, {2.5, 0.5}};
+    s.obstacles.push_back({{1.0, 3.0}, 0.5});
+    s.observation.frame = frame;
+    TrackingEnv env(s);
+    env.reset(3);
+    std::vector<float> obs(env.num_agents() * env.observation_size());
+    std::vector<float> state(env.state_size());
+    Rng rng(2);
+    std::vector<double> a(env.num_agents());
+    for (int t = 0; t < 300 && !env.done(); ++t) {
+      env.write_observations(obs.data());
+      env.write_state(state.data());
+      obs.insert(obs.end(), state.begin(), state.end());
+      const std::vector<float> expected = reference_observation(env);
+      ASSERT_EQ(obs.size(), expected.size());
+      for (std::size_t k = 0; k < obs.size(); ++k) {
+        ASSERT_EQ(std::bit_cast<std::uint32_t>(obs[k]), std::bit_cast<std::uint32_t>(expected[k]))
+            << "step " << t << ", element " << k;
+      }
+      obs.resize(env.num_agents() * env.observation_size());
+      for (double& x : a) x = rng.uniform(-1.0, 1.0);
+      env.step(std::span<const double>(a));
+    }
+  }
 }
 
 TEST(TrackingEnvTest, RejectsBadActions) {

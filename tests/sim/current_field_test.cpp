@@ -2,10 +2,19 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "core/rng.h"
 
 namespace auvtrack {
 namespace {
+
+bool same_bits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
 
 CurrentConfig single_vortex(double core_radius, double strength) {
   CurrentConfig c;
@@ -149,6 +158,103 @@ TEST(CurrentFieldTest, BatchedSampleMatchesPointwise) {
   }
   std::vector<Vec2> short_out(2);
   EXPECT_THROW(field.sample(points, 0.0, short_out, {}), std::invalid_argument);
+}
+
+// Eq. 3–4 as a plain scalar loop with the exponential everywhere but at the very centre: the
+// formula the fast evaluation must reproduce bit for bit.
+Vec2 reference_velocity(const CurrentConfig& c, Vec2 p, double t) {
+  Vec2 u = c.background_mps;
+  for (const Vortex& v : c.vortices) {
+    const Vec2 centre = v.centre_m + t * v.drift_mps;
+    const double rv2 = v.core_radius_m * v.core_radius_m + 4.0 * v.viscosity_m2ps * t;
+    const double inverse = 1.0 / rv2;
+    const double dx = p.x - centre.x;
+    const double dy = p.y - centre.y;
+    const double r2 = dx * dx + dy * dy;
+    const double ratio = r2 * inverse;
+    const double factor = ratio > 1e-12 ? -std::expm1(-ratio) / r2 : inverse;
+    const double k = v.strength_m2ps / (2.0 * kPi) * factor;
+    u.x -= k * dy;
+    u.y += k * dx;
+  }
+  return u;
+}
+
+TEST(CurrentFieldTest, FarFieldShortcutIsTheFullFormulaBitForBit) {
+  // Beyond ratio 40, 1 − e^{−x} is exactly 1 in double precision (e^{−40} < 2^−57, below the
+  // half ulp 2^−54 of numbers just under 1), so (1 − e^{−x})/ρ² is 1/ρ² for every ρ².
+  for (double x = 40.0; x < 2000.0; x = x < 41.0 ? std::nextafter(x, 50.0) + 1e-5 : x * 1.0001) {
+    ASSERT_EQ(-std::expm1(-x), 1.0) << "x = " << x;
+  }
+  // Hence core_factor() equals the full formula over a sweep of radii, inside and outside.
+  for (double rv : {0.05, 0.4, 1.0, 10.0}) {
+    const double inverse = 1.0 / (rv * rv);
+    for (double r = 0.0; r < 40.0 * rv; r += rv * 1.7e-4) {
+      const double r2 = r * r;
+      const double ratio = r2 * inverse;
+      const double full = ratio > 1e-12 ? -std::expm1(-ratio) / r2 : inverse;
+      ASSERT_TRUE(same_bits(CurrentField::core_factor(r2, ratio, inverse), full))
+          << "r_v = " << rv << ", r = " << r;
+    }
+  }
+}
+
+TEST(CurrentFieldTest, VelocityIsTheScalarFormulaBitForBit) {
+  CurrentConfig c = three_vortices();
+  c.vortices[1].drift_mps = {0.004, -0.001};
+  c.vortices[2].viscosity_m2ps = 0.003;
+  const CurrentField field(c);
+  Rng rng(11);
+  CurrentField::Snapshot snapshot;
+  for (double t : {0.0, 7.5, 400.0}) {
+    field.update(snapshot, t);
+    // Points anywhere, near the cores and exactly at the centres, in every lane combination.
+    std::vector<Vec2> points;
+    for (const Vortex& v : c.vortices) {
+      const Vec2 centre = v.centre_m + t * v.drift_mps;
+      points.push_back(centre);
+      for (int k = 0; k < 300; ++k) {
+        const double r = v.core_radius_m * 8.0 * rng.uniform(0.0, 1.0) * rng.uniform(0.0, 1.0);
+        const double a = rng.uniform(0.0, 2.0 * kPi);
+        points.push_back(centre + r * Vec2{std::cos(a), std::sin(a)});
+      }
+    }
+    for (int k = 0; k < 1000; ++k) points.push_back({rng.uniform(-20, 20), rng.uniform(-20, 20)});
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const Vec2 expected = reference_velocity(c, points[k], t);
+      const Vec2 single = snapshot.velocity(points[k]);
+      ASSERT_TRUE(same_bits(single.x, expected.x) && same_bits(single.y, expected.y)) << k;
+      const Vec2 other = points[(k * 7919) % points.size()];
+      Vec2 a, b;
+      snapshot.velocity_pair(points[k], other, a, b);
+      const Vec2 expected_other = reference_velocity(c, other, t);
+      ASSERT_TRUE(same_bits(a.x, expected.x) && same_bits(a.y, expected.y)) << k;
+      ASSERT_TRUE(same_bits(b.x, expected_other.x) && same_bits(b.y, expected_other.y)) << k;
+    }
+  }
+}
+
+TEST(CurrentFieldTest, MaxDriftBoundsTheField) {
+  for (CurrentCoupling coupling : {CurrentCoupling::kAdvection, CurrentCoupling::kDrag}) {
+    CurrentConfig c = three_vortices();
+    c.coupling = coupling;
+    c.drag.gain_mps_per_n = 30.0;
+    c.vortices.push_back({{1.0, 1.0}, 2.0, -3.0, {0.01, 0.0}, 0.01});
+    const CurrentField field(c);
+    double largest = 0.0;
+    for (double t : {0.0, 50.0}) {
+      for (double x = -8.0; x <= 17.0; x += 0.011) {
+        for (double y = -7.0; y <= 7.0; y += 0.23) {
+          largest = std::max(largest, norm(field.drift(field.velocity({x, y}, t))));
+        }
+      }
+    }
+    EXPECT_LE(largest, field.max_drift_mps());
+    EXPECT_GT(largest, 0.2 * field.max_drift_mps());  // and is not absurdly loose
+  }
+  CurrentConfig shrinking = single_vortex(1.0, 1.0);
+  shrinking.vortices[0].viscosity_m2ps = -1e-3;
+  EXPECT_TRUE(std::isinf(CurrentField(shrinking).max_drift_mps()));
 }
 
 TEST(CurrentFieldTest, AdvectionDriftIsTheCurrent) {

@@ -2,10 +2,17 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 namespace auvtrack {
 namespace {
+
+bool same_bits(double a, double b) {
+  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
+}
 
 Scenario small_scenario() {
   Scenario s;
@@ -196,6 +203,134 @@ TEST(WorldTest, EvasiveTargetTurnsAwayFromANearbyAuv) {
   // After turning for long enough it heads away from the AUV.
   const Vec2 away = state.target.position_m - state.auvs[0].position_m;
   EXPECT_GT(std::cos(state.target.heading_rad - std::atan2(away.y, away.x)), 0.999);
+}
+
+TEST(WorldTest, WrapAngleIsRemainderBitForBit) {
+  std::vector<double> angles = {0.0, -0.0, kPi, -kPi, 3.0 * kPi, -3.0 * kPi, 2.0 * kPi, 1e300};
+  for (double a : {kPi, 3.0 * kPi, 5.0 * kPi}) {  // around the boundaries
+    double up = a, down = a;
+    for (int k = 0; k < 64; ++k) {
+      up = std::nextafter(up, 100.0);
+      down = std::nextafter(down, 0.0);
+      angles.insert(angles.end(), {up, down, -up, -down});
+    }
+  }
+  for (double a = -40.0; a <= 40.0; a += 1.1e-4) angles.push_back(a);
+  for (double a : angles) {
+    ASSERT_TRUE(same_bits(wrap_angle(a), std::remainder(a, 2.0 * kPi))) << a;
+  }
+}
+
+// step_world() as it was written before its fast paths: every vehicle on its own with
+// advance_vehicle(), every contact and arena test after every physics step, std::remainder
+// for the headings. The target must move straight.
+void reference_step(const WorldModel& model, WorldState& w, const std::vector<double>& rates) {
+  const Scenario& s = model.scenario;
+  const double dt = s.time.physics_dt_s;
+  const std::size_t n = w.auvs.size();
+  w.contacts.assign(n, AuvContacts{});
+  w.left_arena = false;
+  std::vector<ArcStepper> arcs;
+  for (std::size_t i = 0; i < n; ++i) {
+    arcs.emplace_back(w.auvs[i].heading_rad, s.auv.speed_mps, rates[i], dt);
+  }
+  ArcStepper target_arc(w.target.heading_rad, s.target.speed_mps, 0.0, dt);
+  const double start_s = s.decision_dt_s() * w.decision_step;
+  CurrentField::Snapshot current;
+  if (model.current.is_steady()) model.current.update(current, start_s);
+  const double r = s.auv.safety_radius_m;
+  for (int sub = 0; sub < s.time.substeps_per_decision; ++sub) {
+    if (!model.current.is_steady()) model.current.update(current, w.time_s + 0.5 * dt);
+    advance_vehicle(model.current, current, dt, target_arc, w.target);
+    for (std::size_t i = 0; i < n; ++i)
+      advance_vehicle(model.current, current, dt, arcs[i], w.auvs[i]);
+    w.time_s = start_s + dt * (sub + 1);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec2 p = w.auvs[i].position_m;
+      for (std::size_t j = i + 1; j < n; ++j) {
+        if (norm_squared(p - w.auvs[j].position_m) < 4.0 * r * r) {
+          w.contacts[i].with_auv = w.contacts[j].with_auv = true;
+        }
+      }
+      for (const Obstacle& o : s.obstacles) {
+        const double reach = o.radius_m + r;
+        if (norm_squared(p - o.centre_m) < reach * reach) w.contacts[i].with_obstacle = true;
+      }
+      const double reach = r + s.target.safety_radius_m;
+      if (norm_squared(p - w.target.position_m) < reach * reach) w.contacts[i].with_target = true;
+      if (outside_arena(s, p)) w.left_arena = true;
+    }
+    if (outside_arena(s, w.target.position_m)) w.left_arena = true;
+  }
+  for (VehicleState& v : w.auvs) v.heading_rad = std::remainder(v.heading_rad, 2.0 * kPi);
+  w.target.heading_rad = std::remainder(w.target.heading_rad, 2.0 * kPi);
+  ++w.decision_step;
+}
+
+bool same_vehicle(const VehicleState& a, const VehicleState& b) {
+  return same_bits(a.position_m.x, b.position_m.x) && same_bits(a.position_m.y, b.position_m.y) &&
+         same_bits(a.heading_rad, b.heading_rad) &&
+         same_bits(a.ground_velocity_mps.x, b.ground_velocity_mps.x) &&
+         same_bits(a.ground_velocity_mps.y, b.ground_velocity_mps.y) &&
+         same_bits(a.current_mps.x, b.current_mps.x) && same_bits(a.current_mps.y, b.current_mps.y);
+}
+
+// The broad phase of the contact tests, the batched current, the reused arcs and wrap_angle
+// change no bit: crowded AUVs next to obstacles and the target, strong moving and growing
+// vortices, both couplings, held and saturated commands, vehicles leaving a small arena.
+TEST(WorldTest, StepWorldMatchesTheReferenceBitForBit) {
+  for (CurrentCoupling coupling : {CurrentCoupling::kAdvection, CurrentCoupling::kDrag}) {
+    for (bool steady : {true, false}) {
+      Scenario s;
+      s.arena_half_width_m = 4.0;
+      s.auv.starts_m = {{0.3, 0.0}, {0.3, 0.12}, {0.42, 0.0}, {-0.2, 0.2}, {1.0, -1.0}};
+      s.target.speed_mps = 0.03;
+      s.obstacles = {{{1.0, 0.5}, 0.3}, {{-1.5, -1.0}, 0.6}};
+      s.current.coupling = coupling;
+      s.current.drag.gain_mps_per_n = 50.0;
+      s.current.background_mps = {0.002, -0.001};
+      s.current.vortices.push_back({{0.5, 0.5}, 0.6, 0.4, {}, 0.0});
+      s.current.vortices.push_back({{-1.0, 1.0}, 0.3, -0.1, {}, 0.0});
+      s.current.vortices.push_back({{2.0, -2.0}, 1.5, 1.0, {}, 0.0});
+      if (!steady) {
+        s.current.vortices[0].drift_mps = {-0.01, 0.003};
+        s.current.vortices[2].viscosity_m2ps = 0.002;
+      }
+      const WorldModel model(s);
+      WorldState fast, reference;
+      Rng rng(5);
+      int contacts = 0, exits = 0;
+      for (int episode = 0; episode < 20; ++episode) {
+        reset_world(model, 100 + episode, fast);
+        reset_world(model, 100 + episode, reference);
+        std::vector<double> rates(s.num_auvs(), 0.0);
+        for (int decision = 0; decision < 60 && !fast.left_arena; ++decision) {
+          for (double& rate : rates) {
+            const double u = rng.uniform(0.0, 1.0);
+            if (u < 0.3) continue;  // held
+            rate = u < 0.5 ? s.auv.yaw_rate_max_radps : rng.uniform(-1.0, 1.0);
+          }
+          step_world(model, fast, rates);
+          reference_step(model, reference, rates);
+          ASSERT_TRUE(same_vehicle(fast.target, reference.target)) << decision;
+          for (int i = 0; i < s.num_auvs(); ++i) {
+            ASSERT_TRUE(same_vehicle(fast.auvs[i], reference.auvs[i])) << decision << " " << i;
+            const AuvContacts& a = fast.contacts[i];
+            const AuvContacts& b = reference.contacts[i];
+            ASSERT_EQ(a.with_auv, b.with_auv) << decision << " " << i;
+            ASSERT_EQ(a.with_obstacle, b.with_obstacle) << decision << " " << i;
+            ASSERT_EQ(a.with_target, b.with_target) << decision << " " << i;
+            contacts += a.any();
+          }
+          ASSERT_EQ(fast.left_arena, reference.left_arena) << decision;
+          ASSERT_TRUE(same_bits(fast.time_s, reference.time_s));
+        }
+        exits += fast.left_arena;
+      }
+      EXPECT_GT(contacts, 50);  // the cases that matter did occur
+      EXPECT_GT(exits, 5);
+    }
+  }
 }
 
 }  // namespace
