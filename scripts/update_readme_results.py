@@ -3,7 +3,7 @@
 
     scripts/update_readme_results.py DIR
 
-Copies DIR/figures/fig{3,4,5}_*.png to docs/results/ and replaces the README text between the
+Copies DIR/figures/fig{3,4,5}_*.png, report.md and report.json to docs/results/ and replaces the README text between the
 markers <!-- reproduce-results:begin --> and <!-- reproduce-results:end --> with the run's
 command, date, machine and DIR/report.md's tables.
 """
@@ -34,6 +34,8 @@ def main() -> int:
     tables = "\n".join(lines[start:stop]).strip()
     out_dir = root / "docs" / "results"
     out_dir.mkdir(parents=True, exist_ok=True)
+    for name in ("report.json", "report.md"):  # provenance, beside the images
+        shutil.copyfile(run / name, out_dir / name)
     figures = []
     for name, caption in [("fig3_trajectory", f"Fig. 3: one evaluation episode ({report.get('figure3_policy', '')})"),
                           ("fig4_curves", "Fig. 4: training curves (episode return, mean and 95% CI over seeds)"),
@@ -47,7 +49,7 @@ def main() -> int:
         f"Produced by `{report['command']}` on {report['date']} ({report['machine']}); "
         f"budget `{report['budget']}`, training config `{report['config']}`, "
         f"{report['eval_episodes']} evaluation episodes per policy, evaluation seed "
-        f"{report['eval_seed']}. {report['statistics']}.",
+        f"{report['eval_seed']}. {report['statistics'][0].upper() + report['statistics'][1:]}.",
         "",
         tables,
         "",

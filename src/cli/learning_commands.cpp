@@ -24,12 +24,10 @@ namespace auvtrack::cli {
 
 namespace {
 
-constexpr std::uint64_t kMaxSeed =
-    static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
-
 void check_seed(std::uint64_t seed) {
-  if (seed > kMaxSeed) {
-    throw std::invalid_argument(fmt::format("--seed must be at most {} (got {})", kMaxSeed, seed));
+  if (seed > kMaxRunSeed) {
+    throw std::invalid_argument(
+        fmt::format("--seed must be at most {} (got {})", kMaxRunSeed, seed));
   }
 }
 

@@ -10,6 +10,7 @@
 
 #include "cli/commands.h"
 #include "config/scenario_loader.h"
+#include "config/train_config_loader.h"
 #include "control/policy.h"
 #include "eval/evaluate.h"
 #include "report/figures.h"
@@ -23,9 +24,6 @@
 namespace auvtrack::cli {
 
 namespace {
-
-constexpr std::uint64_t kMaxSeed =
-    static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
 
 void require_extension(const std::string& out, std::string_view extension) {
   if (std::filesystem::path(out).extension() != extension) {
@@ -51,7 +49,7 @@ struct EpisodeSource {
     cmd->add_option("--scenario", scenario, "Scenario for --trajectory and --policy")
         ->capture_default_str();
     cmd->add_option("--seed", seed, "Evaluation seed of the episode (as eval --episodes 1)")
-        ->check(CLI::Range(std::uint64_t{0}, kMaxSeed))
+        ->check(CLI::Range(std::uint64_t{0}, kMaxRunSeed))
         ->capture_default_str();
   }
 

@@ -64,7 +64,9 @@ constexpr int kPaperEpisodes = 500;  // N of Table I
 
 // The quick budget: env decisions per training run, sized so that the default experiment
 // (3 learning algorithms × 5 seeds, 2 jobs, 100 evaluation episodes) ends within 20 minutes
-// on a 2-core machine (docs/reproduce.md has the measured time).
+// on a 2-core machine. Measured on the 2-core VM (2026-12-12, docs/reproduce.md): the default
+// experiment took 19.5 minutes, with MASAC runs of 3m45s–4m42s and MADDPG runs of 1m38s–2m54s, two
+// at a time while other processes used part of a core.
 std::int64_t quick_budget_steps(const std::string& algorithm) {
   if (algorithm == "mappo") return 200000;  // on-policy: cheap updates, many samples
   return 60000;                             // masac, maddpg: one update per decision
@@ -477,7 +479,7 @@ void register_reproduce(CLI::App& app) {
   cmd->add_flag("--plain-progress", a->plain, "Log lines instead of a progress bar");
   cmd->add_flag("--no-figures", a->no_figures, "Skip the gnuplot figures");
   cmd->callback([a] {
-    if (a->eval_seed > static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max())) {
+    if (a->eval_seed > kMaxRunSeed) {
       throw std::invalid_argument("--eval-seed must be below 2^63");
     }
     Plan plan;

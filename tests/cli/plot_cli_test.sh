@@ -15,13 +15,7 @@ is_png() { [ "$(head -c 4 "$1" | tail -c 3)" = "PNG" ]; }
 is_svg() { grep -q "<svg" "$1"; }
 is_gif() { [ "$(head -c 6 "$1")" = "GIF89a" ]; }
 
-cat >"$dir/tiny.toml" <<'TOML'
-name = "tiny"
-[time]
-max_decisions = 30
-[auv]
-starts_m = [[4.0, 4.0], [4.0, 3.0]]
-TOML
+write_tiny_scenario "$dir/tiny.toml"
 
 # Inputs of curves and success: a hand-made reproduce folder.
 mkdir -p "$dir/rep/runs/masac-seed1" "$dir/rep/runs/masac-seed2" "$dir/rep/runs/mappo-seed1"

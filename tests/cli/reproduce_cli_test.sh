@@ -11,24 +11,9 @@ if ! "$bin" train --help >/dev/null 2>&1; then
   finish "reproduce CLI (no torch)"
   exit 0
 fi
-cat >"$dir/tiny.toml" <<'TOML'
-name = "tiny"
-[time]
-max_decisions = 40
-[auv]
-starts_m = [[4.0, 4.0], [4.0, 3.0]]
-TOML
-cat >"$dir/train.toml" <<'TOML'
-[train]
-hidden_sizes = [16, 16]
-batch_size = 16
-buffer_size = 5000
-warmup_steps = 20
-checkpoint_every = 1
-rollout_steps = 40
-minibatches = 2
-ppo_epochs = 2
-TOML
+write_tiny_scenario "$dir/tiny.toml" 40
+write_tiny_train_config "$dir/train.toml"
+printf 'rollout_steps = 40\nminibatches = 2\nppo_epochs = 2\n' >>"$dir/train.toml"
 base=(--scenario "$dir/tiny.toml" --config "$dir/train.toml" --eval-episodes 3 --plain-progress)
 common=("${base[@]}" --algos masac,mappo,lgvf --seeds 2)
 

@@ -5,22 +5,9 @@ bin="$1"
 source "$(dirname "$0")/common.sh"
 
 if ! "$bin" train --help >/dev/null 2>&1; then fail "train --help"; fi
-cat >"$dir/tiny.toml" <<'TOML'
-name = "tiny"
-[time]
-max_decisions = 30
-[auv]
-starts_m = [[4.0, 4.0], [4.0, 3.0]]
-TOML
-cat >"$dir/train.toml" <<'TOML'
-[train]
-hidden_sizes = [16, 16]
-batch_size = 16
-buffer_size = 5000
-warmup_steps = 20
-checkpoint_every = 1
-threads = 1
-TOML
+write_tiny_scenario "$dir/tiny.toml"
+write_tiny_train_config "$dir/train.toml"
+echo "threads = 1" >>"$dir/train.toml"
 
 # A short run writes its files; eval reads them.
 "$bin" train --algo masac --scenario "$dir/tiny.toml" --config "$dir/train.toml" --seed 3 \
