@@ -618,8 +618,9 @@ void register_reproduce(CLI::App& app) {
     report["date"] = utc_now();
     report["machine"] = machine_description();
     report["statistics"] =
-        "mean over seeds x episodes with a 95% stratified-bootstrap CI (2000 resamples within "
-        "each seed); iqm = interquartile mean of the per-seed means";
+        "mean over seeds x episodes with a 95% two-level bootstrap CI (2000 resamples, each "
+        "redrawing the training seeds, then the episodes within each drawn seed); iqm = "
+        "interquartile mean of the per-seed means";
     report["algorithms"] = algorithms;
     report["runs"] = runs;
     report["figure3_policy"] = best_trajectory_label;
@@ -630,8 +631,10 @@ void register_reproduce(CLI::App& app) {
         "- command: `{}`\n- date: {}\n- machine: {}\n- budget: {} ({}), training config `{}`, "
         "seeds 1..{}, {} evaluation episodes per policy (evaluation seed {}, disjoint from "
         "training)\n\n"
-        "Mean over seeds × episodes with its 95% stratified-bootstrap CI (resampling the episodes "
-        "within each seed). Success rates per NOTES §6.\n\n{}\n",
+        "Mean over seeds × episodes with its 95% bootstrap CI over both levels (each resample "
+        "redraws the training seeds, then the episodes within each drawn seed, so the interval "
+        "shows the spread between seeds; a fixed controller has one seed). Success rates per "
+        "NOTES §6.\n\n{}\n",
         scenario.name, command, report["date"].get<std::string>(),
         report["machine"].get<std::string>(), plan.budget,
         plan.total_steps > 0 ? fmt::format("{} env decisions per run", plan.total_steps)

@@ -121,9 +121,11 @@ namespace {
 using EpisodeValue = std::function<double(const EvaluationResult&, std::size_t episode)>;
 
 // Summary of one per-episode quantity; NaN values (undefined in that episode) are left out.
+// The CI is the two-level bootstrap over seeds × episodes (hierarchical_bootstrap_mean_ci):
+// a result that depends on the training seed gets an interval that says so.
 nlohmann::json summarise(const AlgorithmEvaluation& evaluation, const EpisodeValue& value,
                          int resamples, std::uint64_t seed) {
-  std::vector<std::vector<double>> strata;
+  std::vector<std::vector<double>> groups;
   std::vector<double> seed_means;
   nlohmann::json per_seed = nlohmann::json::array();
   for (const SeedEvaluation& s : evaluation.seeds) {
@@ -135,9 +137,9 @@ nlohmann::json summarise(const AlgorithmEvaluation& evaluation, const EpisodeVal
     const double m = mean_of(values);
     per_seed.push_back(number_or_null(m));
     if (std::isfinite(m)) seed_means.push_back(m);
-    if (!values.empty()) strata.push_back(std::move(values));
+    groups.push_back(std::move(values));
   }
-  const MeanWithCi ci = stratified_bootstrap_mean_ci(strata, resamples, seed);
+  const MeanWithCi ci = hierarchical_bootstrap_mean_ci(groups, resamples, seed);
   return {{"mean", number_or_null(ci.mean)},
           {"ci95", {number_or_null(ci.ci95.lo), number_or_null(ci.ci95.hi)}},
           {"iqm", number_or_null(interquartile_mean(seed_means))},

@@ -1,8 +1,9 @@
 // The statistics of an experiment: several algorithms, each trained with several seeds and
 // evaluated on the same evaluation episodes. Per-episode results are kept on disk (one CSV
 // per run, so an interrupted `reproduce` re-evaluates nothing), and summarised as rliable
-// recommends: the mean with a 95% stratified-bootstrap CI over seeds × episodes, and the
-// interquartile mean (IQM) of the per-seed means.
+// recommends: the mean over seeds × episodes with a 95% bootstrap CI that resamples both
+// levels (seeds, then episodes within each seed), and the interquartile mean (IQM) of the
+// per-seed means.
 #pragma once
 
 #include <cstdint>

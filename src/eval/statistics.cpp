@@ -56,6 +56,33 @@ MeanWithCi stratified_bootstrap_mean_ci(const std::vector<std::vector<double>>& 
   return from_resampled_means(mean_of(pooled), std::move(means), count);
 }
 
+MeanWithCi hierarchical_bootstrap_mean_ci(const std::vector<std::vector<double>>& groups,
+                                          int resamples, std::uint64_t seed) {
+  if (resamples < 1) throw std::invalid_argument("bootstrap: resamples must be >= 1");
+  std::vector<const std::vector<double>*> nonempty;
+  std::vector<double> pooled;
+  for (const auto& g : groups) {
+    if (g.empty()) continue;
+    nonempty.push_back(&g);
+    pooled.insert(pooled.end(), g.begin(), g.end());
+  }
+  const int count = static_cast<int>(pooled.size());
+  if (count == 0) return {std::nan(""), {std::nan(""), std::nan("")}, 0};
+  Rng rng(seed);
+  std::vector<double> means(resamples);
+  for (int r = 0; r < resamples; ++r) {
+    double sum = 0.0;
+    std::size_t n = 0;
+    for (std::size_t k = 0; k < nonempty.size(); ++k) {
+      const std::vector<double>& g = *nonempty[rng.next_u64() % nonempty.size()];
+      for (std::size_t i = 0; i < g.size(); ++i) sum += g[rng.next_u64() % g.size()];
+      n += g.size();
+    }
+    means[r] = sum / static_cast<double>(n);
+  }
+  return from_resampled_means(mean_of(pooled), std::move(means), count);
+}
+
 double interquartile_mean(std::span<const double> values) {
   if (values.empty()) return std::nan("");
   std::vector<double> sorted(values.begin(), values.end());

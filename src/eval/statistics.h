@@ -30,6 +30,13 @@ MeanWithCi bootstrap_mean_ci(std::span<const double> values, int resamples = 200
 MeanWithCi stratified_bootstrap_mean_ci(const std::vector<std::vector<double>>& strata,
                                         int resamples = 2000, std::uint64_t seed = 12345);
 
+// Two-level bootstrap for seeds × episodes: each resample draws the groups (training seeds)
+// with replacement, then the values (episodes) of each drawn group with replacement, so the
+// interval covers both the spread between seeds and the episodes' noise. The mean is the mean
+// of all values (groups weighted by their sizes).
+MeanWithCi hierarchical_bootstrap_mean_ci(const std::vector<std::vector<double>>& groups,
+                                          int resamples = 2000, std::uint64_t seed = 12345);
+
 // Interquartile mean: the mean of the middle 50% of the sorted values, with fractional
 // weights at the quartile boundaries (as rliable / scipy.stats.trim_mean with 0.25 for n % 4 == 0).
 double interquartile_mean(std::span<const double> values);

@@ -109,6 +109,40 @@ TEST(AlgorithmReport, MeansPerSeedIqmAndNeverContact) {
   EXPECT_NE(table.find("Interquartile mean"), std::string::npos);
 }
 
+EvaluationResult constant_success(int episodes, double success) {
+  EvaluationResult r;
+  for (int e = 0; e < episodes; ++e) {
+    r.episodes.push_back(episode({success}, success, {5}, {0}, 0.1));
+    r.returns.push_back(-1.0);
+  }
+  return r;
+}
+
+TEST(AlgorithmReport, TheIntervalShowsTheSpreadOverSeeds) {
+  // Two seeds, each the same in all 40 episodes: one succeeds, one fails. Resampling episodes
+  // within each seed would give a zero-width interval; redrawing the seeds does not.
+  const nlohmann::json j = algorithm_report_json(
+      {"x", {{1, constant_success(40, 1.0)}, {2, constant_success(40, 0.0)}}}, 2000, 3);
+  const nlohmann::json& s = j["system_success"];
+  EXPECT_DOUBLE_EQ(s["mean"].get<double>(), 0.5);
+  EXPECT_LT(s["ci95"][0].get<double>(), 0.4);
+  EXPECT_GT(s["ci95"][1].get<double>(), 0.6);
+  // Identical seeds: no spread to show.
+  const nlohmann::json same = algorithm_report_json(
+      {"y", {{1, constant_success(40, 0.7)}, {2, constant_success(40, 0.7)}}}, 2000, 3);
+  EXPECT_NEAR(same["system_success"]["ci95"][0].get<double>(), 0.7, 1e-12);
+  EXPECT_NEAR(same["system_success"]["ci95"][1].get<double>(), 0.7, 1e-12);
+}
+
+TEST(AlgorithmReport, OneSeedResamplesItsEpisodes) {
+  EvaluationResult r = constant_success(40, 0.0);
+  for (int e = 0; e < 20; ++e) r.episodes[e].system_success = 1.0;
+  const nlohmann::json j = algorithm_report_json({"lgvf", {{0, r}}}, 2000, 3);
+  EXPECT_DOUBLE_EQ(j["system_success"]["mean"].get<double>(), 0.5);
+  EXPECT_LT(j["system_success"]["ci95"][0].get<double>(), 0.45);
+  EXPECT_GT(j["system_success"]["ci95"][1].get<double>(), 0.55);
+}
+
 TEST(AlgorithmReport, RefusesEmptyOrUnequalEvaluations) {
   EXPECT_THROW(algorithm_report_json({"x", {}}), std::invalid_argument);
   EvaluationResult shorter = two_episodes(0.0);

@@ -113,6 +113,40 @@ TEST(StratifiedBootstrap, UnequalStrataWeighEpisodesEqually) {
   EXPECT_EQ(ci.count, 4);
 }
 
+TEST(HierarchicalBootstrap, TwoSeedsSpanTheirMeans) {
+  // Seeds that always score 0 and 1: resampled seed pairs give 0, 0.5 or 1 with
+  // probabilities 1/4, 1/2, 1/4, so the 95% interval is [0, 1].
+  const MeanWithCi ci = hierarchical_bootstrap_mean_ci(
+      {std::vector<double>(30, 0.0), std::vector<double>(30, 1.0)}, 2000, 9);
+  EXPECT_DOUBLE_EQ(ci.mean, 0.5);
+  EXPECT_DOUBLE_EQ(ci.ci95.lo, 0.0);
+  EXPECT_DOUBLE_EQ(ci.ci95.hi, 1.0);
+  EXPECT_EQ(ci.count, 60);
+}
+
+TEST(HierarchicalBootstrap, OneGroupIsThePlainBootstrap) {
+  const std::vector<double> x = normal_sample(200, 1.0, 1.0, 4);
+  const MeanWithCi one = hierarchical_bootstrap_mean_ci({x}, 3000, 8);
+  const MeanWithCi plain = bootstrap_mean_ci(x, 3000, 21);
+  EXPECT_DOUBLE_EQ(one.mean, plain.mean);
+  EXPECT_NEAR(one.ci95.lo, plain.ci95.lo, 0.03);
+  EXPECT_NEAR(one.ci95.hi, plain.ci95.hi, 0.03);
+}
+
+TEST(HierarchicalBootstrap, WiderThanEpisodesAloneWhenSeedsDiffer) {
+  // Five seeds whose episode means differ (0.1 .. 0.9) with episode noise: the two-level
+  // interval must be wider than the within-seed (stratified) one.
+  std::vector<std::vector<double>> seeds;
+  for (int s = 0; s < 5; ++s) seeds.push_back(normal_sample(100, 0.1 + 0.2 * s, 0.1, 30 + s));
+  const MeanWithCi both = hierarchical_bootstrap_mean_ci(seeds, 2000, 1);
+  const MeanWithCi within = stratified_bootstrap_mean_ci(seeds, 2000, 1);
+  EXPECT_GT(both.ci95.hi - both.ci95.lo, 5.0 * (within.ci95.hi - within.ci95.lo));
+  EXPECT_LT(both.ci95.lo, 0.4);
+  EXPECT_GT(both.ci95.hi, 0.6);
+  EXPECT_THROW(hierarchical_bootstrap_mean_ci(seeds, 0, 1), std::invalid_argument);
+  EXPECT_EQ(hierarchical_bootstrap_mean_ci({}, 10, 1).count, 0);
+}
+
 TEST(StratifiedBootstrap, EmptyAndBadArguments) {
   const MeanWithCi none = stratified_bootstrap_mean_ci({}, 100, 1);
   EXPECT_EQ(none.count, 0);
