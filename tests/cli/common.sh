@@ -15,6 +15,11 @@ write_tiny_scenario() {  # write_tiny_scenario FILE [max_decisions]: the paper s
 write_tiny_train_config() {  # write_tiny_train_config FILE: small networks, short warm-up
   printf '[train]\nhidden_sizes = [16, 16]\nbatch_size = 16\nbuffer_size = 5000\nwarmup_steps = 20\ncheckpoint_every = 1\n' >"$1"
 }
+have_torch() {  # have_torch BIN: whether BIN was built with the learning code (LibTorch)
+  local out
+  out=$("$1" train --scenario /nonexistent/scenario.toml --seed 0 --out "$dir/.probe" 2>&1)
+  ! grep -q "without LibTorch" <<<"$out"
+}
 finish() {  # finish "suite name"
   if [ "$failures" -ne 0 ]; then echo "$failures failed"; exit 1; fi
   echo "$1: all checks passed"

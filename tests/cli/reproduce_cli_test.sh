@@ -5,9 +5,15 @@ set -uo pipefail
 bin="$1"
 source "$(dirname "$0")/common.sh"
 
-if ! "$bin" train --help >/dev/null 2>&1; then
-  echo "built without LibTorch: reproduce of learning algorithms is not available"
+if ! have_torch "$bin"; then
+  echo "built without LibTorch: only the lgvf part of reproduce can run"
   expect_error "no torch" "without LibTorch" "$bin" reproduce --algos masac --out "$dir/nt"
+  [ -e "$dir/nt" ] && fail "the refused experiment left a directory"
+  write_tiny_scenario "$dir/tiny.toml" 40
+  "$bin" reproduce --scenario "$dir/tiny.toml" --algos lgvf --eval-episodes 2 --no-figures \
+    --plain-progress --out "$dir/l" >/dev/null 2>"$dir/l.err" || fail "lgvf only: $(tail -2 "$dir/l.err")"
+  [ "$(wc -l <"$dir/l/runs/lgvf/eval.csv")" -eq 3 ] || fail "lgvf eval.csv: header + 2 episodes"
+  grep -q '^| lgvf | 1 |' "$dir/l/report.md" || fail "lgvf report row"
   finish "reproduce CLI (no torch)"
   exit 0
 fi

@@ -4,6 +4,15 @@ set -uo pipefail
 bin="$1"
 source "$(dirname "$0")/common.sh"
 
+if ! have_torch "$bin"; then
+  echo "built without LibTorch: train and eval --run must refuse clearly"
+  expect_error "train" "without LibTorch" "$bin" train --seed 1 --out "$dir/r"
+  expect_error "eval --run" "without LibTorch" "$bin" eval --run "$dir/r"
+  [ -e "$dir/r" ] && fail "the refused training left a directory"
+  finish "train CLI (no torch)"
+  exit 0
+fi
+
 if ! "$bin" train --help >/dev/null 2>&1; then fail "train --help"; fi
 write_tiny_scenario "$dir/tiny.toml"
 write_tiny_train_config "$dir/train.toml"
