@@ -30,6 +30,20 @@ MeanWithCi from_resampled_means(double mean, std::vector<double> means, int coun
   return {mean, {quantile_sorted(means, 0.025), quantile_sorted(means, 0.975)}, count};
 }
 
+// The percentile interval of `resamples` resampled means around the mean of `pooled`; each
+// resample's mean comes from resample_mean(rng), so every bootstrap differs only there.
+template <typename ResampleMean>
+MeanWithCi resampled_interval(const std::vector<double>& pooled, int resamples, std::uint64_t seed,
+                              ResampleMean resample_mean) {
+  if (resamples < 1) throw std::invalid_argument("bootstrap: resamples must be >= 1");
+  const int count = static_cast<int>(pooled.size());
+  if (count == 0) return {std::nan(""), {std::nan(""), std::nan("")}, 0};
+  Rng rng(seed);
+  std::vector<double> means(resamples);
+  for (double& m : means) m = resample_mean(rng);
+  return from_resampled_means(mean_of(pooled), std::move(means), count);
+}
+
 }  // namespace
 
 MeanWithCi bootstrap_mean_ci(std::span<const double> values, int resamples, std::uint64_t seed) {
@@ -39,26 +53,20 @@ MeanWithCi bootstrap_mean_ci(std::span<const double> values, int resamples, std:
 
 MeanWithCi stratified_bootstrap_mean_ci(const std::vector<std::vector<double>>& strata,
                                         int resamples, std::uint64_t seed) {
-  if (resamples < 1) throw std::invalid_argument("bootstrap: resamples must be >= 1");
   std::vector<double> pooled;
   for (const auto& s : strata) pooled.insert(pooled.end(), s.begin(), s.end());
-  const int count = static_cast<int>(pooled.size());
-  if (count == 0) return {std::nan(""), {std::nan(""), std::nan("")}, 0};
-  Rng rng(seed);
-  std::vector<double> means(resamples);
-  for (int r = 0; r < resamples; ++r) {
+  const double count = static_cast<double>(pooled.size());
+  return resampled_interval(pooled, resamples, seed, [&](Rng& rng) {
     double sum = 0.0;
     for (const auto& s : strata) {
       for (std::size_t k = 0; k < s.size(); ++k) sum += s[rng.next_u64() % s.size()];
     }
-    means[r] = sum / count;
-  }
-  return from_resampled_means(mean_of(pooled), std::move(means), count);
+    return sum / count;
+  });
 }
 
 MeanWithCi hierarchical_bootstrap_mean_ci(const std::vector<std::vector<double>>& groups,
                                           int resamples, std::uint64_t seed) {
-  if (resamples < 1) throw std::invalid_argument("bootstrap: resamples must be >= 1");
   std::vector<const std::vector<double>*> nonempty;
   std::vector<double> pooled;
   for (const auto& g : groups) {
@@ -66,11 +74,7 @@ MeanWithCi hierarchical_bootstrap_mean_ci(const std::vector<std::vector<double>>
     nonempty.push_back(&g);
     pooled.insert(pooled.end(), g.begin(), g.end());
   }
-  const int count = static_cast<int>(pooled.size());
-  if (count == 0) return {std::nan(""), {std::nan(""), std::nan("")}, 0};
-  Rng rng(seed);
-  std::vector<double> means(resamples);
-  for (int r = 0; r < resamples; ++r) {
+  return resampled_interval(pooled, resamples, seed, [&](Rng& rng) {
     double sum = 0.0;
     std::size_t n = 0;
     for (std::size_t k = 0; k < nonempty.size(); ++k) {
@@ -78,9 +82,8 @@ MeanWithCi hierarchical_bootstrap_mean_ci(const std::vector<std::vector<double>>
       for (std::size_t i = 0; i < g.size(); ++i) sum += g[rng.next_u64() % g.size()];
       n += g.size();
     }
-    means[r] = sum / static_cast<double>(n);
-  }
-  return from_resampled_means(mean_of(pooled), std::move(means), count);
+    return sum / static_cast<double>(n);
+  });
 }
 
 double interquartile_mean(std::span<const double> values) {
