@@ -112,9 +112,20 @@ enum class ObservationFrame {
   kWorld,  // relative vectors in world axes
 };
 
+// An optional guidance feature in each AUV's own observation block: the unit direction of
+// the Lyapunov guidance vector field around the target (radius r0, env/guidance_field.h) at
+// the AUV, in the observation frame. On the standoff circle it is the orbit tangent; far
+// away it points at the target. It tells a policy which heading the geometry asks for.
+enum class GuidanceObservation {
+  kOff,               // not observed (NOTES §5's default observation)
+  kCounterClockwise,  // field of a counter-clockwise orbit
+  kClockwise,         // field of a clockwise orbit
+};
+
 struct ObservationConfig {
   ObservationFrame frame = ObservationFrame::kBody;
   double position_scale_m = 20.0;  // relative positions are divided by this [m], > 0
+  GuidanceObservation guidance = GuidanceObservation::kOff;  // 2 extra elements when on
 };
 
 struct Scenario {

@@ -45,6 +45,11 @@ constexpr std::array<EnumName<ObservationFrame>, 2> kObservationFrames{{
     {"body", ObservationFrame::kBody},
     {"world", ObservationFrame::kWorld},
 }};
+constexpr std::array<EnumName<GuidanceObservation>, 3> kGuidanceObservations{{
+    {"off", GuidanceObservation::kOff},
+    {"counter-clockwise", GuidanceObservation::kCounterClockwise},
+    {"clockwise", GuidanceObservation::kClockwise},
+}};
 
 // A vehicle must start inside the arena and clear of every obstacle (NOTES §4 contact rule).
 void check_start(const Scenario& s, const Checker& check, std::string_view key, Vec2 position,
@@ -193,6 +198,7 @@ Scenario read_scenario_table(TableReader& root) {
   root.table("observation", [&](TableReader& t) {
     t.read("frame", s.observation.frame, kObservationFrames);
     t.read("position_scale_m", s.observation.position_scale_m);
+    t.read("guidance", s.observation.guidance, kGuidanceObservations);
   });
   return s;
 }
@@ -411,7 +417,9 @@ toml::table scenario_to_table(const Scenario& s) {
       {"success", toml::table{{"band_inner_m", s.success.band_inner_m},
                               {"band_outer_m", s.success.band_outer_m}}},
       {"observation", toml::table{{"frame", name_of(kObservationFrames, s.observation.frame)},
-                                  {"position_scale_m", s.observation.position_scale_m}}},
+                                  {"position_scale_m", s.observation.position_scale_m},
+                                  {"guidance", name_of(kGuidanceObservations,
+                                                       s.observation.guidance)}}},
   };
 }
 

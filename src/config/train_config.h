@@ -17,6 +17,16 @@ enum class RewardDecomposition {
   kPerAgent,  // each agent's share of Eq. 15 (TrackingEnv::reward_shares), one critic head each
 };
 
+// Learner-side choice of the guidance observation (ObservationConfig::guidance): keep the
+// scenario's, or set it for this run (the run's config.toml then records the scenario with
+// it, so evaluation and resuming see the same observation).
+enum class GuidanceObservationChoice {
+  kScenario,          // as the scenario says
+  kOff,               // not observed
+  kCounterClockwise,  // counter-clockwise orbit field
+  kClockwise,         // clockwise orbit field
+};
+
 struct TrainConfig {
   std::string preset = "tuned";  // the preset this config started from (informational)
   Algorithm algorithm = Algorithm::kMasac;
@@ -46,6 +56,7 @@ struct TrainConfig {
   double separation_penalty = 0.0;
   double separation_distance_m = 0.5;  // D [m], > 0
   RewardDecomposition reward_decomposition = RewardDecomposition::kPerAgent;
+  GuidanceObservationChoice guidance_observation = GuidanceObservationChoice::kScenario;
   // Arena exit ends the episode (NOTES §4); true = still bootstrap from the last state
   // when learning, so that leaving cannot look like an escape from negative rewards.
   bool bootstrap_on_arena_exit = true;

@@ -34,6 +34,13 @@ constexpr std::array<EnumName<RewardDecomposition>, 2> kDecompositions{{
     {"per-agent", RewardDecomposition::kPerAgent},
 }};
 
+constexpr std::array<EnumName<GuidanceObservationChoice>, 4> kGuidanceChoices{{
+    {"scenario", GuidanceObservationChoice::kScenario},
+    {"off", GuidanceObservationChoice::kOff},
+    {"counter-clockwise", GuidanceObservationChoice::kCounterClockwise},
+    {"clockwise", GuidanceObservationChoice::kClockwise},
+}};
+
 // ---------------------------------------------------------------------------------------------
 // Presets (TOML text, read by the same code as user files)
 
@@ -64,6 +71,7 @@ standoff_penalty_per_m = 0.0    # learning reward −= k·|d_i − r0| per AUV [
 separation_penalty = 0.0        # learning reward −= k·(1 − d/D) when the nearest AUV is closer than D, >= 0
 separation_distance_m = 0.5     # D [m], > 0
 reward_decomposition = "scenario"  # "scenario" (Eq. 15 team reward) | "per-agent" (shares)
+guidance_observation = "scenario"  # observation.guidance for this run: "scenario" (keep) | "off" | "counter-clockwise" | "clockwise"
 bootstrap_on_arena_exit = false # SAC's usual: the end of an episode is terminal
 grad_clip_norm = 0.0            # max global gradient norm per network (0 = off), >= 0
 checkpoint_every = 10           # episodes between checkpoints, >= 1
@@ -145,6 +153,7 @@ void read_train_fields(TableReader& t, TrainConfig& c) {
   t.read("separation_penalty", c.separation_penalty);
   t.read("separation_distance_m", c.separation_distance_m);
   t.read("reward_decomposition", c.reward_decomposition, kDecompositions);
+  t.read("guidance_observation", c.guidance_observation, kGuidanceChoices);
   t.read("bootstrap_on_arena_exit", c.bootstrap_on_arena_exit);
   t.read("grad_clip_norm", c.grad_clip_norm);
   t.read("checkpoint_every", c.checkpoint_every);
@@ -429,6 +438,7 @@ toml::table train_config_to_table(const TrainConfig& c) {
       {"separation_penalty", c.separation_penalty},
       {"separation_distance_m", c.separation_distance_m},
       {"reward_decomposition", name_of(kDecompositions, c.reward_decomposition)},
+      {"guidance_observation", name_of(kGuidanceChoices, c.guidance_observation)},
       {"bootstrap_on_arena_exit", c.bootstrap_on_arena_exit},
       {"grad_clip_norm", c.grad_clip_norm},
       {"checkpoint_every", c.checkpoint_every},
@@ -483,6 +493,22 @@ void validate_run_seed(std::uint64_t seed) {
     throw ConfigError(
         fmt::format("seed: must be < 2^63 = {} to be written as a TOML integer (got {})",
                     kMaxRunSeed + 1, seed));
+  }
+}
+
+void apply_learner_observation(const TrainConfig& train, Scenario& scenario) {
+  switch (train.guidance_observation) {
+    case GuidanceObservationChoice::kScenario:
+      return;
+    case GuidanceObservationChoice::kOff:
+      scenario.observation.guidance = GuidanceObservation::kOff;
+      return;
+    case GuidanceObservationChoice::kCounterClockwise:
+      scenario.observation.guidance = GuidanceObservation::kCounterClockwise;
+      return;
+    case GuidanceObservationChoice::kClockwise:
+      scenario.observation.guidance = GuidanceObservation::kClockwise;
+      return;
   }
 }
 

@@ -61,6 +61,7 @@
 #include <vector>
 
 #include "control/policy.h"
+#include "env/guidance_field.h"
 
 namespace auvtrack {
 
@@ -119,8 +120,8 @@ struct LgvfGains {
 namespace lgvf {
 
 // Unit-speed Lyapunov guidance field f at the target-relative position `relative_m` for
-// an orbit of radius `radius_m` (> 0) and direction s = ±1. |f| = 1; at r = 0 it returns
-// (1, 0) (any direction leaves the target).
+// an orbit of radius `radius_m` (> 0) and direction s = ±1: lyapunov_guidance_field
+// (env/guidance_field.h).
 Vec2 guidance_field(Vec2 relative_m, double radius_m, double direction);
 
 // The largest α ≥ 0 with |base + α·dir| = speed (dir a unit vector), or nullopt when no

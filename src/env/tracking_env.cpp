@@ -6,11 +6,15 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "env/guidance_field.h"
+
 namespace auvtrack {
 
 namespace {
-// Elements before the per-other-AUV and per-obstacle blocks (see observation_labels()).
+// Elements before the per-other-AUV and per-obstacle blocks (see observation_labels()),
+// without and with the two guidance elements.
 constexpr int kOwnObservationSize = 13;
+constexpr int kGuidanceSize = 2;
 constexpr int kPerOtherAuv = 3;
 constexpr int kPerObstacle = 3;
 }  // namespace
@@ -33,7 +37,11 @@ TrackingEnv::TrackingEnv(Scenario scenario) : model_(std::move(scenario)) {
   const Scenario& s = model_.scenario;
   num_auvs_ = s.num_auvs();
   if (num_auvs_ < 1) throw std::invalid_argument("TrackingEnv: the scenario has no AUV");
-  observation_size_ = kOwnObservationSize + kPerOtherAuv * (num_auvs_ - 1) +
+  guidance_direction_ = s.observation.guidance == GuidanceObservation::kCounterClockwise ? 1.0
+                        : s.observation.guidance == GuidanceObservation::kClockwise      ? -1.0
+                                                                                         : 0.0;
+  own_observation_size_ = kOwnObservationSize + (guidance_direction_ != 0.0 ? kGuidanceSize : 0);
+  observation_size_ = own_observation_size_ + kPerOtherAuv * (num_auvs_ - 1) +
                       kPerObstacle * static_cast<int>(s.obstacles.size());
   state_size_ = 4 + 4 * num_auvs_ + 1;
   formation_distance_ = s.formation_distance();
@@ -54,6 +62,10 @@ std::vector<std::string> TrackingEnv::observation_labels() const {
       "target_rel_x", "target_rel_y", "target_bearing_x", "target_bearing_y", "standoff_error",
       "target_vel_x", "target_vel_y", "heading_cos",      "heading_sin",      "own_vel_x",
       "own_vel_y",    "current_x",    "current_y"};
+  if (guidance_direction_ != 0.0) {
+    labels.push_back("guidance_x");
+    labels.push_back("guidance_y");
+  }
   for (int k = 1; k < num_auvs_; ++k) {
     labels.push_back(fmt::format("auv+{}_rel_x", k));
     labels.push_back(fmt::format("auv+{}_rel_y", k));
@@ -209,6 +221,10 @@ void TrackingEnv::write_observations(float* out) const {
     put({c, sn});
     put(inv_speed * frame(me.ground_velocity_mps));
     put(inv_speed * frame(me.current_mps));
+    if (guidance_direction_ != 0.0) {
+      put(frame(lyapunov_guidance_field(me.position_m - target.position_m, r0,
+                                        guidance_direction_)));
+    }
     for (int k = 1; k < num_auvs_; ++k) {
       const int j = (i + k) % num_auvs_;
       const Vec2 rel = world_.auvs[j].position_m - me.position_m;
@@ -218,7 +234,7 @@ void TrackingEnv::write_observations(float* out) const {
       // from the negated difference, the same number), so for j < i it is copied from AUV j's
       // block, where i is the (i − j)-th next AUV.
       if (j < i) {
-        *o++ = out[j * stride + kOwnObservationSize + kPerOtherAuv * (i - j - 1) + 2];
+        *o++ = out[j * stride + own_observation_size_ + kPerOtherAuv * (i - j - 1) + 2];
       } else {
         *o++ = tanh_as_float((norm(rel) - 2.0 * s.auv.safety_radius_m) / r0);
       }

@@ -301,6 +301,7 @@ TrainSummary train_new_run(RunConfig run, const std::filesystem::path& run_dir,
   if (options.total_steps) run.train.total_steps = *options.total_steps;
   if (options.episodes) run.train.episodes = *options.episodes;
   validate_train_config(run.train);
+  apply_learner_observation(run.train, run.scenario);
   if (run.train.algorithm == Algorithm::kMappo) {
     return train_mappo_new_run(run, run_dir, options.force_plain_progress, g_stop_requested);
   }

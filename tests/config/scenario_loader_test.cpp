@@ -128,6 +128,7 @@ void ExpectSameScenario(const Scenario& e, const Scenario& a) {
   ExpectSame(e.success.band_outer_m, a.success.band_outer_m, "success.band_outer_m");
   EXPECT_EQ(e.observation.frame, a.observation.frame);
   ExpectSame(e.observation.position_scale_m, a.observation.position_scale_m, "position_scale");
+  EXPECT_EQ(e.observation.guidance, a.observation.guidance);
 }
 
 // Every field away from its default, with doubles that need all 17 digits.
@@ -183,7 +184,9 @@ Scenario UnusualScenario() {
               .weight_collision = 1.2,
               .weight_formation = 1.3};
   s.success = {.band_inner_m = 0.1 + 0.7, .band_outer_m = 3.0};
-  s.observation = {.frame = ObservationFrame::kWorld, .position_scale_m = 17.5};
+  s.observation = {.frame = ObservationFrame::kWorld,
+                   .position_scale_m = 17.5,
+                   .guidance = GuidanceObservation::kClockwise};
   return s;
 }
 
@@ -808,6 +811,13 @@ starts_m = [[16.0, 16.0]]
 frame = "Body"
 )",
      "cfg.toml:4:", "observation.frame", "(allowed: \"body\", \"world\")"},
+    {"UnknownGuidance", R"([auv]
+starts_m = [[16.0, 16.0]]
+[observation]
+guidance = "ccw"
+)",
+     "cfg.toml:4:", "observation.guidance",
+     "(allowed: \"off\", \"counter-clockwise\", \"clockwise\")"},
     // Geometry of the start.
     {"AuvOutsideArena", R"([auv]
 starts_m = [[16.0, 16.0], [16.0, 21.0]]

@@ -82,6 +82,7 @@ void ExpectSameTrain(const TrainConfig& e, const TrainConfig& a) {
   ExpectSame(e.separation_penalty, a.separation_penalty, "separation_penalty");
   ExpectSame(e.separation_distance_m, a.separation_distance_m, "separation_distance_m");
   EXPECT_EQ(e.reward_decomposition, a.reward_decomposition);
+  EXPECT_EQ(e.guidance_observation, a.guidance_observation);
   EXPECT_EQ(e.bootstrap_on_arena_exit, a.bootstrap_on_arena_exit);
   ExpectSame(e.grad_clip_norm, a.grad_clip_norm, "grad_clip_norm");
   EXPECT_EQ(e.checkpoint_every, a.checkpoint_every);
@@ -133,6 +134,7 @@ TrainConfig UnusualTrainConfig() {
   c.separation_penalty = 3.5;
   c.separation_distance_m = 0.75;
   c.reward_decomposition = RewardDecomposition::kScenario;
+  c.guidance_observation = GuidanceObservationChoice::kClockwise;
   c.bootstrap_on_arena_exit = false;
   c.grad_clip_norm = 1e-300;
   c.checkpoint_every = 3;
@@ -276,7 +278,7 @@ TEST(TrainConfigRoundTrip, EveryFieldAndAwkwardDoublesReadBackExactly) {
   const std::map<std::string, std::string> unusual = Values(text);
   const std::map<std::string, std::string> defaults = Values(train_config_to_toml(TrainConfig{}));
   ASSERT_EQ(unusual.size(), defaults.size());
-  EXPECT_EQ(unusual.size(), 41u);  // `base` and the 40 keys of [train]
+  EXPECT_EQ(unusual.size(), 42u);  // `base` and the 41 keys of [train]
   for (const auto& [key, value] : defaults) {
     ASSERT_TRUE(unusual.contains(key)) << key;
     EXPECT_NE(unusual.at(key), value) << key;
@@ -298,7 +300,7 @@ TEST(TrainConfigRoundTrip, WritesBaseThenTheTrainTableWithShortDoubles) {
 
 TEST(TrainConfigRoundTrip, TableHasEveryFieldAndThePreset) {
   const toml::table table = train_config_to_table(UnusualTrainConfig());
-  EXPECT_EQ(table.size(), 41u);
+  EXPECT_EQ(table.size(), 42u);
   EXPECT_EQ(table["preset"].value<std::string>(), "paper");
   EXPECT_EQ(table["algorithm"].value<std::string>(), "mappo");
   EXPECT_EQ(table["total_steps"].value<std::int64_t>(), 9000000000123);
@@ -512,6 +514,9 @@ constexpr ErrorCase kErrorCases[] = {
      "must be in (0, 1) (got -0.5)"},
     {"UnknownDecomposition", "[train]\nreward_decomposition = \"team\"\n",
      "cfg.toml:2:", "train.reward_decomposition", "per-agent"},
+    {"UnknownGuidance", "[train]\nguidance_observation = \"on\"\n", "cfg.toml:2:",
+     "train.guidance_observation",
+     "(allowed: \"scenario\", \"off\", \"counter-clockwise\", \"clockwise\")"},
     {"SeparationPenaltyNegative", "[train]\nseparation_penalty = -0.5\n",
      "cfg.toml:2:", "train.separation_penalty", ">= 0"},
     {"SeparationDistanceZero", "[train]\nseparation_distance_m = 0.0\n",
@@ -651,6 +656,24 @@ Scenario UnusualScenario() {
   s.auv.starts_m.push_back({std::nextafter(5.0, 6.0), -10.0});
   s.reward.mode = RewardMode::kIndividual;
   return s;
+}
+
+TEST(TrainConfigRunFile, LearnerObservationSetsTheScenarioGuidance) {
+  Scenario s;
+  s.observation.guidance = GuidanceObservation::kClockwise;
+  TrainConfig c;
+  c.guidance_observation = GuidanceObservationChoice::kScenario;
+  apply_learner_observation(c, s);
+  EXPECT_EQ(s.observation.guidance, GuidanceObservation::kClockwise);
+  c.guidance_observation = GuidanceObservationChoice::kCounterClockwise;
+  apply_learner_observation(c, s);
+  EXPECT_EQ(s.observation.guidance, GuidanceObservation::kCounterClockwise);
+  c.guidance_observation = GuidanceObservationChoice::kOff;
+  apply_learner_observation(c, s);
+  EXPECT_EQ(s.observation.guidance, GuidanceObservation::kOff);
+  c.guidance_observation = GuidanceObservationChoice::kClockwise;
+  apply_learner_observation(c, s);
+  EXPECT_EQ(s.observation.guidance, GuidanceObservation::kClockwise);
 }
 
 TEST(TrainConfigRunFile, RoundTripIsExact) {

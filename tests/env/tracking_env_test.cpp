@@ -6,9 +6,12 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "control/policy.h"
+#include "env/guidance_field.h"
 
 namespace auvtrack {
 namespace {
@@ -145,6 +148,44 @@ TEST(TrackingEnvTest, ObservationIsScaledAndInTheBodyFrame) {
   EXPECT_NEAR(obs[1], 0.0, 1e-6);
 }
 
+TEST(TrackingEnvTest, GuidanceObservationIsTheFieldDirectionInTheBodyFrame) {
+  // AUV at (2, 0) on the standoff circle facing +y, plus one far away at (0, 10) facing −x.
+  Scenario s = placed({{2.0, 0.0}, {0.0, 10.0}});
+  s.auv.heading_min_rad = s.auv.heading_max_rad = kPi / 2;
+  s.observation.guidance = GuidanceObservation::kCounterClockwise;
+  TrackingEnv env(s);
+  EXPECT_EQ(env.observation_size(), 13 + 2 + 3);
+  const std::vector<std::string> labels = env.observation_labels();
+  ASSERT_EQ(static_cast<int>(labels.size()), env.observation_size());
+  EXPECT_EQ(labels[13], "guidance_x");
+  EXPECT_EQ(labels[14], "guidance_y");
+  EXPECT_EQ(labels[15], "auv+1_rel_x");
+  env.reset(1);
+  std::vector<float> obs(env.num_agents() * env.observation_size());
+  env.write_observations(obs.data());
+  // On the circle the counter-clockwise field is the tangent +y: straight ahead.
+  EXPECT_NEAR(obs[13], 1.0, 1e-6);
+  EXPECT_NEAR(obs[14], 0.0, 1e-6);
+  // Polar form: f = −(r² − r0²)/(r² + r0²)·e_r + s·2 r r0/(r² + r0²)·e_θ. At (0, 10), facing
+  // +y: e_r = +y (ahead), e_θ = −x (port).
+  const int o = env.observation_size();
+  const double radial = -(100.0 - 4.0) / (100.0 + 4.0), tangential = 2.0 * 10.0 * 2.0 / 104.0;
+  EXPECT_NEAR(obs[o + 13], radial, 1e-6);
+  EXPECT_NEAR(obs[o + 14], tangential, 1e-6);
+  // The other AUVs' blocks moved by two: AUV 0 sees AUV 1 at (−2, 10) world = (10, 2) body.
+  EXPECT_NEAR(obs[15], 10.0 / 20.0, 1e-6);
+  EXPECT_NEAR(obs[16], 2.0 / 20.0, 1e-6);
+  // Clockwise: the tangent points backwards on the circle.
+  s.observation.guidance = GuidanceObservation::kClockwise;
+  TrackingEnv cw(s);
+  cw.reset(1);
+  cw.write_observations(obs.data());
+  EXPECT_NEAR(obs[13], -1.0, 1e-6);
+  EXPECT_NEAR(obs[14], 0.0, 1e-6);
+  EXPECT_NEAR(obs[o + 13], radial, 1e-6);
+  EXPECT_NEAR(obs[o + 14], -tangential, 1e-6);
+}
+
 TEST(TrackingEnvTest, TanhAsFloatIsTheLibraryTanhBitForBit) {
   auto bits = [](float f) { return std::bit_cast<std::uint32_t>(f); };
   const double inf = std::numeric_limits<double>::infinity();
@@ -185,6 +226,10 @@ std::vector<float> reference_observation(const TrackingEnv& env) {
     put({c, sn});
     put(inv_speed * frame(me.ground_velocity_mps));
     put(inv_speed * frame(me.current_mps));
+    if (s.observation.guidance != GuidanceObservation::kOff) {
+      const double dir = s.observation.guidance == GuidanceObservation::kClockwise ? -1.0 : 1.0;
+      put(frame(lyapunov_guidance_field(me.position_m - w.target.position_m, r0, dir)));
+    }
     for (int k = 1; k < n; ++k) {
       const Vec2 rel = w.auvs[(i + k) % n].position_m - me.position_m;
       put(inv_scale * frame(rel));
@@ -208,8 +253,13 @@ std::vector<float> reference_observation(const TrackingEnv& env) {
 }
 
 TEST(TrackingEnvTest, ObservationAndStateMatchTheirDefinitionBitForBit) {
-  for (ObservationFrame frame : {ObservationFrame::kBody, ObservationFrame::kWorld}) {
+  for (const auto& [frame, guidance] :
+       {std::pair{ObservationFrame::kBody, GuidanceObservation::kOff},
+        std::pair{ObservationFrame::kWorld, GuidanceObservation::kOff},
+        std::pair{ObservationFrame::kBody, GuidanceObservation::kCounterClockwise},
+        std::pair{ObservationFrame::kWorld, GuidanceObservation::kClockwise}}) {
     Scenario s = three_auvs();
+    s.observation.guidance = guidance;
     s.auv.starts_m = {{3.0, 3.0}, {3.0, 2.0}, {2.0, 3.0}, {1.0, 1.0}, {2.5, 0.5}};
     s.obstacles.push_back({{1.0, 3.0}, 0.5});
     s.observation.frame = frame;
