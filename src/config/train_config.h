@@ -55,6 +55,11 @@ struct TrainConfig {
   // fails that AUV for the rest of the episode. k = 0: off (measured in docs/training.md).
   double separation_penalty = 0.0;
   double separation_distance_m = 0.5;  // D [m], > 0
+  // Learner-side shaping: +b per AUV and decision while d_i is inside the success band
+  // (success.band_inner_m, band_outer_m), the quantity the success metric counts (NOTES §6).
+  // Eq. 11–12 alone have their best value at r0 + 0 and a cliff of 1 just inside r0, so a
+  // policy that hedges against the cliff drifts outward and out of the band. 0 = off.
+  double band_bonus = 0.0;
   RewardDecomposition reward_decomposition = RewardDecomposition::kPerAgent;
   GuidanceObservationChoice guidance_observation = GuidanceObservationChoice::kScenario;
   // Arena exit ends the episode (NOTES §4); true = still bootstrap from the last state

@@ -70,6 +70,7 @@ collision_penalty_multiplier = 1.0 # R3 counts this many times in the learning r
 standoff_penalty_per_m = 0.0    # learning reward −= k·|d_i − r0| per AUV [1/m], >= 0 (0 = off)
 separation_penalty = 0.0        # learning reward −= k·(1 − d/D) when the nearest AUV is closer than D, >= 0
 separation_distance_m = 0.5     # D [m], > 0
+band_bonus = 0.0                # learning reward += b per AUV while d_i is in the success band, >= 0
 reward_decomposition = "scenario"  # "scenario" (Eq. 15 team reward) | "per-agent" (shares)
 guidance_observation = "scenario"  # observation.guidance for this run: "scenario" (keep) | "off" | "counter-clockwise" | "clockwise"
 bootstrap_on_arena_exit = false # SAC's usual: the end of an episode is terminal
@@ -152,6 +153,7 @@ void read_train_fields(TableReader& t, TrainConfig& c) {
   t.read("standoff_penalty_per_m", c.standoff_penalty_per_m);
   t.read("separation_penalty", c.separation_penalty);
   t.read("separation_distance_m", c.separation_distance_m);
+  t.read("band_bonus", c.band_bonus);
   t.read("reward_decomposition", c.reward_decomposition, kDecompositions);
   t.read("guidance_observation", c.guidance_observation, kGuidanceChoices);
   t.read("bootstrap_on_arena_exit", c.bootstrap_on_arena_exit);
@@ -234,6 +236,7 @@ void check_train(const TrainConfig& c, const Checker& check) {
   check.non_negative("train.standoff_penalty_per_m", c.standoff_penalty_per_m);
   check.non_negative("train.separation_penalty", c.separation_penalty);
   check.positive("train.separation_distance_m", c.separation_distance_m);
+  check.non_negative("train.band_bonus", c.band_bonus);
   check.non_negative("train.grad_clip_norm", c.grad_clip_norm);
   check.at_least("train.checkpoint_every", c.checkpoint_every, 1);
 
@@ -437,6 +440,7 @@ toml::table train_config_to_table(const TrainConfig& c) {
       {"standoff_penalty_per_m", c.standoff_penalty_per_m},
       {"separation_penalty", c.separation_penalty},
       {"separation_distance_m", c.separation_distance_m},
+      {"band_bonus", c.band_bonus},
       {"reward_decomposition", name_of(kDecompositions, c.reward_decomposition)},
       {"guidance_observation", name_of(kGuidanceChoices, c.guidance_observation)},
       {"bootstrap_on_arena_exit", c.bootstrap_on_arena_exit},

@@ -16,10 +16,13 @@ void learning_rewards(const TrainConfig& train, const Scenario& scenario,
   const float* d = &buffers.target_distances[k * agents];
   const float* nearest = &buffers.nearest_auv_distances[k * agents];
   const double reach = train.separation_distance_m;
+  const double band_inner = scenario.success.band_inner_m;
+  const double band_outer = scenario.success.band_outer_m;
   const auto shaping = [&](int i) {
     const double crowding = std::max(0.0, 1.0 - static_cast<double>(nearest[i]) / reach);
+    const bool in_band = d[i] > band_inner && d[i] < band_outer;
     return extra_collision * r3[i] - train.standoff_penalty_per_m * std::abs(d[i] - r0) -
-           train.separation_penalty * crowding;
+           train.separation_penalty * crowding + (in_band ? train.band_bonus : 0.0);
   };
   if (heads == 1) {
     double team = buffers.rewards[k * agents];

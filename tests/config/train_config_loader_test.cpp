@@ -81,6 +81,7 @@ void ExpectSameTrain(const TrainConfig& e, const TrainConfig& a) {
   ExpectSame(e.standoff_penalty_per_m, a.standoff_penalty_per_m, "standoff_penalty_per_m");
   ExpectSame(e.separation_penalty, a.separation_penalty, "separation_penalty");
   ExpectSame(e.separation_distance_m, a.separation_distance_m, "separation_distance_m");
+  ExpectSame(e.band_bonus, a.band_bonus, "band_bonus");
   EXPECT_EQ(e.reward_decomposition, a.reward_decomposition);
   EXPECT_EQ(e.guidance_observation, a.guidance_observation);
   EXPECT_EQ(e.bootstrap_on_arena_exit, a.bootstrap_on_arena_exit);
@@ -133,6 +134,7 @@ TrainConfig UnusualTrainConfig() {
   c.standoff_penalty_per_m = 2.5;
   c.separation_penalty = 3.5;
   c.separation_distance_m = 0.75;
+  c.band_bonus = 1.25;
   c.reward_decomposition = RewardDecomposition::kScenario;
   c.guidance_observation = GuidanceObservationChoice::kClockwise;
   c.bootstrap_on_arena_exit = false;
@@ -278,7 +280,7 @@ TEST(TrainConfigRoundTrip, EveryFieldAndAwkwardDoublesReadBackExactly) {
   const std::map<std::string, std::string> unusual = Values(text);
   const std::map<std::string, std::string> defaults = Values(train_config_to_toml(TrainConfig{}));
   ASSERT_EQ(unusual.size(), defaults.size());
-  EXPECT_EQ(unusual.size(), 42u);  // `base` and the 41 keys of [train]
+  EXPECT_EQ(unusual.size(), 43u);  // `base` and the 42 keys of [train]
   for (const auto& [key, value] : defaults) {
     ASSERT_TRUE(unusual.contains(key)) << key;
     EXPECT_NE(unusual.at(key), value) << key;
@@ -300,7 +302,7 @@ TEST(TrainConfigRoundTrip, WritesBaseThenTheTrainTableWithShortDoubles) {
 
 TEST(TrainConfigRoundTrip, TableHasEveryFieldAndThePreset) {
   const toml::table table = train_config_to_table(UnusualTrainConfig());
-  EXPECT_EQ(table.size(), 42u);
+  EXPECT_EQ(table.size(), 43u);
   EXPECT_EQ(table["preset"].value<std::string>(), "paper");
   EXPECT_EQ(table["algorithm"].value<std::string>(), "mappo");
   EXPECT_EQ(table["total_steps"].value<std::int64_t>(), 9000000000123);
@@ -517,6 +519,8 @@ constexpr ErrorCase kErrorCases[] = {
     {"UnknownGuidance", "[train]\nguidance_observation = \"on\"\n", "cfg.toml:2:",
      "train.guidance_observation",
      "(allowed: \"scenario\", \"off\", \"counter-clockwise\", \"clockwise\")"},
+    {"BandBonusNegative", "[train]\nband_bonus = -1\n", "cfg.toml:2:", "train.band_bonus",
+     ">= 0"},
     {"SeparationPenaltyNegative", "[train]\nseparation_penalty = -0.5\n",
      "cfg.toml:2:", "train.separation_penalty", ">= 0"},
     {"SeparationDistanceZero", "[train]\nseparation_distance_m = 0.0\n",

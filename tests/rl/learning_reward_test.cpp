@@ -30,6 +30,7 @@ TEST(LearningReward, PaperSettingsLeaveTheRewardAsIs) {
   t.collision_penalty_multiplier = 1.0;
   t.standoff_penalty_per_m = 0.0;
   t.separation_penalty = 0.0;
+  t.band_bonus = 0.0;
   float team = 0.0f;
   learning_rewards(t, f.scenario, f.b, 0, 3, 1, &team);
   EXPECT_FLOAT_EQ(team, -10.0f);
@@ -56,6 +57,26 @@ TEST(LearningReward, EachShapingTermPerAgent) {
   float team = 0.0f;
   learning_rewards(t, f.scenario, f.b, 0, 3, 1, &team);
   EXPECT_FLOAT_EQ(team, 0.5f * (-10.0f - 10.0f - 2.0f - 4.0f));
+}
+
+TEST(LearningReward, BandBonusOnlyInsideTheOpenSuccessBand) {
+  Fixture f;
+  // paper band (1.8, 2.2): 2.0 inside, 2.5 outside, 1.8 on the edge (open: outside).
+  f.b.target_distances = {2.0f, 2.5f, 1.8f};
+  TrainConfig t;
+  t.reward_scale = 0.5;
+  t.collision_penalty_multiplier = 1.0;
+  t.standoff_penalty_per_m = 0.0;
+  t.separation_penalty = 0.0;
+  t.band_bonus = 3.0;
+  float r[3];
+  learning_rewards(t, f.scenario, f.b, 0, 3, 3, r);
+  EXPECT_FLOAT_EQ(r[0], 0.5f * (-3.0f + 3.0f));
+  EXPECT_FLOAT_EQ(r[1], 0.5f * -3.5f);
+  EXPECT_FLOAT_EQ(r[2], 0.5f * -3.5f);
+  float team = 0.0f;
+  learning_rewards(t, f.scenario, f.b, 0, 3, 1, &team);
+  EXPECT_FLOAT_EQ(team, 0.5f * (-10.0f + 3.0f));
 }
 
 TEST(LearningReward, ALoneAuvIsNeverCrowded) {
