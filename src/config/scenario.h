@@ -126,6 +126,9 @@ struct ObservationConfig {
   ObservationFrame frame = ObservationFrame::kBody;
   double position_scale_m = 20.0;  // relative positions are divided by this [m], > 0
   GuidanceObservation guidance = GuidanceObservation::kOff;  // 2 extra elements when on
+  // The nearest arena edge (leaving ends the episode, NOTES §4): its outward unit normal in
+  // the observation frame and the AUV's clearance to it, 3 extra elements when on.
+  bool arena_edge = false;
 };
 
 struct Scenario {

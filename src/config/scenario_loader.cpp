@@ -199,6 +199,7 @@ Scenario read_scenario_table(TableReader& root) {
     t.read("frame", s.observation.frame, kObservationFrames);
     t.read("position_scale_m", s.observation.position_scale_m);
     t.read("guidance", s.observation.guidance, kGuidanceObservations);
+    t.read("arena_edge", s.observation.arena_edge);
   });
   return s;
 }
@@ -419,7 +420,8 @@ toml::table scenario_to_table(const Scenario& s) {
       {"observation", toml::table{{"frame", name_of(kObservationFrames, s.observation.frame)},
                                   {"position_scale_m", s.observation.position_scale_m},
                                   {"guidance", name_of(kGuidanceObservations,
-                                                       s.observation.guidance)}}},
+                                                       s.observation.guidance)},
+                                  {"arena_edge", s.observation.arena_edge}}},
   };
 }
 

@@ -27,6 +27,13 @@ enum class GuidanceObservationChoice {
   kClockwise,         // clockwise orbit field
 };
 
+// Learner-side choice of the arena-edge observation (ObservationConfig::arena_edge).
+enum class ArenaObservationChoice {
+  kScenario,  // as the scenario says
+  kOff,
+  kOn,
+};
+
 struct TrainConfig {
   std::string preset = "tuned";  // the preset this config started from (informational)
   Algorithm algorithm = Algorithm::kMasac;
@@ -60,8 +67,14 @@ struct TrainConfig {
   // Eq. 11–12 alone have their best value at r0 + 0 and a cliff of 1 just inside r0, so a
   // policy that hedges against the cliff drifts outward and out of the band. 0 = off.
   double band_bonus = 0.0;
+  // Learner-side shaping: −P per AUV in the decision whose episode ends by termination
+  // (leaving the arena, or a collision where the scenario makes it terminal). Leaving the
+  // arena fails every AUV for the rest of the episode; with bootstrap_on_arena_exit the
+  // learner would otherwise not see it at all. 0 = off.
+  double termination_penalty = 0.0;
   RewardDecomposition reward_decomposition = RewardDecomposition::kPerAgent;
   GuidanceObservationChoice guidance_observation = GuidanceObservationChoice::kScenario;
+  ArenaObservationChoice arena_observation = ArenaObservationChoice::kScenario;
   // Arena exit ends the episode (NOTES §4); true = still bootstrap from the last state
   // when learning, so that leaving cannot look like an escape from negative rewards.
   bool bootstrap_on_arena_exit = true;

@@ -34,6 +34,12 @@ constexpr std::array<EnumName<RewardDecomposition>, 2> kDecompositions{{
     {"per-agent", RewardDecomposition::kPerAgent},
 }};
 
+constexpr std::array<EnumName<ArenaObservationChoice>, 3> kArenaChoices{{
+    {"scenario", ArenaObservationChoice::kScenario},
+    {"off", ArenaObservationChoice::kOff},
+    {"on", ArenaObservationChoice::kOn},
+}};
+
 constexpr std::array<EnumName<GuidanceObservationChoice>, 4> kGuidanceChoices{{
     {"scenario", GuidanceObservationChoice::kScenario},
     {"off", GuidanceObservationChoice::kOff},
@@ -71,8 +77,10 @@ standoff_penalty_per_m = 0.0    # learning reward −= k·|d_i − r0| per AUV [
 separation_penalty = 0.0        # learning reward −= k·(1 − d/D) when the nearest AUV is closer than D, >= 0
 separation_distance_m = 0.5     # D [m], > 0
 band_bonus = 0.0                # learning reward += b per AUV while d_i is in the success band, >= 0
+termination_penalty = 0.0       # learning reward -= P per AUV when the episode ends by termination, >= 0
 reward_decomposition = "scenario"  # "scenario" (Eq. 15 team reward) | "per-agent" (shares)
 guidance_observation = "scenario"  # observation.guidance for this run: "scenario" (keep) | "off" | "counter-clockwise" | "clockwise"
+arena_observation = "scenario"  # observation.arena_edge for this run: "scenario" (keep) | "off" | "on"
 bootstrap_on_arena_exit = false # SAC's usual: the end of an episode is terminal
 grad_clip_norm = 0.0            # max global gradient norm per network (0 = off), >= 0
 checkpoint_every = 10           # episodes between checkpoints, >= 1
@@ -154,8 +162,10 @@ void read_train_fields(TableReader& t, TrainConfig& c) {
   t.read("separation_penalty", c.separation_penalty);
   t.read("separation_distance_m", c.separation_distance_m);
   t.read("band_bonus", c.band_bonus);
+  t.read("termination_penalty", c.termination_penalty);
   t.read("reward_decomposition", c.reward_decomposition, kDecompositions);
   t.read("guidance_observation", c.guidance_observation, kGuidanceChoices);
+  t.read("arena_observation", c.arena_observation, kArenaChoices);
   t.read("bootstrap_on_arena_exit", c.bootstrap_on_arena_exit);
   t.read("grad_clip_norm", c.grad_clip_norm);
   t.read("checkpoint_every", c.checkpoint_every);
@@ -237,6 +247,7 @@ void check_train(const TrainConfig& c, const Checker& check) {
   check.non_negative("train.separation_penalty", c.separation_penalty);
   check.positive("train.separation_distance_m", c.separation_distance_m);
   check.non_negative("train.band_bonus", c.band_bonus);
+  check.non_negative("train.termination_penalty", c.termination_penalty);
   check.non_negative("train.grad_clip_norm", c.grad_clip_norm);
   check.at_least("train.checkpoint_every", c.checkpoint_every, 1);
 
@@ -441,8 +452,10 @@ toml::table train_config_to_table(const TrainConfig& c) {
       {"separation_penalty", c.separation_penalty},
       {"separation_distance_m", c.separation_distance_m},
       {"band_bonus", c.band_bonus},
+      {"termination_penalty", c.termination_penalty},
       {"reward_decomposition", name_of(kDecompositions, c.reward_decomposition)},
       {"guidance_observation", name_of(kGuidanceChoices, c.guidance_observation)},
+      {"arena_observation", name_of(kArenaChoices, c.arena_observation)},
       {"bootstrap_on_arena_exit", c.bootstrap_on_arena_exit},
       {"grad_clip_norm", c.grad_clip_norm},
       {"checkpoint_every", c.checkpoint_every},
@@ -501,6 +514,9 @@ void validate_run_seed(std::uint64_t seed) {
 }
 
 void apply_learner_observation(const TrainConfig& train, Scenario& scenario) {
+  if (train.arena_observation != ArenaObservationChoice::kScenario) {
+    scenario.observation.arena_edge = train.arena_observation == ArenaObservationChoice::kOn;
+  }
   switch (train.guidance_observation) {
     case GuidanceObservationChoice::kScenario:
       return;

@@ -94,8 +94,8 @@ inline constexpr std::string_view kRunConfigFileName = "config.toml";
 // Throws ConfigError("seed: must be < 2^63 ...") for a seed above kMaxRunSeed.
 void validate_run_seed(std::uint64_t seed);
 
-// Sets scenario.observation.guidance as train.guidance_observation asks (kScenario: leaves
-// it). Called once when a run is created, before its config.toml is written.
+// Sets scenario.observation.guidance and .arena_edge as train.guidance_observation and
+// train.arena_observation ask (kScenario: leaves it). Called once when a run is created, before its config.toml is written.
 void apply_learner_observation(const TrainConfig& train, Scenario& scenario);
 
 // `seed = K`, then the [scenario] (scenario_to_table) and [train] (train_config_to_table) tables.

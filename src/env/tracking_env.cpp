@@ -15,6 +15,7 @@ namespace {
 // without and with the two guidance elements.
 constexpr int kOwnObservationSize = 13;
 constexpr int kGuidanceSize = 2;
+constexpr int kArenaEdgeSize = 3;
 constexpr int kPerOtherAuv = 3;
 constexpr int kPerObstacle = 3;
 }  // namespace
@@ -40,7 +41,8 @@ TrackingEnv::TrackingEnv(Scenario scenario) : model_(std::move(scenario)) {
   guidance_direction_ = s.observation.guidance == GuidanceObservation::kCounterClockwise ? 1.0
                         : s.observation.guidance == GuidanceObservation::kClockwise      ? -1.0
                                                                                          : 0.0;
-  own_observation_size_ = kOwnObservationSize + (guidance_direction_ != 0.0 ? kGuidanceSize : 0);
+  own_observation_size_ = kOwnObservationSize + (guidance_direction_ != 0.0 ? kGuidanceSize : 0) +
+                          (s.observation.arena_edge ? kArenaEdgeSize : 0);
   observation_size_ = own_observation_size_ + kPerOtherAuv * (num_auvs_ - 1) +
                       kPerObstacle * static_cast<int>(s.obstacles.size());
   state_size_ = 4 + 4 * num_auvs_ + 1;
@@ -65,6 +67,11 @@ std::vector<std::string> TrackingEnv::observation_labels() const {
   if (guidance_direction_ != 0.0) {
     labels.push_back("guidance_x");
     labels.push_back("guidance_y");
+  }
+  if (model_.scenario.observation.arena_edge) {
+    labels.push_back("edge_normal_x");
+    labels.push_back("edge_normal_y");
+    labels.push_back("edge_clearance");
   }
   for (int k = 1; k < num_auvs_; ++k) {
     labels.push_back(fmt::format("auv+{}_rel_x", k));
@@ -224,6 +231,16 @@ void TrackingEnv::write_observations(float* out) const {
     if (guidance_direction_ != 0.0) {
       put(frame(lyapunov_guidance_field(me.position_m - target.position_m, r0,
                                         guidance_direction_)));
+    }
+    if (s.observation.arena_edge) {
+      // The nearest edge of the square |x|, |y| <= H: the larger coordinate's.
+      const Vec2 q = me.position_m;
+      const bool x_edge = std::abs(q.x) >= std::abs(q.y);
+      const double clearance = s.arena_half_width_m - (x_edge ? std::abs(q.x) : std::abs(q.y));
+      const Vec2 normal = x_edge ? Vec2{q.x < 0.0 ? -1.0 : 1.0, 0.0}
+                                 : Vec2{0.0, q.y < 0.0 ? -1.0 : 1.0};
+      put(frame(normal));
+      *o++ = tanh_as_float(clearance / r0);
     }
     for (int k = 1; k < num_auvs_; ++k) {
       const int j = (i + k) % num_auvs_;

@@ -24,13 +24,14 @@ void learning_rewards(const TrainConfig& train, const Scenario& scenario,
     return extra_collision * r3[i] - train.standoff_penalty_per_m * std::abs(d[i] - r0) -
            train.separation_penalty * crowding + (in_band ? train.band_bonus : 0.0);
   };
+  const double ended = buffers.terminations[k] != 0.0f ? train.termination_penalty : 0.0;
   if (heads == 1) {
-    double team = buffers.rewards[k * agents];
+    double team = buffers.rewards[k * agents] - agents * ended;
     for (int i = 0; i < agents; ++i) team += shaping(i);
     out[0] = static_cast<float>(train.reward_scale * team);
   } else {
     for (int i = 0; i < agents; ++i) {
-      out[i] = static_cast<float>(train.reward_scale * (shares[i] + shaping(i)));
+      out[i] = static_cast<float>(train.reward_scale * (shares[i] + shaping(i) - ended));
     }
   }
 }

@@ -129,6 +129,7 @@ void ExpectSameScenario(const Scenario& e, const Scenario& a) {
   EXPECT_EQ(e.observation.frame, a.observation.frame);
   ExpectSame(e.observation.position_scale_m, a.observation.position_scale_m, "position_scale");
   EXPECT_EQ(e.observation.guidance, a.observation.guidance);
+  EXPECT_EQ(e.observation.arena_edge, a.observation.arena_edge);
 }
 
 // Every field away from its default, with doubles that need all 17 digits.
@@ -186,7 +187,8 @@ Scenario UnusualScenario() {
   s.success = {.band_inner_m = 0.1 + 0.7, .band_outer_m = 3.0};
   s.observation = {.frame = ObservationFrame::kWorld,
                    .position_scale_m = 17.5,
-                   .guidance = GuidanceObservation::kClockwise};
+                   .guidance = GuidanceObservation::kClockwise,
+                   .arena_edge = true};
   return s;
 }
 

@@ -84,6 +84,8 @@ void ExpectSameTrain(const TrainConfig& e, const TrainConfig& a) {
   ExpectSame(e.band_bonus, a.band_bonus, "band_bonus");
   EXPECT_EQ(e.reward_decomposition, a.reward_decomposition);
   EXPECT_EQ(e.guidance_observation, a.guidance_observation);
+  EXPECT_EQ(e.arena_observation, a.arena_observation);
+  ExpectSame(e.termination_penalty, a.termination_penalty, "termination_penalty");
   EXPECT_EQ(e.bootstrap_on_arena_exit, a.bootstrap_on_arena_exit);
   ExpectSame(e.grad_clip_norm, a.grad_clip_norm, "grad_clip_norm");
   EXPECT_EQ(e.checkpoint_every, a.checkpoint_every);
@@ -135,6 +137,8 @@ TrainConfig UnusualTrainConfig() {
   c.separation_penalty = 3.5;
   c.separation_distance_m = 0.75;
   c.band_bonus = 1.25;
+  c.termination_penalty = 7.5;
+  c.arena_observation = ArenaObservationChoice::kOn;
   c.reward_decomposition = RewardDecomposition::kScenario;
   c.guidance_observation = GuidanceObservationChoice::kClockwise;
   c.bootstrap_on_arena_exit = false;
@@ -280,7 +284,7 @@ TEST(TrainConfigRoundTrip, EveryFieldAndAwkwardDoublesReadBackExactly) {
   const std::map<std::string, std::string> unusual = Values(text);
   const std::map<std::string, std::string> defaults = Values(train_config_to_toml(TrainConfig{}));
   ASSERT_EQ(unusual.size(), defaults.size());
-  EXPECT_EQ(unusual.size(), 43u);  // `base` and the 42 keys of [train]
+  EXPECT_EQ(unusual.size(), 45u);  // `base` and the 44 keys of [train]
   for (const auto& [key, value] : defaults) {
     ASSERT_TRUE(unusual.contains(key)) << key;
     EXPECT_NE(unusual.at(key), value) << key;
@@ -302,7 +306,7 @@ TEST(TrainConfigRoundTrip, WritesBaseThenTheTrainTableWithShortDoubles) {
 
 TEST(TrainConfigRoundTrip, TableHasEveryFieldAndThePreset) {
   const toml::table table = train_config_to_table(UnusualTrainConfig());
-  EXPECT_EQ(table.size(), 43u);
+  EXPECT_EQ(table.size(), 45u);
   EXPECT_EQ(table["preset"].value<std::string>(), "paper");
   EXPECT_EQ(table["algorithm"].value<std::string>(), "mappo");
   EXPECT_EQ(table["total_steps"].value<std::int64_t>(), 9000000000123);
@@ -519,6 +523,10 @@ constexpr ErrorCase kErrorCases[] = {
     {"UnknownGuidance", "[train]\nguidance_observation = \"on\"\n", "cfg.toml:2:",
      "train.guidance_observation",
      "(allowed: \"scenario\", \"off\", \"counter-clockwise\", \"clockwise\")"},
+    {"UnknownArenaObservation", "[train]\narena_observation = \"yes\"\n", "cfg.toml:2:",
+     "train.arena_observation", "\"scenario\", \"off\", \"on\""},
+    {"TerminationPenaltyNegative", "[train]\ntermination_penalty = -2\n", "cfg.toml:2:",
+     "train.termination_penalty", ">= 0"},
     {"BandBonusNegative", "[train]\nband_bonus = -1\n", "cfg.toml:2:", "train.band_bonus",
      ">= 0"},
     {"SeparationPenaltyNegative", "[train]\nseparation_penalty = -0.5\n",
@@ -678,6 +686,16 @@ TEST(TrainConfigRunFile, LearnerObservationSetsTheScenarioGuidance) {
   c.guidance_observation = GuidanceObservationChoice::kClockwise;
   apply_learner_observation(c, s);
   EXPECT_EQ(s.observation.guidance, GuidanceObservation::kClockwise);
+  EXPECT_FALSE(s.observation.arena_edge);
+  c.arena_observation = ArenaObservationChoice::kOn;
+  apply_learner_observation(c, s);
+  EXPECT_TRUE(s.observation.arena_edge);
+  c.arena_observation = ArenaObservationChoice::kScenario;
+  apply_learner_observation(c, s);
+  EXPECT_TRUE(s.observation.arena_edge);
+  c.arena_observation = ArenaObservationChoice::kOff;
+  apply_learner_observation(c, s);
+  EXPECT_FALSE(s.observation.arena_edge);
 }
 
 TEST(TrainConfigRunFile, RoundTripIsExact) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -186,6 +187,32 @@ TEST(TrackingEnvTest, GuidanceObservationIsTheFieldDirectionInTheBodyFrame) {
   EXPECT_NEAR(obs[o + 14], -tangential, 1e-6);
 }
 
+TEST(TrackingEnvTest, ArenaEdgeObservationIsTheNearestEdge) {
+  // Arena half width 20: AUV 0 at (17, 3) facing +y (east edge 3 m away, to starboard),
+  // AUV 1 at (−2, −19.5) facing +y (south edge 0.5 m away, behind it).
+  Scenario s = placed({{17.0, 3.0}, {-2.0, -19.5}});
+  s.auv.heading_min_rad = s.auv.heading_max_rad = kPi / 2;
+  s.observation.arena_edge = true;
+  s.observation.guidance = GuidanceObservation::kCounterClockwise;
+  TrackingEnv env(s);
+  EXPECT_EQ(env.observation_size(), 13 + 2 + 3 + 3);
+  const std::vector<std::string> labels = env.observation_labels();
+  EXPECT_EQ(labels[15], "edge_normal_x");
+  EXPECT_EQ(labels[16], "edge_normal_y");
+  EXPECT_EQ(labels[17], "edge_clearance");
+  EXPECT_EQ(labels[18], "auv+1_rel_x");
+  env.reset(1);
+  std::vector<float> obs(env.num_agents() * env.observation_size());
+  env.write_observations(obs.data());
+  EXPECT_NEAR(obs[15], 0.0, 1e-6);  // east = world +x = body −y (starboard) facing +y
+  EXPECT_NEAR(obs[16], -1.0, 1e-6);
+  EXPECT_NEAR(obs[17], std::tanh(3.0 / 2.0), 1e-6);
+  const int o = env.observation_size();
+  EXPECT_NEAR(obs[o + 15], -1.0, 1e-6);  // south = world −y = body −x (astern) facing +y
+  EXPECT_NEAR(obs[o + 16], 0.0, 1e-6);
+  EXPECT_NEAR(obs[o + 17], std::tanh(0.5 / 2.0), 1e-6);
+}
+
 TEST(TrackingEnvTest, TanhAsFloatIsTheLibraryTanhBitForBit) {
   auto bits = [](float f) { return std::bit_cast<std::uint32_t>(f); };
   const double inf = std::numeric_limits<double>::infinity();
@@ -230,6 +257,17 @@ std::vector<float> reference_observation(const TrackingEnv& env) {
       const double dir = s.observation.guidance == GuidanceObservation::kClockwise ? -1.0 : 1.0;
       put(frame(lyapunov_guidance_field(me.position_m - w.target.position_m, r0, dir)));
     }
+    if (s.observation.arena_edge) {
+      // Clearances to the four edges; the smallest one's outward normal.
+      const double h = s.arena_half_width_m;
+      const double east = h - me.position_m.x, west = h + me.position_m.x;
+      const double north = h - me.position_m.y, south = h + me.position_m.y;
+      const double c_x = std::min(east, west), c_y = std::min(north, south);
+      const Vec2 normal = c_x <= c_y ? Vec2{east <= west ? 1.0 : -1.0, 0.0}
+                                     : Vec2{0.0, north <= south ? 1.0 : -1.0};
+      put(frame(normal));
+      out.push_back(static_cast<float>(std::tanh(std::min(c_x, c_y) / r0)));
+    }
     for (int k = 1; k < n; ++k) {
       const Vec2 rel = w.auvs[(i + k) % n].position_m - me.position_m;
       put(inv_scale * frame(rel));
@@ -260,6 +298,7 @@ TEST(TrackingEnvTest, ObservationAndStateMatchTheirDefinitionBitForBit) {
         std::pair{ObservationFrame::kWorld, GuidanceObservation::kClockwise}}) {
     Scenario s = three_auvs();
     s.observation.guidance = guidance;
+    s.observation.arena_edge = guidance != GuidanceObservation::kOff;
     s.auv.starts_m = {{3.0, 3.0}, {3.0, 2.0}, {2.0, 3.0}, {1.0, 1.0}, {2.5, 0.5}};
     s.obstacles.push_back({{1.0, 3.0}, 0.5});
     s.observation.frame = frame;

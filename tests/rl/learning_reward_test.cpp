@@ -20,6 +20,7 @@ struct Fixture {
     b.target_distances = {2.0f, 2.5f, 1.5f};
     b.nearest_auv_distances = {1.0f, 0.25f, 0.25f};
     b.reward_terms = {0.0f, 0.0f, -5.0f, 0.0f};
+    b.terminations = {0.0f};
   }
 };
 
@@ -77,6 +78,28 @@ TEST(LearningReward, BandBonusOnlyInsideTheOpenSuccessBand) {
   float team = 0.0f;
   learning_rewards(t, f.scenario, f.b, 0, 3, 1, &team);
   EXPECT_FLOAT_EQ(team, 0.5f * (-10.0f + 3.0f));
+}
+
+TEST(LearningReward, TerminationPenaltyOnlyInTheEndingStep) {
+  Fixture f;
+  f.b.terminations = {0.0f};
+  TrainConfig t;
+  t.reward_scale = 1.0;
+  t.collision_penalty_multiplier = 1.0;
+  t.standoff_penalty_per_m = 0.0;
+  t.separation_penalty = 0.0;
+  t.termination_penalty = 4.0;
+  float r[3];
+  learning_rewards(t, f.scenario, f.b, 0, 3, 3, r);
+  EXPECT_FLOAT_EQ(r[0], -3.0f);
+  f.b.terminations = {1.0f};
+  learning_rewards(t, f.scenario, f.b, 0, 3, 3, r);
+  EXPECT_FLOAT_EQ(r[0], -7.0f);
+  EXPECT_FLOAT_EQ(r[1], -7.5f);
+  EXPECT_FLOAT_EQ(r[2], -7.5f);
+  float team = 0.0f;
+  learning_rewards(t, f.scenario, f.b, 0, 3, 1, &team);
+  EXPECT_FLOAT_EQ(team, -10.0f - 12.0f);
 }
 
 TEST(LearningReward, ALoneAuvIsNeverCrowded) {
