@@ -6,7 +6,25 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "config/scenario_loader.h"
+
 namespace auvtrack::rl {
+
+namespace {
+
+// The same scenario, read by this version's loader: a checkpoint written before a scenario
+// key existed stored its text without it, and the key's default is what that version used.
+bool same_scenario(const std::string& stored_toml, const std::string& expected_toml) {
+  if (stored_toml == expected_toml) return true;
+  try {
+    return scenario_to_toml(parse_scenario(stored_toml, "checkpoint scenario")) ==
+           scenario_to_toml(parse_scenario(expected_toml, "run scenario"));
+  } catch (const std::exception&) {
+    return false;  // unreadable: not the same
+  }
+}
+
+}  // namespace
 
 void write_header(torch::serialize::OutputArchive& archive, const CheckpointHeader& h) {
   archive.write("header/format_version", c10::IValue(kCheckpointFormatVersion));
@@ -49,7 +67,8 @@ void check_header(torch::serialize::InputArchive& archive, const CheckpointHeade
     throw std::runtime_error(fmt::format("checkpoint '{}' was trained with {}, not {}", where,
                                          algorithm, expected.algorithm));
   }
-  if (read_value(archive, "header/scenario_toml", path).toStringRef() != expected.scenario_toml) {
+  if (!same_scenario(read_value(archive, "header/scenario_toml", path).toStringRef(),
+                     expected.scenario_toml)) {
     throw std::runtime_error(fmt::format(
         "checkpoint '{}' was written for another scenario than the run's config.toml", where));
   }

@@ -217,6 +217,37 @@ TEST(TrainerTest, RefusesBadCheckpoints) {
   EXPECT_THROW(LearnedPolicy::load(fresh_dir("nowhere2")), std::runtime_error);
 }
 
+// A checkpoint written before a scenario key existed stores its scenario without that key:
+// read with the key's default it is the same scenario, so it is accepted; any other
+// difference is still refused.
+TEST(TrainerTest, HeaderScenarioIsComparedAsAScenarioNotAsText) {
+  const Scenario scenario = tiny_run().scenario;
+  CheckpointHeader expected{"policy", "masac", scenario_to_toml(scenario), 2, 24, {16, 16}, true};
+  const auto round_trip = [&](const std::string& stored_toml) {
+    CheckpointHeader stored = expected;
+    stored.scenario_toml = stored_toml;
+    torch::serialize::OutputArchive out;
+    write_header(out, stored);
+    const fs::path dir = fresh_dir("header");
+    fs::create_directories(dir);
+    const fs::path file = dir / "h.pt";
+    save_archive_atomically(out, file);
+    torch::serialize::InputArchive in;
+    load_archive(in, file);
+    check_header(in, expected, file);
+  };
+  std::string older = expected.scenario_toml;
+  const std::string key = "arena_edge = false\n";
+  const auto at = older.find(key);
+  ASSERT_NE(at, std::string::npos);
+  older.erase(at, key.size());
+  EXPECT_NO_THROW(round_trip(older));
+  Scenario other = scenario;
+  other.observation.arena_edge = true;
+  EXPECT_THROW(round_trip(scenario_to_toml(other)), std::runtime_error);
+  EXPECT_THROW(round_trip("not = [toml"), std::runtime_error);
+}
+
 TEST(TrainerTest, NonFiniteLossStopsWithTheStepAndKeepsTheCheckpoint) {
   const fs::path dir = fresh_dir("nan");
   RunConfig run = tiny_run();
