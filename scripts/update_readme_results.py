@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """Puts the results of a `auvtrack reproduce` run into README.md, untouched by hand.
 
-    scripts/update_readme_results.py DIR
+    scripts/update_readme_results.py DIR [SECTION]
 
-Copies DIR/figures/fig{3,4,5}_*.png, report.md and report.json to docs/results/ and replaces the README text between the
-markers <!-- reproduce-results:begin --> and <!-- reproduce-results:end --> with the run's
+Copies DIR/figures/fig{3,4,5}_*.png, report.md and report.json to docs/results/ (for another
+SECTION than the default "reproduce-results": docs/results/SECTION/) and replaces the README
+text between the markers <!-- SECTION:begin --> and <!-- SECTION:end --> with the run's
 command, date, machine and DIR/report.md's tables.
 """
 import json
@@ -12,14 +13,20 @@ import pathlib
 import shutil
 import sys
 
-BEGIN, END = "<!-- reproduce-results:begin -->", "<!-- reproduce-results:end -->"
+DEFAULT_SECTION = "reproduce-results"
 
 
 def main() -> int:
-    if len(sys.argv) != 2:
+    if len(sys.argv) not in (2, 3):
         print(__doc__, file=sys.stderr)
         return 2
     run = pathlib.Path(sys.argv[1])
+    section_name = sys.argv[2] if len(sys.argv) == 3 else DEFAULT_SECTION
+    if not section_name.replace("-", "").isalnum():
+        print(f"update_readme_results: SECTION must be letters, digits and '-' (got {section_name!r})",
+              file=sys.stderr)
+        return 2
+    BEGIN, END = f"<!-- {section_name}:begin -->", f"<!-- {section_name}:end -->"
     root = pathlib.Path(__file__).resolve().parent.parent
     try:
         report = json.loads((run / "report.json").read_text())
@@ -27,12 +34,18 @@ def main() -> int:
     except (OSError, ValueError) as e:
         print(f"update_readme_results: {run}: not a finished reproduce directory ({e})", file=sys.stderr)
         return 1
+    readme = root / "README.md"
+    text = readme.read_text()
+    if BEGIN not in text or END not in text:
+        print(f"update_readme_results: README.md lacks the markers {BEGIN} ... {END}", file=sys.stderr)
+        return 1
     # The tables: from the first table line up to the training-runs section.
     lines = report_md.splitlines()
     start = next(i for i, l in enumerate(lines) if l.startswith("| algorithm"))
     stop = next((i for i, l in enumerate(lines) if l.startswith("## Training runs")), len(lines))
     tables = "\n".join(lines[start:stop]).strip()
-    out_dir = root / "docs" / "results"
+    rel_dir = "docs/results" if section_name == DEFAULT_SECTION else f"docs/results/{section_name}"
+    out_dir = root / rel_dir
     out_dir.mkdir(parents=True, exist_ok=True)
     for name in ("report.json", "report.md"):  # provenance, beside the images
         shutil.copyfile(run / name, out_dir / name)
@@ -43,7 +56,7 @@ def main() -> int:
         source = run / "figures" / f"{name}.png"
         if source.exists():
             shutil.copyfile(source, out_dir / f"{name}.png")
-            figures.append(f"![{caption}](docs/results/{name}.png)")
+            figures.append(f"![{caption}]({rel_dir}/{name}.png)")
     section = "\n".join([
         BEGIN,
         f"Produced by `{report['command']}` on {report['date']} ({report['machine']}); "
@@ -56,15 +69,10 @@ def main() -> int:
         *[f + "\n" for f in figures],
         END,
     ])
-    readme = root / "README.md"
-    text = readme.read_text()
-    if BEGIN not in text or END not in text:
-        print(f"update_readme_results: README.md lacks the markers {BEGIN} ... {END}", file=sys.stderr)
-        return 1
     head, rest = text.split(BEGIN, 1)
     _, tail = rest.split(END, 1)
     readme.write_text(head + section + tail)
-    print(f"README.md: results of {run} ({len(figures)} figures in docs/results/)")
+    print(f"README.md: results of {run} ({len(figures)} figures in {rel_dir}/)")
     return 0
 
 

@@ -62,14 +62,14 @@ namespace fs = std::filesystem;
 const std::vector<std::string> kKnownAlgorithms = {"masac", "maddpg", "mappo", "lgvf"};
 constexpr int kPaperEpisodes = 500;  // N of Table I
 
-// The quick budget: env decisions per training run, sized so that the default experiment
-// (3 learning algorithms × 5 seeds, 2 jobs, 100 evaluation episodes) ends within 20 minutes
-// on a 2-core machine. Measured on the 2-core VM (2026-12-12, docs/reproduce.md): the default
-// experiment took 19.5 minutes, with MASAC runs of 3m45s–4m42s and MADDPG runs of 1m38s–2m54s, two
-// at a time while other processes used part of a core.
+// The quick budget: env decisions per training run. MASAC gets what its tuned config needs to
+// pass 83% per AUV (300k decisions: 12–15 min per run, two at a time on the 2-core VM,
+// docs/training.md); MADDPG, which does not converge anyway, 60k (1.5–3 min); MAPPO, whose
+// updates are cheap, 200k (about 1 min). docs/reproduce.md has the measured durations.
 std::int64_t quick_budget_steps(const std::string& algorithm) {
   if (algorithm == "mappo") return 200000;  // on-policy: cheap updates, many samples
-  return 60000;                             // masac, maddpg: one update per decision
+  if (algorithm == "masac") return 300000;
+  return 60000;  // maddpg
 }
 
 struct Plan {
@@ -376,11 +376,16 @@ void evaluate_all(const std::vector<EvaluationJob>& all_jobs, const Scenario& sc
       const EvaluationJob& job = pending[k];
       try {
         std::unique_ptr<Policy> policy;
+        // A learned policy runs on its run's scenario: the experiment's, plus the observation
+        // elements its training config added (same physics, same episodes).
+        const Scenario* episode_scenario = &scenario;
         if (job.algorithm == "lgvf") {
           policy = make_builtin_policy("lgvf", scenario);
         } else {
 #if AUVTRACK_HAVE_TORCH
-          policy = rl::LearnedPolicy::load(job.dir);
+          auto learned = rl::LearnedPolicy::load(job.dir);
+          episode_scenario = &learned->run().scenario;
+          policy = std::move(learned);
 #else
           throw std::runtime_error("this auvtrack was built without LibTorch");
 #endif
@@ -392,7 +397,7 @@ void evaluate_all(const std::vector<EvaluationJob>& all_jobs, const Scenario& sc
         // Episode by episode (as evaluate_policy does) to count progress.
         for (int e = 0; e < plan.eval_episodes; ++e) {
           EvaluationResult one =
-              evaluate_policy(scenario, *policy, 1, plan.eval_seed,
+              evaluate_policy(*episode_scenario, *policy, 1, plan.eval_seed,
                               e == 0 ? &trajectory.stream() : nullptr, /*first_episode=*/e);
           result.episodes.push_back(std::move(one.episodes[0]));
           result.returns.push_back(one.returns[0]);

@@ -53,27 +53,28 @@ struct TrainConfig {
   // Learner-side shaping: −k·|d_i − r0| per AUV and decision [1/m]. The paper's reward peaks
   // just outside r0 (R2 is −1 at r0 and 0 beyond it, R1's slope is only −1/m), so policies
   // settle 0.1–0.4 m outside the circle and often leave the ±0.2 m success band. k = 5 keeps
-  // them in the band, but crowds the AUVs onto one circle where they touch: off by default
-  // (measurements in docs/training.md). 0 = off.
-  double standoff_penalty_per_m = 0.0;
+  // them in the band, but crowds the AUVs onto one circle where they touch; k = 1 with the
+  // separation term is the tuned choice (measurements in docs/training.md). 0 = off.
+  double standoff_penalty_per_m = 1.0;
   // Learner-side shaping: −k·(1 − d/D) per AUV and decision while its nearest other AUV is
   // closer than D (0 beyond). Eq. 14's formation term barely changes near contact and Eq. 13
   // only acts on contact, so without it AUVs crowd on the circle and touch, and one contact
   // fails that AUV for the rest of the episode. k = 0: off (measured in docs/training.md).
-  double separation_penalty = 0.0;
-  double separation_distance_m = 0.5;  // D [m], > 0
+  double separation_penalty = 10.0;
+  double separation_distance_m = 1.0;  // D [m], > 0
   // Learner-side shaping: +b per AUV and decision while d_i is inside the success band
   // (success.band_inner_m, band_outer_m), the quantity the success metric counts (NOTES §6).
   // Eq. 11–12 alone have their best value at r0 + 0 and a cliff of 1 just inside r0, so a
   // policy that hedges against the cliff drifts outward and out of the band. 0 = off.
-  double band_bonus = 0.0;
+  double band_bonus = 2.0;
   // Learner-side shaping: −P per AUV in the decision whose episode ends by termination
   // (leaving the arena, or a collision where the scenario makes it terminal). Leaving the
   // arena fails every AUV for the rest of the episode; with bootstrap_on_arena_exit the
   // learner would otherwise not see it at all. 0 = off.
   double termination_penalty = 0.0;
   RewardDecomposition reward_decomposition = RewardDecomposition::kPerAgent;
-  GuidanceObservationChoice guidance_observation = GuidanceObservationChoice::kScenario;
+  // The guidance field as an observation (tuned: counter-clockwise, docs/training.md).
+  GuidanceObservationChoice guidance_observation = GuidanceObservationChoice::kCounterClockwise;
   ArenaObservationChoice arena_observation = ArenaObservationChoice::kScenario;
   // Arena exit ends the episode (NOTES §4); true = still bootstrap from the last state
   // when learning, so that leaving cannot look like an escape from negative rewards.

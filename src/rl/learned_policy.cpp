@@ -48,7 +48,20 @@ void LearnedPolicy::act_batch(const float* observations, int n, float* yaw_rates
   }
 }
 
+void LearnedPolicy::reset(const TrackingEnv& env, std::uint64_t) { check_env(env); }
+
+void LearnedPolicy::check_env(const TrackingEnv& env) const {
+  if (env.num_agents() != num_agents_ || env.observation_size() != observation_size_) {
+    throw std::invalid_argument(fmt::format(
+        "a policy trained on scenario '{}' takes {} agents x {} observations, the env gives {} x {} "
+        "(evaluate it on the run's own scenario, which holds its observation settings)",
+        run_.scenario.name, num_agents_, observation_size_, env.num_agents(),
+        env.observation_size()));
+  }
+}
+
 void LearnedPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) {
+  check_env(env);
   env.write_observations(observation_scratch_.data());
   std::vector<float> out(num_agents_);
   act_batch(observation_scratch_.data(), 1, out.data());

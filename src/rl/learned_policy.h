@@ -23,7 +23,10 @@ class LearnedPolicy final : public Policy {
   // policy.pt is missing, damaged, or does not match the scenario.
   static std::unique_ptr<LearnedPolicy> load(const std::filesystem::path& run_dir);
 
-  void reset(const TrackingEnv&, std::uint64_t) override {}
+  // Throws std::invalid_argument when env's agents or observation size are not the ones the
+  // policy was trained on (an env of another scenario, or without the run's learner-side
+  // observation elements: evaluate on run().scenario).
+  void reset(const TrackingEnv& env, std::uint64_t seed) override;
   void act(const TrackingEnv& env, std::span<double> yaw_rates_radps) override;
   // observations [n, L, obs] (row-major) → yaw rates [n, L] in rad/s.
   void act_batch(const float* observations, int n, float* yaw_rates_radps);
@@ -34,6 +37,7 @@ class LearnedPolicy final : public Policy {
 
  private:
   LearnedPolicy(RunConfig run, MultiAgentActor actor, int num_agents, int observation_size);
+  void check_env(const TrackingEnv& env) const;
   RunConfig run_;
   MultiAgentActor actor_;
   int num_agents_;

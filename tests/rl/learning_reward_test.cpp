@@ -24,9 +24,20 @@ struct Fixture {
   }
 };
 
+// A config with every learner-side term off (TrainConfig's tuned defaults shape).
+TrainConfig unshaped() {
+  TrainConfig t;
+  t.collision_penalty_multiplier = 1.0;
+  t.standoff_penalty_per_m = 0.0;
+  t.separation_penalty = 0.0;
+  t.band_bonus = 0.0;
+  t.termination_penalty = 0.0;
+  return t;
+}
+
 TEST(LearningReward, PaperSettingsLeaveTheRewardAsIs) {
   Fixture f;
-  TrainConfig t;
+  TrainConfig t = unshaped();
   t.reward_scale = 1.0;
   t.collision_penalty_multiplier = 1.0;
   t.standoff_penalty_per_m = 0.0;
@@ -44,7 +55,7 @@ TEST(LearningReward, PaperSettingsLeaveTheRewardAsIs) {
 
 TEST(LearningReward, EachShapingTermPerAgent) {
   Fixture f;
-  TrainConfig t;
+  TrainConfig t = unshaped();
   t.reward_scale = 0.5;
   t.collision_penalty_multiplier = 3.0;  // R3 twice more: agent 1 gets 2·(−5)
   t.standoff_penalty_per_m = 2.0;        // |d − 2|: 0, 0.5, 0.5
@@ -83,7 +94,7 @@ TEST(LearningReward, BandBonusOnlyInsideTheOpenSuccessBand) {
 TEST(LearningReward, TerminationPenaltyOnlyInTheEndingStep) {
   Fixture f;
   f.b.terminations = {0.0f};
-  TrainConfig t;
+  TrainConfig t = unshaped();
   t.reward_scale = 1.0;
   t.collision_penalty_multiplier = 1.0;
   t.standoff_penalty_per_m = 0.0;
@@ -105,7 +116,7 @@ TEST(LearningReward, TerminationPenaltyOnlyInTheEndingStep) {
 TEST(LearningReward, ALoneAuvIsNeverCrowded) {
   Fixture f;
   f.b.nearest_auv_distances[0] = std::numeric_limits<float>::infinity();
-  TrainConfig t;
+  TrainConfig t = unshaped();
   t.reward_scale = 1.0;
   t.standoff_penalty_per_m = 0.0;
   t.separation_penalty = 100.0;

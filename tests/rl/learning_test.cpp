@@ -54,6 +54,13 @@ Outcome train_and_compare(Algorithm algorithm, const std::string& name,
   run.train.checkpoint_every = 100;
   run.train.threads = 2;
   run.train.actor_lr = run.train.critic_lr = 1e-3;
+  // The learning machinery on the paper's reward and observation: no guidance feature and
+  // no shaping beyond the collision multiplier (the tuned shaping targets the 2000-decision
+  // paper episodes; docs/training.md).
+  run.train.guidance_observation = GuidanceObservationChoice::kOff;
+  run.train.band_bonus = 0.0;
+  run.train.standoff_penalty_per_m = 0.0;
+  run.train.separation_penalty = 0.0;
   run.seed = 1;
   if (tune) tune(run.train);
   const fs::path dir = fs::temp_directory_path() / ("auvtrack_learning_" + name);
@@ -61,7 +68,7 @@ Outcome train_and_compare(Algorithm algorithm, const std::string& name,
   train_new_run(run, dir, TrainOptions{std::nullopt, std::nullopt, true});
   auto learned = LearnedPolicy::load(dir);
   RandomPolicy random;
-  const EvaluationResult a = evaluate_policy(run.scenario, *learned, 10, 77);
+  const EvaluationResult a = evaluate_policy(learned->run().scenario, *learned, 10, 77);
   const EvaluationResult b = evaluate_policy(run.scenario, random, 10, 77);
   return {mean_success(a), mean_success(b), mean_return(a), mean_return(b)};
 }

@@ -196,7 +196,7 @@ TEST(MappoTest, WritesTheRunFilesAndEvalLoadsThePolicy) {
   // eval: the deterministic mean action of the saved actor.
   auto policy = LearnedPolicy::load(dir);
   auto again = LearnedPolicy::load(dir);
-  TrackingEnv env(tiny_mappo_run().scenario);
+  TrackingEnv env(policy->run().scenario);  // with the tuned config's guidance observation
   env.reset(3);
   std::vector<double> a(2), b(2);
   policy->act(env, a);
@@ -239,8 +239,8 @@ TEST(MappoTest, ResumeContinuesExactly) {
     EXPECT_EQ(metrics_without_timing(straight), metrics_without_timing(split)) << variant;
     // The policies are identical too.
     auto p = LearnedPolicy::load(straight), q = LearnedPolicy::load(split);
-    EXPECT_EQ(evaluate_policy(run.scenario, *p, 1, 4).returns,
-              evaluate_policy(run.scenario, *q, 1, 4).returns);
+    EXPECT_EQ(evaluate_policy(p->run().scenario, *p, 1, 4).returns,
+              evaluate_policy(q->run().scenario, *q, 1, 4).returns);
   }
 }
 

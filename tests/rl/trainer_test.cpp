@@ -122,7 +122,9 @@ TEST(TrainerTest, PolicyFileReproducesTheTrainedActor) {
   train_new_run(tiny_run(), dir, quiet());
   auto policy = LearnedPolicy::load(dir);
   auto again = LearnedPolicy::load(dir);
-  TrackingEnv env(tiny_run().scenario);
+  // The run's scenario: tiny_run()'s plus the guidance observation the tuned config adds.
+  EXPECT_EQ(policy->run().scenario.observation.guidance, GuidanceObservation::kCounterClockwise);
+  TrackingEnv env(policy->run().scenario);
   env.reset(3);
   std::vector<double> a(2), b(2);
   policy->act(env, a);
@@ -135,6 +137,16 @@ TEST(TrainerTest, PolicyFileReproducesTheTrainedActor) {
   const EvaluationResult r1 = evaluate_policy(env.scenario(), *policy, 2, 9);
   const EvaluationResult r2 = evaluate_policy(env.scenario(), *again, 2, 9);
   EXPECT_EQ(r1.returns, r2.returns);
+  // An env without those observation elements is refused, not fed to the actor misaligned.
+  TrackingEnv plain(tiny_run().scenario);
+  plain.reset(3);
+  try {
+    policy->act(plain, a);
+    ADD_FAILURE() << "acted on an env with another observation size";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_THAT(e.what(), HasSubstr("observations"));
+  }
+  EXPECT_THROW(evaluate_policy(tiny_run().scenario, *policy, 1, 9), std::invalid_argument);
 }
 
 TEST(TrainerTest, CheckpointRoundTripGivesIdenticalActions) {
@@ -205,8 +217,7 @@ TEST(TrainerTest, RefusesBadCheckpoints) {
   { std::ofstream(dir / kConfigFile) << run_config_to_toml(changed); }
   expect_refused("another scenario");
   // Another network shape.
-  changed = read_run_config(dir);
-  changed.scenario = tiny_run().scenario;
+  changed = parse_run_config(original_config, "original run file");
   changed.train.hidden_sizes = {32, 16};
   { std::ofstream(dir / kConfigFile) << run_config_to_toml(changed); }
   expect_refused("another shape");
