@@ -644,8 +644,9 @@ void register_reproduce(CLI::App& app) {
         report["machine"].get<std::string>(), plan.budget,
         plan.total_steps > 0 ? fmt::format("{} env decisions per run", plan.total_steps)
         : plan.budget == "quick"
-            ? fmt::format("{} env decisions per MASAC/MADDPG run, {} per MAPPO run",
-                          quick_budget_steps("masac"), quick_budget_steps("mappo"))
+            ? fmt::format("env decisions per run: MASAC {}, MADDPG {}, MAPPO {}",
+                          quick_budget_steps("masac"), quick_budget_steps("maddpg"),
+                          quick_budget_steps("mappo"))
             : fmt::format("{} episodes per run", kPaperEpisodes),
         plan.config, plan.seeds, plan.eval_episodes, plan.eval_seed,
         results_markdown_table(algorithms));
