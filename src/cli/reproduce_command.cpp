@@ -63,9 +63,10 @@ const std::vector<std::string> kKnownAlgorithms = {"masac", "maddpg", "mappo", "
 constexpr int kPaperEpisodes = 500;  // N of Table I
 
 // The quick budget: env decisions per training run. MASAC gets what its tuned config needs to
-// pass 83% per AUV (300k decisions: 12–15 min per run, two at a time on the 2-core VM,
-// docs/training.md); MADDPG, which does not converge anyway, 60k (1.5–3 min); MAPPO, whose
-// updates are cheap, 200k (about 1 min). docs/reproduce.md has the measured durations.
+// converge (300k decisions: 12–13 min per run, two at a time on the 2-core VM; 0.82 and 0.86
+// mean per-AUV success on 2 of 3 seeds, docs/training.md); MADDPG, which does not converge anyway,
+// 60k (1.5–3 min); MAPPO, whose updates are cheap, 200k (about 1 min). docs/reproduce.md has the
+// measured durations.
 std::int64_t quick_budget_steps(const std::string& algorithm) {
   if (algorithm == "mappo") return 200000;  // on-policy: cheap updates, many samples
   if (algorithm == "masac") return 300000;

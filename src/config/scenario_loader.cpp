@@ -417,11 +417,11 @@ toml::table scenario_to_table(const Scenario& s) {
                              {"weight_formation", reward.weight_formation}}},
       {"success", toml::table{{"band_inner_m", s.success.band_inner_m},
                               {"band_outer_m", s.success.band_outer_m}}},
-      {"observation", toml::table{{"frame", name_of(kObservationFrames, s.observation.frame)},
-                                  {"position_scale_m", s.observation.position_scale_m},
-                                  {"guidance", name_of(kGuidanceObservations,
-                                                       s.observation.guidance)},
-                                  {"arena_edge", s.observation.arena_edge}}},
+      {"observation",
+       toml::table{{"frame", name_of(kObservationFrames, s.observation.frame)},
+                   {"position_scale_m", s.observation.position_scale_m},
+                   {"guidance", name_of(kGuidanceObservations, s.observation.guidance)},
+                   {"arena_edge", s.observation.arena_edge}}},
   };
 }
 

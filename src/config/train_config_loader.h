@@ -95,7 +95,8 @@ inline constexpr std::string_view kRunConfigFileName = "config.toml";
 void validate_run_seed(std::uint64_t seed);
 
 // Sets scenario.observation.guidance and .arena_edge as train.guidance_observation and
-// train.arena_observation ask (kScenario: leaves it). Called once when a run is created, before its config.toml is written.
+// train.arena_observation ask (kScenario: leaves it). Called once when a run is created, before its
+// config.toml is written.
 void apply_learner_observation(const TrainConfig& train, Scenario& scenario);
 
 // `seed = K`, then the [scenario] (scenario_to_table) and [train] (train_config_to_table) tables.

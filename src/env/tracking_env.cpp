@@ -229,16 +229,16 @@ void TrackingEnv::write_observations(float* out) const {
     put(inv_speed * frame(me.ground_velocity_mps));
     put(inv_speed * frame(me.current_mps));
     if (guidance_direction_ != 0.0) {
-      put(frame(lyapunov_guidance_field(me.position_m - target.position_m, r0,
-                                        guidance_direction_)));
+      put(frame(
+          lyapunov_guidance_field(me.position_m - target.position_m, r0, guidance_direction_)));
     }
     if (s.observation.arena_edge) {
       // The nearest edge of the square |x|, |y| <= H: the larger coordinate's.
       const Vec2 q = me.position_m;
       const bool x_edge = std::abs(q.x) >= std::abs(q.y);
       const double clearance = s.arena_half_width_m - (x_edge ? std::abs(q.x) : std::abs(q.y));
-      const Vec2 normal = x_edge ? Vec2{q.x < 0.0 ? -1.0 : 1.0, 0.0}
-                                 : Vec2{0.0, q.y < 0.0 ? -1.0 : 1.0};
+      const Vec2 normal =
+          x_edge ? Vec2{q.x < 0.0 ? -1.0 : 1.0, 0.0} : Vec2{0.0, q.y < 0.0 ? -1.0 : 1.0};
       put(frame(normal));
       *o++ = tanh_as_float(clearance / r0);
     }

@@ -77,7 +77,7 @@ class TrackingEnv {
   WorldState world_;
   int num_auvs_ = 0;
   int observation_size_ = 0;
-  int own_observation_size_ = 0;    // elements before the other AUVs' blocks
+  int own_observation_size_ = 0;     // elements before the other AUVs' blocks
   double guidance_direction_ = 0.0;  // s of the guidance observation; 0 = not observed
   int state_size_ = 0;
   double formation_distance_ = 0.0;

@@ -52,11 +52,12 @@ void LearnedPolicy::reset(const TrackingEnv& env, std::uint64_t) { check_env(env
 
 void LearnedPolicy::check_env(const TrackingEnv& env) const {
   if (env.num_agents() != num_agents_ || env.observation_size() != observation_size_) {
-    throw std::invalid_argument(fmt::format(
-        "a policy trained on scenario '{}' takes {} agents x {} observations, the env gives {} x {} "
-        "(evaluate it on the run's own scenario, which holds its observation settings)",
-        run_.scenario.name, num_agents_, observation_size_, env.num_agents(),
-        env.observation_size()));
+    throw std::invalid_argument(
+        fmt::format("a policy trained on scenario '{}' takes {} agents x {} observations, the env "
+                    "gives {} x {} "
+                    "(evaluate it on the run's own scenario, which holds its observation settings)",
+                    run_.scenario.name, num_agents_, observation_size_, env.num_agents(),
+                    env.observation_size()));
   }
 }
 
