@@ -39,10 +39,6 @@ TEST(LearningReward, PaperSettingsLeaveTheRewardAsIs) {
   Fixture f;
   TrainConfig t = unshaped();
   t.reward_scale = 1.0;
-  t.collision_penalty_multiplier = 1.0;
-  t.standoff_penalty_per_m = 0.0;
-  t.separation_penalty = 0.0;
-  t.band_bonus = 0.0;
   float team = 0.0f;
   learning_rewards(t, f.scenario, f.b, 0, 3, 1, &team);
   EXPECT_FLOAT_EQ(team, -10.0f);
@@ -75,11 +71,8 @@ TEST(LearningReward, BandBonusOnlyInsideTheOpenSuccessBand) {
   Fixture f;
   // paper band (1.8, 2.2): 2.0 inside, 2.5 outside, 1.8 on the edge (open: outside).
   f.b.target_distances = {2.0f, 2.5f, 1.8f};
-  TrainConfig t;
+  TrainConfig t = unshaped();
   t.reward_scale = 0.5;
-  t.collision_penalty_multiplier = 1.0;
-  t.standoff_penalty_per_m = 0.0;
-  t.separation_penalty = 0.0;
   t.band_bonus = 3.0;
   float r[3];
   learning_rewards(t, f.scenario, f.b, 0, 3, 3, r);
@@ -96,9 +89,6 @@ TEST(LearningReward, TerminationPenaltyOnlyInTheEndingStep) {
   f.b.terminations = {0.0f};
   TrainConfig t = unshaped();
   t.reward_scale = 1.0;
-  t.collision_penalty_multiplier = 1.0;
-  t.standoff_penalty_per_m = 0.0;
-  t.separation_penalty = 0.0;
   t.termination_penalty = 4.0;
   float r[3];
   learning_rewards(t, f.scenario, f.b, 0, 3, 3, r);
@@ -118,7 +108,6 @@ TEST(LearningReward, ALoneAuvIsNeverCrowded) {
   f.b.nearest_auv_distances[0] = std::numeric_limits<float>::infinity();
   TrainConfig t = unshaped();
   t.reward_scale = 1.0;
-  t.standoff_penalty_per_m = 0.0;
   t.separation_penalty = 100.0;
   float r[3];
   learning_rewards(t, f.scenario, f.b, 0, 3, 3, r);
