@@ -120,6 +120,10 @@ enum class GuidanceObservation {
   kOff,               // not observed (NOTES §5's default observation)
   kCounterClockwise,  // field of a counter-clockwise orbit
   kClockwise,         // field of a clockwise orbit
+  // Starts counter-clockwise; the team's direction flips whenever the orbit heads into the
+  // arena edge (orbit_direction_at_edge, env/guidance_field.h, with kDefaultReverseDistanceM
+  // = 0.8 m: the lgvf controller's rule), checked after every decision.
+  kReversing,
 };
 
 struct ObservationConfig {

@@ -45,10 +45,11 @@ constexpr std::array<EnumName<ObservationFrame>, 2> kObservationFrames{{
     {"body", ObservationFrame::kBody},
     {"world", ObservationFrame::kWorld},
 }};
-constexpr std::array<EnumName<GuidanceObservation>, 3> kGuidanceObservations{{
+constexpr std::array<EnumName<GuidanceObservation>, 4> kGuidanceObservations{{
     {"off", GuidanceObservation::kOff},
     {"counter-clockwise", GuidanceObservation::kCounterClockwise},
     {"clockwise", GuidanceObservation::kClockwise},
+    {"reversing", GuidanceObservation::kReversing},
 }};
 
 // A vehicle must start inside the arena and clear of every obstacle (NOTES §4 contact rule).

@@ -25,6 +25,7 @@ enum class GuidanceObservationChoice {
   kOff,               // not observed
   kCounterClockwise,  // counter-clockwise orbit field
   kClockwise,         // clockwise orbit field
+  kReversing,         // counter-clockwise, reversed at the arena edge (GuidanceObservation)
 };
 
 // Learner-side choice of the arena-edge observation (ObservationConfig::arena_edge).

@@ -215,23 +215,6 @@ std::array<Wall, 4> walls_at(double half_width, Vec2 p) {
 
 }  // namespace
 
-bool LgvfPolicy::orbit_blocked(const WorldState& w, double half_width, double direction) const {
-  if (gains_.wall_reverse_distance_m <= 0.0) return false;
-  for (const VehicleState& auv : w.auvs) {
-    const Vec2 rel = auv.position_m - w.target.position_m;
-    const double r = norm(rel);
-    if (r == 0.0 || r > standoff_ + kOrbitNeighbourhoodM) continue;  // not orbiting yet
-    const Vec2 tangent = (direction / r) * Vec2{-rel.y, rel.x};
-    for (const Wall& wall : walls_at(half_width, auv.position_m)) {
-      if (wall.clearance < gains_.wall_reverse_distance_m &&
-          dot(tangent, wall.inward) < -kTowardWallCos) {
-        return true;
-      }
-    }
-  }
-  return false;
-}
-
 bool LgvfPolicy::target_near_wall(const WorldState& w, double half_width) const {
   if (gains_.wall_reverse_distance_m <= 0.0) return false;
   const double reach = standoff_ + kOrbitNeighbourhoodM + gains_.wall_reverse_distance_m;
@@ -250,8 +233,10 @@ void LgvfPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) 
 
   // Team orbit reversal at the arena edge.
   const double h = sc.arena_half_width_m;
-  if (orbit_blocked(w, h, direction_) && !orbit_blocked(w, h, -direction_)) {
-    direction_ = -direction_;
+  const double direction = orbit_direction_at_edge(w.auvs, w.target.position_m, h, standoff_,
+                                                   gains_.wall_reverse_distance_m, direction_);
+  if (direction != direction_) {
+    direction_ = direction;
     ++reversals_;
   }
   compute_radii(w, target_near_wall(w, h));

@@ -106,8 +106,9 @@ struct LgvfGains {
   double wall_margin_m = 0.15;    // [m] tangential weight 1 (and outward push) below this
   // [m]: when an AUV this close to the edge orbits toward it, the whole team reverses its
   // orbit direction (so the formation keeps its order), unless that would send another AUV
-  // this close to an edge toward it. 0 disables the reversal.
-  double wall_reverse_distance_m = 0.8;
+  // this close to an edge toward it (orbit_direction_at_edge, env/guidance_field.h). 0
+  // disables the reversal.
+  double wall_reverse_distance_m = kDefaultReverseDistanceM;  // 0.8 m
   // δ [m]: while the target is within r0 + 1 m + wall_reverse_distance_m of an edge (the
   // team may have to reverse), the spread modulation is replaced by two lanes:
   // r_i = r0 + s·δ (outer lane counter-clockwise, inner lane clockwise), so that the
@@ -158,16 +159,10 @@ class LgvfPolicy final : public Policy {
   int reversals() const { return reversals_; }
 
  private:
-  // Only AUVs within this of the standoff circle count for the wall reversal [m].
-  static constexpr double kOrbitNeighbourhoodM = 1.0;
-  // "Toward the wall": the orbit tangent's component along the outward normal exceeds this.
-  static constexpr double kTowardWallCos = 0.25;
-
   // Heading errors within this of ±π are U-turns, turned toward the side of r_i [rad].
   static constexpr double kUturnWindowRad = 0.5;
 
   void compute_radii(const WorldState& w, bool lanes);
-  bool orbit_blocked(const WorldState& w, double half_width, double direction) const;
   bool target_near_wall(const WorldState& w, double half_width) const;
 
   LgvfGains gains_;

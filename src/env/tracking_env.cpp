@@ -38,9 +38,11 @@ TrackingEnv::TrackingEnv(Scenario scenario) : model_(std::move(scenario)) {
   const Scenario& s = model_.scenario;
   num_auvs_ = s.num_auvs();
   if (num_auvs_ < 1) throw std::invalid_argument("TrackingEnv: the scenario has no AUV");
-  guidance_direction_ = s.observation.guidance == GuidanceObservation::kCounterClockwise ? 1.0
-                        : s.observation.guidance == GuidanceObservation::kClockwise      ? -1.0
-                                                                                         : 0.0;
+  initial_guidance_direction_ = s.observation.guidance == GuidanceObservation::kOff         ? 0.0
+                                : s.observation.guidance == GuidanceObservation::kClockwise ? -1.0
+                                                                                            : 1.0;
+  guidance_reverses_ = s.observation.guidance == GuidanceObservation::kReversing;
+  guidance_direction_ = initial_guidance_direction_;
   own_observation_size_ = kOwnObservationSize + (guidance_direction_ != 0.0 ? kGuidanceSize : 0) +
                           (s.observation.arena_edge ? kArenaEdgeSize : 0);
   observation_size_ = own_observation_size_ + kPerOtherAuv * (num_auvs_ - 1) +
@@ -88,6 +90,7 @@ std::vector<std::string> TrackingEnv::observation_labels() const {
 
 void TrackingEnv::reset(std::uint64_t seed) {
   reset_world(model_, seed, world_);
+  guidance_direction_ = initial_guidance_direction_;
   terminated_ = false;
   truncated_ = false;
   std::fill(rewards_.begin(), rewards_.end(), 0.0);
@@ -129,6 +132,11 @@ void TrackingEnv::step_clipped() {
     yaw_rates_[i] = std::clamp(yaw_rates_[i], auv.yaw_rate_min_radps, auv.yaw_rate_max_radps);
   }
   step_world(model_, world_, yaw_rates_);
+  if (guidance_reverses_) {
+    guidance_direction_ = orbit_direction_at_edge(
+        world_.auvs, world_.target.position_m, model_.scenario.arena_half_width_m,
+        model_.scenario.reward.standoff_radius_m, kDefaultReverseDistanceM, guidance_direction_);
+  }
   compute_geometry();
   compute_rewards();
 

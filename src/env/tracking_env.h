@@ -59,6 +59,9 @@ class TrackingEnv {
   std::span<const double> reward_shares() const { return reward_shares_; }
   // R3_i of each agent (unweighted, Eq. 13).
   std::span<const double> collision_terms() const { return collision_terms_; }
+  // Orbit direction s (±1) of the guidance observation now (it changes only with
+  // GuidanceObservation::kReversing); 0 when the guidance is not observed.
+  double guidance_direction() const { return guidance_direction_; }
   bool terminated() const { return terminated_; }  // left the arena (or collision if set)
   bool truncated() const { return truncated_; }    // reached max_decisions
   bool done() const { return terminated_ || truncated_; }
@@ -77,8 +80,10 @@ class TrackingEnv {
   WorldState world_;
   int num_auvs_ = 0;
   int observation_size_ = 0;
-  int own_observation_size_ = 0;     // elements before the other AUVs' blocks
-  double guidance_direction_ = 0.0;  // s of the guidance observation; 0 = not observed
+  int own_observation_size_ = 0;             // elements before the other AUVs' blocks
+  double guidance_direction_ = 0.0;          // s of the guidance observation now; 0 = not observed
+  double initial_guidance_direction_ = 0.0;  // s at reset
+  bool guidance_reverses_ = false;           // GuidanceObservation::kReversing
   int state_size_ = 0;
   double formation_distance_ = 0.0;
   std::vector<double> yaw_rates_;

@@ -359,6 +359,17 @@ strength_m2ps = -0.25
   EXPECT_EQ(s.current.vortices[0].viscosity_m2ps, 0.0);
 }
 
+TEST(ScenarioParse, ReversingGuidanceReadsBack) {
+  const Scenario s = parse_scenario(R"([auv]
+starts_m = [[16.0, 16.0]]
+[observation]
+guidance = "reversing"
+)",
+                                    "cfg.toml");
+  EXPECT_EQ(s.observation.guidance, GuidanceObservation::kReversing);
+  ExpectSameScenario(s, parse_scenario(scenario_to_toml(s), "round-trip"));
+}
+
 TEST(ScenarioParse, IntegersAreAcceptedForFloats) {
   const Scenario s = parse_scenario(R"([auv]
 starts_m = [[16, -16]]
@@ -819,7 +830,7 @@ starts_m = [[16.0, 16.0]]
 guidance = "ccw"
 )",
      "cfg.toml:4:", "observation.guidance",
-     "(allowed: \"off\", \"counter-clockwise\", \"clockwise\")"},
+     "(allowed: \"off\", \"counter-clockwise\", \"clockwise\", \"reversing\")"},
     // Geometry of the start.
     {"AuvOutsideArena", R"([auv]
 starts_m = [[16.0, 16.0], [16.0, 21.0]]

@@ -522,7 +522,7 @@ constexpr ErrorCase kErrorCases[] = {
      "cfg.toml:2:", "train.reward_decomposition", "per-agent"},
     {"UnknownGuidance", "[train]\nguidance_observation = \"on\"\n",
      "cfg.toml:2:", "train.guidance_observation",
-     "(allowed: \"scenario\", \"off\", \"counter-clockwise\", \"clockwise\")"},
+     "(allowed: \"scenario\", \"off\", \"counter-clockwise\", \"clockwise\", \"reversing\")"},
     {"UnknownArenaObservation", "[train]\narena_observation = \"yes\"\n",
      "cfg.toml:2:", "train.arena_observation", "\"scenario\", \"off\", \"on\""},
     {"TerminationPenaltyNegative", "[train]\ntermination_penalty = -2\n",
@@ -682,6 +682,9 @@ TEST(TrainConfigRunFile, LearnerObservationSetsTheScenarioGuidance) {
   c.guidance_observation = GuidanceObservationChoice::kOff;
   apply_learner_observation(c, s);
   EXPECT_EQ(s.observation.guidance, GuidanceObservation::kOff);
+  c.guidance_observation = GuidanceObservationChoice::kReversing;
+  apply_learner_observation(c, s);
+  EXPECT_EQ(s.observation.guidance, GuidanceObservation::kReversing);
   c.guidance_observation = GuidanceObservationChoice::kClockwise;
   apply_learner_observation(c, s);
   EXPECT_EQ(s.observation.guidance, GuidanceObservation::kClockwise);

@@ -187,6 +187,52 @@ TEST(TrackingEnvTest, GuidanceObservationIsTheFieldDirectionInTheBodyFrame) {
   EXPECT_NEAR(obs[o + 14], -tangential, 1e-6);
 }
 
+TEST(TrackingEnvTest, ReversingGuidanceFlipsAtTheArenaEdgeAndResets) {
+  // The still target 0.5 m inside the west edge; AUV 0 north of it on the circle, so the
+  // counter-clockwise orbit heads into the edge (orbit_direction_at_edge); AUV 1 far east.
+  Scenario s = placed({{-19.5, 2.0}, {10.0, 0.0}});
+  s.target.start_m = {-19.5, 0.0};
+  s.auv.heading_min_rad = s.auv.heading_max_rad = kPi;
+  s.observation.guidance = GuidanceObservation::kReversing;
+  TrackingEnv env(s);
+  EXPECT_EQ(env.observation_size(), 13 + 2 + 3);
+  env.reset(1);
+  EXPECT_EQ(env.guidance_direction(), 1.0);  // before any decision: counter-clockwise
+  std::vector<float> obs(env.num_agents() * env.observation_size());
+  env.write_observations(obs.data());
+  // Facing −x on the circle, the counter-clockwise tangent −x is straight ahead.
+  EXPECT_NEAR(obs[13], 1.0, 1e-6);
+  EXPECT_NEAR(obs[14], 0.0, 1e-6);
+  std::vector<double> a(env.num_agents(), 0.0);
+  env.step(std::span<const double>(a));
+  EXPECT_EQ(env.guidance_direction(), -1.0);
+  env.write_observations(obs.data());
+  EXPECT_NEAR(obs[13], -1.0, 1e-6);  // the clockwise tangent +x: astern
+  EXPECT_NEAR(obs[14], 0.0, 1e-6);
+  // The far AUV's field is the clockwise one too (one direction for the team).
+  const int o = env.observation_size();
+  const WorldState& w = env.world();
+  const Vec2 far = lyapunov_guidance_field(w.auvs[1].position_m - w.target.position_m, 2.0, -1.0);
+  EXPECT_NEAR(obs[o + 13], far.x * -1.0, 1e-6);  // facing −x: body = (−x, −y) of world
+  EXPECT_NEAR(obs[o + 14], far.y * -1.0, 1e-6);
+  // Clockwise is not blocked, so it holds; a reset starts counter-clockwise again.
+  env.step(std::span<const double>(a));
+  EXPECT_EQ(env.guidance_direction(), -1.0);
+  env.reset(2);
+  EXPECT_EQ(env.guidance_direction(), 1.0);
+
+  // The fixed choices never change; without the feature the direction reads 0.
+  s.observation.guidance = GuidanceObservation::kCounterClockwise;
+  TrackingEnv fixed(s);
+  fixed.reset(1);
+  fixed.step(std::span<const double>(a));
+  EXPECT_EQ(fixed.guidance_direction(), 1.0);
+  s.observation.guidance = GuidanceObservation::kOff;
+  TrackingEnv off(s);
+  EXPECT_EQ(off.guidance_direction(), 0.0);
+  EXPECT_EQ(off.observation_size(), 13 + 3);
+}
+
 TEST(TrackingEnvTest, ArenaEdgeObservationIsTheNearestEdge) {
   // Arena half width 20: AUV 0 at (17, 3) facing +y (east edge 3 m away, to starboard),
   // AUV 1 at (−2, −19.5) facing +y (south edge 0.5 m away, behind it).
