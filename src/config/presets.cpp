@@ -97,7 +97,7 @@ band_outer_m = 2.2           # [m], > inner
 [observation]
 frame = "body"               # "body" (AUV heading frame) | "world"
 position_scale_m = 20.0      # relative positions are divided by this [m], > 0
-guidance = "off"             # guidance-field feature: "off" | "counter-clockwise" | "clockwise" | "reversing"
+guidance = "off"             # guidance-field feature: "off" | "counter-clockwise" | "clockwise" | "reversing" | "reversing-avoiding"
 arena_edge = false           # observe the nearest arena edge (normal + clearance)
 )toml";
 

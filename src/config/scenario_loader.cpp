@@ -45,11 +45,12 @@ constexpr std::array<EnumName<ObservationFrame>, 2> kObservationFrames{{
     {"body", ObservationFrame::kBody},
     {"world", ObservationFrame::kWorld},
 }};
-constexpr std::array<EnumName<GuidanceObservation>, 4> kGuidanceObservations{{
+constexpr std::array<EnumName<GuidanceObservation>, 5> kGuidanceObservations{{
     {"off", GuidanceObservation::kOff},
     {"counter-clockwise", GuidanceObservation::kCounterClockwise},
     {"clockwise", GuidanceObservation::kClockwise},
     {"reversing", GuidanceObservation::kReversing},
+    {"reversing-avoiding", GuidanceObservation::kReversingAvoiding},
 }};
 
 // A vehicle must start inside the arena and clear of every obstacle (NOTES §4 contact rule).

@@ -21,11 +21,12 @@ enum class RewardDecomposition {
 // scenario's, or set it for this run (the run's config.toml then records the scenario with
 // it, so evaluation and resuming see the same observation).
 enum class GuidanceObservationChoice {
-  kScenario,          // as the scenario says
-  kOff,               // not observed
-  kCounterClockwise,  // counter-clockwise orbit field
-  kClockwise,         // clockwise orbit field
-  kReversing,         // counter-clockwise, reversed at the arena edge (GuidanceObservation)
+  kScenario,           // as the scenario says
+  kOff,                // not observed
+  kCounterClockwise,   // counter-clockwise orbit field
+  kClockwise,          // clockwise orbit field
+  kReversing,          // counter-clockwise, reversed at the arena edge (GuidanceObservation)
+  kReversingAvoiding,  // the same, bent around obstacles and edges
 };
 
 // Learner-side choice of the arena-edge observation (ObservationConfig::arena_edge).

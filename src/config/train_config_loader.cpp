@@ -40,12 +40,13 @@ constexpr std::array<EnumName<ArenaObservationChoice>, 3> kArenaChoices{{
     {"on", ArenaObservationChoice::kOn},
 }};
 
-constexpr std::array<EnumName<GuidanceObservationChoice>, 5> kGuidanceChoices{{
+constexpr std::array<EnumName<GuidanceObservationChoice>, 6> kGuidanceChoices{{
     {"scenario", GuidanceObservationChoice::kScenario},
     {"off", GuidanceObservationChoice::kOff},
     {"counter-clockwise", GuidanceObservationChoice::kCounterClockwise},
     {"clockwise", GuidanceObservationChoice::kClockwise},
     {"reversing", GuidanceObservationChoice::kReversing},
+    {"reversing-avoiding", GuidanceObservationChoice::kReversingAvoiding},
 }};
 
 // ---------------------------------------------------------------------------------------------
@@ -80,7 +81,7 @@ separation_distance_m = 0.5     # D [m], > 0
 band_bonus = 0.0                # learning reward += b per AUV while d_i is in the success band, >= 0
 termination_penalty = 0.0       # learning reward -= P per AUV when the episode ends by termination, >= 0
 reward_decomposition = "scenario"  # "scenario" (Eq. 15 team reward) | "per-agent" (shares)
-guidance_observation = "scenario"  # observation.guidance for this run: "scenario" (keep) | "off" | "counter-clockwise" | "clockwise" | "reversing"
+guidance_observation = "scenario"  # observation.guidance for this run: "scenario" (keep) | "off" | "counter-clockwise" | "clockwise" | "reversing" | "reversing-avoiding"
 arena_observation = "scenario"  # observation.arena_edge for this run: "scenario" (keep) | "off" | "on"
 bootstrap_on_arena_exit = false # SAC's usual: the end of an episode is terminal
 grad_clip_norm = 0.0            # max global gradient norm per network (0 = off), >= 0
@@ -532,6 +533,9 @@ void apply_learner_observation(const TrainConfig& train, Scenario& scenario) {
       return;
     case GuidanceObservationChoice::kReversing:
       scenario.observation.guidance = GuidanceObservation::kReversing;
+      return;
+    case GuidanceObservationChoice::kReversingAvoiding:
+      scenario.observation.guidance = GuidanceObservation::kReversingAvoiding;
       return;
   }
 }

@@ -35,11 +35,6 @@ double wrap_angle(double a) {
 
 namespace {
 
-Vec2 normalized_or(Vec2 a, Vec2 fallback) {
-  const double n = norm(a);
-  return n > 1e-12 ? (1.0 / n) * a : fallback;
-}
-
 double positive_mod_2pi(double a) {
   double m = std::fmod(a, 2.0 * kPi);
   if (m < 0.0) m += 2.0 * kPi;
@@ -180,29 +175,6 @@ FieldCommand field_command(Vec2 relative_m, double radius_m, double direction, V
 
 double heading_of(Vec2 a) { return std::atan2(a.y, a.x); }
 
-// Bends the unit ground direction d away from a surface whose inward (free-side) unit normal
-// is `out`, at the given clearance. Returns whether d changed.
-bool avoid_surface(Vec2 out, double clearance, double influence, double margin, double push,
-                   double tie_sign, Vec2& d) {
-  if (clearance >= influence) return false;
-  bool modified = false;
-  if (dot(d, out) < 0.0) {
-    const double span = influence - margin;
-    const double weight = span > 0.0 ? std::clamp((influence - clearance) / span, 0.0, 1.0) : 1.0;
-    Vec2 tangent{-out.y, out.x};
-    const double side = dot(tangent, d);
-    if (side < 0.0 || (side == 0.0 && tie_sign < 0.0)) tangent = -1.0 * tangent;
-    d = normalized_or((1.0 - weight) * d + weight * tangent, tangent);
-    modified = true;
-  }
-  if (clearance < margin && margin > 0.0 && push > 0.0) {
-    const double lack = (margin - clearance) / margin;
-    d = normalized_or(d + (push * lack) * out, out);
-    modified = true;
-  }
-  return modified;
-}
-
 // The four arena walls: inward normal and clearance of a point.
 struct Wall {
   Vec2 inward;
@@ -262,18 +234,13 @@ void LgvfPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) 
 
     // 3. Avoidance, on the ground direction.
     Vec2 d = normalized_or(water + c, cmd.field);
-    bool modified = false;
-    for (const Obstacle& ob : sc.obstacles) {
-      const Vec2 offset = q - ob.centre_m;
-      const double clearance = norm(offset) - ob.radius_m - sc.auv.safety_radius_m;
-      modified |= avoid_surface(normalized_or(offset, Vec2{1.0, 0.0}), clearance,
-                                gains_.obstacle_influence_m, gains_.obstacle_margin_m,
-                                gains_.obstacle_push, s, d);
-    }
-    for (const Wall& wall : walls_at(h, q)) {
-      modified |= avoid_surface(wall.inward, wall.clearance, gains_.wall_influence_m,
-                                gains_.wall_margin_m, gains_.obstacle_push, s, d);
-    }
+    const SurfaceAvoidance avoidance{.obstacle_influence_m = gains_.obstacle_influence_m,
+                                     .obstacle_margin_m = gains_.obstacle_margin_m,
+                                     .edge_influence_m = gains_.wall_influence_m,
+                                     .edge_margin_m = gains_.wall_margin_m,
+                                     .push = gains_.obstacle_push};
+    bool modified = bend_around_obstacles_and_edges(avoidance, sc.obstacles, sc.auv.safety_radius_m,
+                                                    h, q, s, d);
     if (gains_.auv_repulsion_gain > 0.0) {
       Vec2 push{};
       const double span = gains_.auv_repulsion_distance_m - auv_contact;

@@ -88,12 +88,12 @@ struct LgvfGains {
   double band_margin_m = 0.04;
   // d_influence [m]: obstacle avoidance starts when the clearance (distance to the obstacle
   // surface minus the AUV's safety radius) drops below this.
-  double obstacle_influence_m = 1.5;
+  double obstacle_influence_m = kObstacleInfluenceM;  // 1.5 m
   // d_margin [m]: clearance at which the tangential avoidance has weight 1.
-  double obstacle_margin_m = 0.4;
+  double obstacle_margin_m = kObstacleMarginM;  // 0.4 m
   // Outward push [-] added to the tangent below d_margin, per metre of clearance lacking,
   // relative to d_margin (1 = a push as large as the tangent at zero clearance).
-  double obstacle_push = 1.0;
+  double obstacle_push = kSurfacePush;  // 1
   // d_rep [m]: AUVs closer than this repel each other (0.4 m = 4 safety radii of 0.05 m;
   // contact is at 2 safety radii).
   double auv_repulsion_distance_m = 0.4;
@@ -102,8 +102,8 @@ struct LgvfGains {
   double auv_repulsion_gain = 2.0;
   // Arena walls (leaving the arena ends the episode): avoidance like an obstacle's, with the
   // clearance = distance of the AUV's centre to the arena edge.
-  double wall_influence_m = 0.5;  // [m] avoidance starts below this clearance
-  double wall_margin_m = 0.15;    // [m] tangential weight 1 (and outward push) below this
+  double wall_influence_m = kEdgeInfluenceM;  // [m] avoidance starts below this (0.5)
+  double wall_margin_m = kEdgeMarginM;        // [m] tangential weight 1, outward push below (0.15)
   // [m]: when an AUV this close to the edge orbits toward it, the whole team reverses its
   // orbit direction (so the formation keeps its order), unless that would send another AUV
   // this close to an edge toward it (orbit_direction_at_edge, env/guidance_field.h). 0

@@ -22,6 +22,11 @@ constexpr Vec2& operator+=(Vec2& a, Vec2 b) {
 constexpr double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
 constexpr double norm_squared(Vec2 a) { return dot(a, a); }
 inline double norm(Vec2 a) { return std::sqrt(norm_squared(a)); }
+// a / |a|, or `fallback` when a is (numerically) zero.
+inline Vec2 normalized_or(Vec2 a, Vec2 fallback) {
+  const double n = norm(a);
+  return n > 1e-12 ? (1.0 / n) * a : fallback;
+}
 
 // Rotates `a` by the angle whose cosine and sine are given (counter-clockwise).
 constexpr Vec2 rotate(Vec2 a, double cos_angle, double sin_angle) {

@@ -1,5 +1,6 @@
 #include "env/guidance_field.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <utility>
@@ -45,6 +46,50 @@ double orbit_direction_at_edge(std::span<const VehicleState> auvs, Vec2 target_m
     return orbit_heads_into_edge(auvs, target_m, half_width_m, standoff_m, reverse_distance_m, s);
   };
   return blocked(direction) && !blocked(-direction) ? -direction : direction;
+}
+
+bool bend_around_surface(Vec2 out, double clearance, double influence, double margin, double push,
+                         double tie_sign, Vec2& d) {
+  if (clearance >= influence) return false;
+  bool modified = false;
+  if (dot(d, out) < 0.0) {
+    const double span = influence - margin;
+    const double weight = span > 0.0 ? std::clamp((influence - clearance) / span, 0.0, 1.0) : 1.0;
+    Vec2 tangent{-out.y, out.x};
+    const double side = dot(tangent, d);
+    if (side < 0.0 || (side == 0.0 && tie_sign < 0.0)) tangent = -1.0 * tangent;
+    d = normalized_or((1.0 - weight) * d + weight * tangent, tangent);
+    modified = true;
+  }
+  if (clearance < margin && margin > 0.0 && push > 0.0) {
+    const double lack = (margin - clearance) / margin;
+    d = normalized_or(d + (push * lack) * out, out);
+    modified = true;
+  }
+  return modified;
+}
+
+bool bend_around_obstacles_and_edges(const SurfaceAvoidance& gains,
+                                     std::span<const Obstacle> obstacles, double safety_radius_m,
+                                     double half_width_m, Vec2 q, double tie_sign, Vec2& d) {
+  bool modified = false;
+  for (const Obstacle& ob : obstacles) {
+    const Vec2 offset = q - ob.centre_m;
+    const double clearance = norm(offset) - ob.radius_m - safety_radius_m;
+    modified |= bend_around_surface(normalized_or(offset, Vec2{1.0, 0.0}), clearance,
+                                    gains.obstacle_influence_m, gains.obstacle_margin_m, gains.push,
+                                    tie_sign, d);
+  }
+  // The four edges: inward (free-side) normal and the clearance of q.
+  const std::array<std::pair<Vec2, double>, 4> edges{{{{-1.0, 0.0}, half_width_m - q.x},
+                                                      {{1.0, 0.0}, half_width_m + q.x},
+                                                      {{0.0, -1.0}, half_width_m - q.y},
+                                                      {{0.0, 1.0}, half_width_m + q.y}}};
+  for (const auto& [inward, clearance] : edges) {
+    modified |= bend_around_surface(inward, clearance, gains.edge_influence_m, gains.edge_margin_m,
+                                    gains.push, tie_sign, d);
+  }
+  return modified;
 }
 
 }  // namespace auvtrack

@@ -6,6 +6,7 @@
 
 #include <span>
 
+#include "config/scenario.h"
 #include "core/vec2.h"
 #include "sim/world.h"
 
@@ -39,5 +40,35 @@ bool orbit_heads_into_edge(std::span<const VehicleState> auvs, Vec2 target_m, do
 double orbit_direction_at_edge(std::span<const VehicleState> auvs, Vec2 target_m,
                                double half_width_m, double standoff_m, double reverse_distance_m,
                                double direction);
+
+// Bends the unit direction d away from a surface whose free-side unit normal is `out`, at the
+// given clearance [m]: below `influence` a d that points into the surface turns toward the
+// surface's tangent on d's side (ties: tie_sign's side), fully at `margin`; below `margin` an
+// outward push of `push`·(margin − clearance)/margin is added. Returns whether d changed.
+bool bend_around_surface(Vec2 out, double clearance, double influence, double margin, double push,
+                         double tie_sign, Vec2& d);
+
+// Defaults of that avoidance (the lgvf controller's gains and the avoiding guidance
+// observation) [m, m, -]: obstacles (clearance = distance to the surface minus the AUV's
+// safety radius) and arena edges (clearance = distance of the AUV's centre to the edge).
+inline constexpr double kObstacleInfluenceM = 1.5;
+inline constexpr double kObstacleMarginM = 0.4;
+inline constexpr double kSurfacePush = 1.0;
+inline constexpr double kEdgeInfluenceM = 0.5;
+inline constexpr double kEdgeMarginM = 0.15;
+
+struct SurfaceAvoidance {
+  double obstacle_influence_m = kObstacleInfluenceM;
+  double obstacle_margin_m = kObstacleMarginM;
+  double edge_influence_m = kEdgeInfluenceM;
+  double edge_margin_m = kEdgeMarginM;
+  double push = kSurfacePush;
+};
+
+// bend_around_surface for every obstacle, then for every edge of the arena |x|, |y| ≤
+// half_width_m, at the AUV position q. Returns whether d changed.
+bool bend_around_obstacles_and_edges(const SurfaceAvoidance& gains,
+                                     std::span<const Obstacle> obstacles, double safety_radius_m,
+                                     double half_width_m, Vec2 q, double tie_sign, Vec2& d);
 
 }  // namespace auvtrack

@@ -41,7 +41,9 @@ TrackingEnv::TrackingEnv(Scenario scenario) : model_(std::move(scenario)) {
   initial_guidance_direction_ = s.observation.guidance == GuidanceObservation::kOff         ? 0.0
                                 : s.observation.guidance == GuidanceObservation::kClockwise ? -1.0
                                                                                             : 1.0;
-  guidance_reverses_ = s.observation.guidance == GuidanceObservation::kReversing;
+  guidance_avoids_ = s.observation.guidance == GuidanceObservation::kReversingAvoiding;
+  guidance_reverses_ =
+      s.observation.guidance == GuidanceObservation::kReversing || guidance_avoids_;
   guidance_direction_ = initial_guidance_direction_;
   own_observation_size_ = kOwnObservationSize + (guidance_direction_ != 0.0 ? kGuidanceSize : 0) +
                           (s.observation.arena_edge ? kArenaEdgeSize : 0);
@@ -237,8 +239,13 @@ void TrackingEnv::write_observations(float* out) const {
     put(inv_speed * frame(me.ground_velocity_mps));
     put(inv_speed * frame(me.current_mps));
     if (guidance_direction_ != 0.0) {
-      put(frame(
-          lyapunov_guidance_field(me.position_m - target.position_m, r0, guidance_direction_)));
+      Vec2 d = lyapunov_guidance_field(me.position_m - target.position_m, r0, guidance_direction_);
+      if (guidance_avoids_) {
+        bend_around_obstacles_and_edges(SurfaceAvoidance{}, s.obstacles, s.auv.safety_radius_m,
+                                        s.arena_half_width_m, me.position_m, guidance_direction_,
+                                        d);
+      }
+      put(frame(d));
     }
     if (s.observation.arena_edge) {
       // The nearest edge of the square |x|, |y| <= H: the larger coordinate's.

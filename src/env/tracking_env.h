@@ -83,7 +83,8 @@ class TrackingEnv {
   int own_observation_size_ = 0;             // elements before the other AUVs' blocks
   double guidance_direction_ = 0.0;          // s of the guidance observation now; 0 = not observed
   double initial_guidance_direction_ = 0.0;  // s at reset
-  bool guidance_reverses_ = false;           // GuidanceObservation::kReversing
+  bool guidance_reverses_ = false;           // kReversing or kReversingAvoiding
+  bool guidance_avoids_ = false;             // kReversingAvoiding
   int state_size_ = 0;
   double formation_distance_ = 0.0;
   std::vector<double> yaw_rates_;

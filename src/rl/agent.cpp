@@ -9,7 +9,8 @@ namespace auvtrack::rl {
 void save_module(torch::serialize::OutputArchive& archive, const std::string& prefix,
                  const torch::nn::Module& module) {
   for (const auto& item : module.named_parameters()) {
-    archive.write(prefix + "/" + item.key(), item.value().detach());
+    // A copy with its own storage: packed parameters are views of one buffer (networks.h).
+    archive.write(prefix + "/" + item.key(), item.value().detach().clone());
   }
   for (const auto& item : module.named_buffers()) {
     archive.write(prefix + "/" + item.key(), item.value(), /*is_buffer=*/true);
@@ -48,7 +49,20 @@ void load_optimizer(torch::serialize::InputArchive& archive, const std::string& 
   if (!archive.try_read(prefix, nested)) {
     throw std::runtime_error(fmt::format("optimizer state '{}' is missing", prefix));
   }
-  optimizer.load(nested);
+  // E.g. per-parameter state from before the parameters were packed (networks.h).
+  const auto refuse = [&](const char* why) {
+    return std::runtime_error(
+        fmt::format("optimizer state '{}' does not fit this optimiser (written by another auvtrack "
+                    "version?): {}",
+                    prefix, why));
+  };
+  try {
+    optimizer.load(nested);
+  } catch (const c10::Error& e) {
+    throw refuse(e.what_without_backtrace());
+  } catch (const std::exception& e) {
+    throw refuse(e.what());
+  }
 }
 
 void clip_gradients(const std::vector<torch::Tensor>& parameters, double max_norm) {

@@ -20,14 +20,20 @@ Maddpg::Maddpg(const TrainConfig& config, int num_agents, int observation_size, 
                     false),
       critic_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads),
       critic_target_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads) {
-  hard_update(*actor_target_, *actor_);
-  hard_update(*critic_target_, *critic_);
-  for (auto& p : actor_target_->parameters()) p.set_requires_grad(false);
-  for (auto& p : critic_target_->parameters()) p.set_requires_grad(false);
-  actor_optimizer_ = std::make_unique<torch::optim::Adam>(
-      actor_->parameters(), torch::optim::AdamOptions(config.actor_lr));
-  critic_optimizer_ = std::make_unique<torch::optim::Adam>(
-      critic_->parameters(), torch::optim::AdamOptions(config.critic_lr));
+  // One packed buffer per network (networks.h): optimiser and Polyak steps are one op each.
+  using Modules = std::vector<torch::nn::Module*>;
+  actor_params_ = std::make_unique<PackedParameters>(Modules{actor_.get()}, true);
+  actor_target_params_ = std::make_unique<PackedParameters>(Modules{actor_target_.get()}, false);
+  critic_params_ = std::make_unique<PackedParameters>(Modules{critic_.get()}, true);
+  critic_target_params_ = std::make_unique<PackedParameters>(Modules{critic_target_.get()}, false);
+  hard_update(*actor_target_params_, *actor_params_);
+  hard_update(*critic_target_params_, *critic_params_);
+  actor_optimizer_ =
+      std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{actor_params_->values()},
+                                           torch::optim::AdamOptions(config.actor_lr));
+  critic_optimizer_ =
+      std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{critic_params_->values()},
+                                           torch::optim::AdamOptions(config.critic_lr));
 }
 
 void Maddpg::on_env_steps(std::int64_t total_env_steps) {
@@ -53,21 +59,21 @@ UpdateStats Maddpg::update(const ReplayBatch& batch) {
   }
   const torch::Tensor q = critic_->forward(batch.observations, batch.actions);
   const torch::Tensor critic_loss = torch::mse_loss(q, target);
-  critic_optimizer_->zero_grad();
+  critic_params_->zero_grad();
   critic_loss.backward();
-  clip_gradients(critic_->parameters(), config_.grad_clip_norm);
+  clip_gradients({critic_params_->values()}, config_.grad_clip_norm);
   critic_optimizer_->step();
 
   // Every agent's action comes from its current actor; the critic's gradient flows to each.
   const torch::Tensor actor_loss =
       -critic_->forward(batch.observations, actor_->mean_action(batch.observations)).mean();
-  actor_optimizer_->zero_grad();
+  actor_params_->zero_grad();
   actor_loss.backward();
-  clip_gradients(actor_->parameters(), config_.grad_clip_norm);
+  clip_gradients({actor_params_->values()}, config_.grad_clip_norm);
   actor_optimizer_->step();
 
-  polyak_update(*critic_target_, *critic_, config_.tau);
-  polyak_update(*actor_target_, *actor_, config_.tau);
+  polyak_update(*critic_target_params_, *critic_params_, config_.tau);
+  polyak_update(*actor_target_params_, *actor_params_, config_.tau);
   return {{"critic_loss", critic_loss.item<double>()},
           {"actor_loss", actor_loss.item<double>()},
           {"q_mean", q.mean().item<double>()}};

@@ -32,6 +32,9 @@ class Maddpg final : public OffPolicyAgent {
   double noise_std_;
   MultiAgentActor actor_, actor_target_;
   CentralCritic critic_, critic_target_;
+  // The networks' parameters, packed (declared after the networks: built from them).
+  std::unique_ptr<PackedParameters> actor_params_, actor_target_params_, critic_params_,
+      critic_target_params_;
   std::unique_ptr<torch::optim::Adam> actor_optimizer_, critic_optimizer_;
 };
 

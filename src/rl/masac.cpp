@@ -22,27 +22,29 @@ Masac::Masac(const TrainConfig& config, int num_agents, int observation_size, in
                     true),
       q1_mirror_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads),
       q2_mirror_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads) {
+  // Every network's parameters packed into one buffer per role (networks.h): the optimiser
+  // steps, the Polyak update and the mirror refreshes are one tensor operation each.
+  actor_params_ =
+      std::make_unique<PackedParameters>(std::vector<torch::nn::Module*>{actor_.get()}, true);
+  critic_params_ = std::make_unique<PackedParameters>(
+      std::vector<torch::nn::Module*>{q1_.get(), q2_.get()}, true);
+  critic_target_params_ = std::make_unique<PackedParameters>(
+      std::vector<torch::nn::Module*>{q1_target_.get(), q2_target_.get()}, false);
+  critic_mirror_params_ = std::make_unique<PackedParameters>(
+      std::vector<torch::nn::Module*>{q1_mirror_.get(), q2_mirror_.get()}, false);
+  actor_mirror_params_ = std::make_unique<PackedParameters>(
+      std::vector<torch::nn::Module*>{actor_mirror_.get()}, false);
   // Line 2 of Algorithm 1: targets start equal to the critics.
-  hard_update(*q1_target_, *q1_);
-  hard_update(*q2_target_, *q2_);
-  hard_update(*q1_mirror_, *q1_);
-  hard_update(*q2_mirror_, *q2_);
-  hard_update(*actor_mirror_, *actor_);
-  for (torch::nn::Module* m : {static_cast<torch::nn::Module*>(q1_target_.get()),
-                               static_cast<torch::nn::Module*>(q2_target_.get()),
-                               static_cast<torch::nn::Module*>(q1_mirror_.get()),
-                               static_cast<torch::nn::Module*>(q2_mirror_.get()),
-                               static_cast<torch::nn::Module*>(actor_mirror_.get())}) {
-    for (auto& p : m->parameters()) p.set_requires_grad(false);
-  }
+  hard_update(*critic_target_params_, *critic_params_);
+  refresh_mirrors();
   log_alpha_ = torch::full({num_agents}, std::log(config.alpha)).set_requires_grad(true);
 
-  actor_optimizer_ = std::make_unique<torch::optim::Adam>(
-      actor_->parameters(), torch::optim::AdamOptions(config.actor_lr));
-  std::vector<torch::Tensor> critic_parameters = q1_->parameters();
-  for (const auto& p : q2_->parameters()) critic_parameters.push_back(p);
-  critic_optimizer_ = std::make_unique<torch::optim::Adam>(
-      critic_parameters, torch::optim::AdamOptions(config.critic_lr));
+  actor_optimizer_ =
+      std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{actor_params_->values()},
+                                           torch::optim::AdamOptions(config.actor_lr));
+  critic_optimizer_ =
+      std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{critic_params_->values()},
+                                           torch::optim::AdamOptions(config.critic_lr));
   alpha_optimizer_ = std::make_unique<torch::optim::Adam>(
       std::vector<torch::Tensor>{log_alpha_}, torch::optim::AdamOptions(config.alpha_lr));
   if (config.threads >= 2) {
@@ -82,11 +84,8 @@ UpdateStats Masac::update(const ReplayBatch& batch) {
   }
 
   // Line 13: φ_t ← (1 − τ)·φ_t + τ·φ, then refresh the mirrors for the next update.
-  polyak_update(*q1_target_, *q1_, config_.tau);
-  polyak_update(*q2_target_, *q2_, config_.tau);
-  hard_update(*q1_mirror_, *q1_);
-  hard_update(*q2_mirror_, *q2_);
-  hard_update(*actor_mirror_, *actor_);
+  polyak_update(*critic_target_params_, *critic_params_, config_.tau);
+  refresh_mirrors();
 
   critic_stats.insert(actor_stats.begin(), actor_stats.end());
   return critic_stats;
@@ -112,7 +111,7 @@ UpdateStats Masac::update_critics(const ReplayBatch& batch, const torch::Tensor&
   const torch::Tensor q1 = q1_->forward(batch.observations, batch.actions);
   const torch::Tensor q2 = q2_->forward(batch.observations, batch.actions);
   const torch::Tensor loss = torch::mse_loss(q1, target) + torch::mse_loss(q2, target);
-  critic_optimizer_->zero_grad();
+  critic_params_->zero_grad();
   loss.backward();
   clip_gradients(critic_optimizer_->param_groups()[0].params(), config_.grad_clip_norm);
   critic_optimizer_->step();
@@ -128,7 +127,7 @@ UpdateStats Masac::update_actor_and_alpha(const ReplayBatch& batch, const torch:
   const torch::Tensor entropy_term = current.log_prob * alpha;  // [B, L]
   const torch::Tensor actor_loss = reward_heads_ == 1 ? (entropy_term.sum(-1, true) - q).mean()
                                                       : (entropy_term - q).mean() * num_agents_;
-  actor_optimizer_->zero_grad();
+  actor_params_->zero_grad();
   actor_loss.backward();
   clip_gradients(actor_optimizer_->param_groups()[0].params(), config_.grad_clip_norm);
   actor_optimizer_->step();
@@ -181,9 +180,12 @@ void Masac::load(torch::serialize::InputArchive& archive) {
   torch::Tensor state;
   archive.read("generator", state);
   generator_.set_state(state);
-  hard_update(*q1_mirror_, *q1_);
-  hard_update(*q2_mirror_, *q2_);
-  hard_update(*actor_mirror_, *actor_);
+  refresh_mirrors();
+}
+
+void Masac::refresh_mirrors() {
+  hard_update(*critic_mirror_params_, *critic_params_);
+  hard_update(*actor_mirror_params_, *actor_params_);
 }
 
 }  // namespace auvtrack::rl

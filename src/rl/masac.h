@@ -29,6 +29,7 @@ class Masac final : public OffPolicyAgent {
   UpdateStats update_critics(const ReplayBatch& batch, const torch::Tensor& next_noise,
                              const torch::Tensor& alpha);
   UpdateStats update_actor_and_alpha(const ReplayBatch& batch, const torch::Tensor& noise);
+  void refresh_mirrors();  // mirrors ← actor and critics
 
   TrainConfig config_;
   int num_agents_;
@@ -43,6 +44,9 @@ class Masac final : public OffPolicyAgent {
   // same whether the halves run on one thread or two.
   MultiAgentActor actor_mirror_;
   CentralCritic q1_mirror_, q2_mirror_;
+  // The parameters above, packed per role (declared after the networks: built from them).
+  std::unique_ptr<PackedParameters> actor_params_, critic_params_, critic_target_params_,
+      critic_mirror_params_, actor_mirror_params_;
   torch::Tensor log_alpha_;  // [L]
   std::unique_ptr<torch::optim::Adam> actor_optimizer_, critic_optimizer_, alpha_optimizer_;
   std::unique_ptr<ThreadPool> pool_;  // 2 threads when config.threads = 2: critic ∥ actor

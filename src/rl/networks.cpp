@@ -113,6 +113,46 @@ void hard_update(torch::nn::Module& target, const torch::nn::Module& source) {
   for (std::size_t k = 0; k < target_params.size(); ++k) target_params[k].copy_(source_params[k]);
 }
 
+PackedParameters::PackedParameters(const std::vector<torch::nn::Module*>& modules, bool trainable) {
+  std::vector<torch::Tensor> parameters;
+  for (torch::nn::Module* m : modules) {
+    for (torch::Tensor& p : m->parameters()) parameters.push_back(p);
+  }
+  std::int64_t total = 0;
+  for (const torch::Tensor& p : parameters) total += p.numel();
+  torch::NoGradGuard no_grad;
+  values_ = torch::empty({total}, torch::kFloat32);
+  const torch::Tensor gradients =
+      trainable ? torch::zeros({total}, torch::kFloat32) : torch::Tensor();
+  std::int64_t offset = 0;
+  for (torch::Tensor& p : parameters) {
+    const std::int64_t n = p.numel();
+    torch::Tensor slot = values_.narrow(0, offset, n).view(p.sizes());
+    slot.copy_(p);
+    p.set_data(slot);  // the parameter now aliases its slot (same autograd identity)
+    p.set_requires_grad(trainable);
+    // AccumulateGrad adds into a defined gradient in place, so gradients land in the slots.
+    if (trainable) p.mutable_grad() = gradients.narrow(0, offset, n).view(p.sizes());
+    offset += n;
+  }
+  if (trainable) {
+    values_.set_requires_grad(true);
+    values_.mutable_grad() = gradients;
+  }
+}
+
+void PackedParameters::zero_grad() { values_.mutable_grad().zero_(); }
+
+void polyak_update(const PackedParameters& target, const PackedParameters& source, double tau) {
+  torch::NoGradGuard no_grad;
+  target.values().mul_(1.0 - tau).add_(source.values(), tau);
+}
+
+void hard_update(const PackedParameters& target, const PackedParameters& source) {
+  torch::NoGradGuard no_grad;
+  target.values().copy_(source.values());
+}
+
 std::int64_t parameter_count(const torch::nn::Module& module) {
   std::int64_t n = 0;
   for (const auto& p : module.parameters()) n += p.numel();

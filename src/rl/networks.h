@@ -75,6 +75,37 @@ class CentralCriticImpl : public torch::nn::Module {
 };
 TORCH_MODULE(CentralCritic);
 
+// The parameters of some modules packed into one contiguous float buffer, and (when
+// trainable) their gradients into another: the modules' parameters become views of values(),
+// their gradients views of values().grad(). An optimiser step, a Polyak average or a copy is
+// then one tensor operation instead of one per parameter; at width 64 the per-operation cost,
+// not the arithmetic, bounds an update (bench/rl_update_bench.cpp). Every operation on the
+// packed buffers is elementwise, so the result is the one of the per-parameter loops.
+// Keep the modules alive as long as this (it holds no reference to them).
+class PackedParameters {
+ public:
+  // Packs the parameters of `modules` in order (Module::parameters() of each).
+  // trainable = false: no gradients (targets and mirrors); the parameters stop requiring grad.
+  PackedParameters(const std::vector<torch::nn::Module*>& modules, bool trainable);
+
+  // The packed values, a leaf tensor; when trainable it requires grad and its grad() is the
+  // packed gradient: give it (alone) to the optimiser.
+  const torch::Tensor& values() const { return values_; }
+  // Zeroes the packed gradient in place. Use this, never Optimizer::zero_grad(), which would
+  // detach the gradient buffer from the modules' parameters.
+  void zero_grad();
+  std::int64_t size() const { return values_.numel(); }
+
+ private:
+  torch::Tensor values_;
+};
+
+// target ← (1 − τ)·target + τ·source (Algorithm 1, line 13); both packed from modules of the
+// same shapes, in the same order.
+void polyak_update(const PackedParameters& target, const PackedParameters& source, double tau);
+// target ← source.
+void hard_update(const PackedParameters& target, const PackedParameters& source);
+
 // target ← (1 − τ)·target + τ·source, parameter by parameter (Algorithm 1, line 13).
 void polyak_update(torch::nn::Module& target, const torch::nn::Module& source, double tau);
 // target ← source, parameter by parameter.

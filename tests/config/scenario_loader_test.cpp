@@ -368,6 +368,14 @@ guidance = "reversing"
                                     "cfg.toml");
   EXPECT_EQ(s.observation.guidance, GuidanceObservation::kReversing);
   ExpectSameScenario(s, parse_scenario(scenario_to_toml(s), "round-trip"));
+  const Scenario a = parse_scenario(R"([auv]
+starts_m = [[16.0, 16.0]]
+[observation]
+guidance = "reversing-avoiding"
+)",
+                                    "cfg.toml");
+  EXPECT_EQ(a.observation.guidance, GuidanceObservation::kReversingAvoiding);
+  ExpectSameScenario(a, parse_scenario(scenario_to_toml(a), "round-trip"));
 }
 
 TEST(ScenarioParse, IntegersAreAcceptedForFloats) {
@@ -830,7 +838,8 @@ starts_m = [[16.0, 16.0]]
 guidance = "ccw"
 )",
      "cfg.toml:4:", "observation.guidance",
-     "(allowed: \"off\", \"counter-clockwise\", \"clockwise\", \"reversing\")"},
+     "(allowed: \"off\", \"counter-clockwise\", \"clockwise\", \"reversing\", "
+     "\"reversing-avoiding\")"},
     // Geometry of the start.
     {"AuvOutsideArena", R"([auv]
 starts_m = [[16.0, 16.0], [16.0, 21.0]]

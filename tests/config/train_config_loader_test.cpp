@@ -522,7 +522,8 @@ constexpr ErrorCase kErrorCases[] = {
      "cfg.toml:2:", "train.reward_decomposition", "per-agent"},
     {"UnknownGuidance", "[train]\nguidance_observation = \"on\"\n",
      "cfg.toml:2:", "train.guidance_observation",
-     "(allowed: \"scenario\", \"off\", \"counter-clockwise\", \"clockwise\", \"reversing\")"},
+     "(allowed: \"scenario\", \"off\", \"counter-clockwise\", \"clockwise\", \"reversing\", "
+     "\"reversing-avoiding\")"},
     {"UnknownArenaObservation", "[train]\narena_observation = \"yes\"\n",
      "cfg.toml:2:", "train.arena_observation", "\"scenario\", \"off\", \"on\""},
     {"TerminationPenaltyNegative", "[train]\ntermination_penalty = -2\n",
@@ -685,6 +686,9 @@ TEST(TrainConfigRunFile, LearnerObservationSetsTheScenarioGuidance) {
   c.guidance_observation = GuidanceObservationChoice::kReversing;
   apply_learner_observation(c, s);
   EXPECT_EQ(s.observation.guidance, GuidanceObservation::kReversing);
+  c.guidance_observation = GuidanceObservationChoice::kReversingAvoiding;
+  apply_learner_observation(c, s);
+  EXPECT_EQ(s.observation.guidance, GuidanceObservation::kReversingAvoiding);
   c.guidance_observation = GuidanceObservationChoice::kClockwise;
   apply_learner_observation(c, s);
   EXPECT_EQ(s.observation.guidance, GuidanceObservation::kClockwise);

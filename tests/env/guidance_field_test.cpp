@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <vector>
 
 namespace auvtrack {
@@ -75,6 +76,59 @@ TEST(OrbitEdgeTest, EveryEdgeCounts) {
     EXPECT_FALSE(orbit_heads_into_edge(auv, c.target, kHalfWidth, kStandoff, 0.8, -1.0))
         << c.target.x << ", " << c.target.y;
   }
+}
+
+TEST(BendAroundSurfaceTest, TurnsTowardTheTangentInsideTheInfluenceAndPushesInsideTheMargin) {
+  const Vec2 out{1.0, 0.0};  // the free side is +x
+  // Beyond the influence distance: untouched.
+  Vec2 d{-1.0, 0.0};
+  EXPECT_FALSE(bend_around_surface(out, 1.5, 1.5, 0.4, 1.0, 1.0, d));
+  EXPECT_EQ(d.x, -1.0);
+  EXPECT_EQ(d.y, 0.0);
+  // At the margin, head-on: the full tangent, on the tie sign's side.
+  d = {-1.0, 0.0};
+  EXPECT_TRUE(bend_around_surface(out, 0.4, 1.5, 0.4, 1.0, 1.0, d));
+  EXPECT_NEAR(d.x, 0.0, 1e-15);
+  EXPECT_NEAR(d.y, 1.0, 1e-15);
+  d = {-1.0, 0.0};
+  bend_around_surface(out, 0.4, 1.5, 0.4, 1.0, -1.0, d);
+  EXPECT_NEAR(d.y, -1.0, 1e-15);
+  // Halfway between margin and influence: weight 1/2 of the tangent.
+  d = {-1.0, 0.0};
+  bend_around_surface(out, 0.95, 1.5, 0.4, 1.0, 1.0, d);
+  EXPECT_NEAR(d.x, -std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(d.y, std::sqrt(0.5), 1e-12);
+  // Pointing away: untouched above the margin; below it pushed out by push·lack.
+  d = {0.0, 1.0};
+  EXPECT_FALSE(bend_around_surface(out, 0.5, 1.5, 0.4, 1.0, 1.0, d));
+  EXPECT_TRUE(bend_around_surface(out, 0.2, 1.5, 0.4, 1.0, 1.0, d));  // lack 1/2
+  EXPECT_NEAR(d.x, 0.5 / std::sqrt(1.25), 1e-12);
+  EXPECT_NEAR(d.y, 1.0 / std::sqrt(1.25), 1e-12);
+}
+
+TEST(BendAroundSurfaceTest, ObstaclesThenEdges) {
+  // An obstacle of radius 1 at the origin, the AUV (safety radius 0.05) at (−1.6, 0) with a
+  // direction straight at the obstacle: clearance 0.55 m, weight (1.5 − 0.55)/1.1.
+  const std::vector<Obstacle> obstacles{Obstacle{.centre_m = {0.0, 0.0}, .radius_m = 1.0}};
+  Vec2 d{1.0, 0.0};
+  EXPECT_TRUE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, obstacles, 0.05, 20.0,
+                                              {-1.6, 0.0}, 1.0, d));
+  const double w = (1.5 - 0.55) / 1.1;
+  const Vec2 expected = normalized_or(Vec2{1.0 - w, -w}, {0.0, 1.0});  // tangent (0, −1)
+  EXPECT_NEAR(d.x, expected.x, 1e-12);
+  EXPECT_NEAR(d.y, expected.y, 1e-12);
+  // 0.1 m from the west edge heading west, far from the obstacle: the edge's margin 0.15 m
+  // gives the full tangent plus a push of 1/3 back inside.
+  d = {-1.0, 0.0};
+  EXPECT_TRUE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, obstacles, 0.05, 20.0,
+                                              {-19.9, 5.0}, 1.0, d));
+  const Vec2 edge = normalized_or(Vec2{1.0 / 3.0, 1.0}, {0.0, 1.0});  // tangent (0, 1)
+  EXPECT_NEAR(d.x, edge.x, 1e-12);
+  EXPECT_NEAR(d.y, edge.y, 1e-12);
+  // Nothing near: untouched.
+  d = {-1.0, 0.0};
+  EXPECT_FALSE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, obstacles, 0.05, 20.0,
+                                               {5.0, 5.0}, 1.0, d));
 }
 
 }  // namespace

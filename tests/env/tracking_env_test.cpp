@@ -233,6 +233,39 @@ TEST(TrackingEnvTest, ReversingGuidanceFlipsAtTheArenaEdgeAndResets) {
   EXPECT_EQ(off.observation_size(), 13 + 3);
 }
 
+TEST(TrackingEnvTest, AvoidingGuidanceBendsAroundTheObstacle) {
+  // The target far east, an obstacle between it and AUV 0: the field points at the obstacle.
+  Scenario s = placed({{-1.6, 0.0}, {-10.0, 10.0}});
+  s.target.start_m = {15.0, 0.0};
+  s.obstacles = {Obstacle{.centre_m = {0.0, 0.0}, .radius_m = 1.0}};
+  s.auv.heading_min_rad = s.auv.heading_max_rad = 0.0;  // facing +x: body = world
+  s.observation.guidance = GuidanceObservation::kReversingAvoiding;
+  TrackingEnv env(s);
+  env.reset(1);
+  std::vector<float> obs(env.num_agents() * env.observation_size());
+  env.write_observations(obs.data());
+  const WorldState& w = env.world();
+  const Vec2 plain = lyapunov_guidance_field(w.auvs[0].position_m - w.target.position_m, 2.0, 1.0);
+  Vec2 bent = plain;
+  ASSERT_TRUE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, s.obstacles,
+                                              s.auv.safety_radius_m, s.arena_half_width_m,
+                                              w.auvs[0].position_m, 1.0, bent));
+  EXPECT_NEAR(obs[13], bent.x, 1e-6);
+  EXPECT_NEAR(obs[14], bent.y, 1e-6);
+  EXPECT_LT(bent.x, plain.x - 0.5);  // turned well away from the obstacle
+  // AUV 1, far from everything, sees the plain field; "reversing" alone never bends.
+  const int o = env.observation_size();
+  const Vec2 far = lyapunov_guidance_field(w.auvs[1].position_m - w.target.position_m, 2.0, 1.0);
+  EXPECT_NEAR(obs[o + 13], far.x, 1e-6);
+  EXPECT_NEAR(obs[o + 14], far.y, 1e-6);
+  s.observation.guidance = GuidanceObservation::kReversing;
+  TrackingEnv plain_env(s);
+  plain_env.reset(1);
+  plain_env.write_observations(obs.data());
+  EXPECT_NEAR(obs[13], plain.x, 1e-6);
+  EXPECT_NEAR(obs[14], plain.y, 1e-6);
+}
+
 TEST(TrackingEnvTest, ArenaEdgeObservationIsTheNearestEdge) {
   // Arena half width 20: AUV 0 at (17, 3) facing +y (east edge 3 m away, to starboard),
   // AUV 1 at (−2, −19.5) facing +y (south edge 0.5 m away, behind it).

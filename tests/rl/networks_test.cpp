@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 
 #include "rl/replay_buffer.h"
 
@@ -77,6 +78,103 @@ TEST(PolyakTest, MovesTargetByTau) {
   EXPECT_TRUE(torch::allclose(target->parameters()[0], expected));
   hard_update(*target, *source);
   EXPECT_TRUE(torch::equal(target->parameters()[1], source->parameters()[1]));
+}
+
+// Two identical MLPs (same seed), one of them packed with another module after it.
+struct PackedPair {
+  Mlp loose{nullptr}, packed{nullptr}, tail{nullptr};
+  std::unique_ptr<PackedParameters> params;
+  PackedPair() {
+    torch::manual_seed(5);
+    loose = Mlp(4, std::vector<int>{6}, 3);
+    torch::manual_seed(5);
+    packed = Mlp(4, std::vector<int>{6}, 3);
+    tail = Mlp(3, std::vector<int>{}, 1);
+    params = std::make_unique<PackedParameters>(
+        std::vector<torch::nn::Module*>{packed.get(), tail.get()}, true);
+  }
+};
+
+TEST(PackedParametersTest, ParametersAreViewsOfTheBufferInModuleOrder) {
+  PackedPair p;
+  EXPECT_EQ(p.params->size(), (4 * 6 + 6) + (6 * 3 + 3) + (3 * 1 + 1));
+  EXPECT_EQ(p.params->size(), parameter_count(*p.packed) + parameter_count(*p.tail));
+  // Packing kept the values: same output as the untouched twin.
+  const torch::Tensor x = torch::randn({5, 4});
+  EXPECT_TRUE(torch::equal(p.packed->forward(x), p.loose->forward(x)));
+  // The buffer holds the parameters in order, and writing it moves the module.
+  const torch::Tensor first = p.packed->parameters()[0];
+  EXPECT_TRUE(torch::equal(p.params->values().narrow(0, 0, 24).view({6, 4}), first));
+  {
+    torch::NoGradGuard no_grad;
+    p.params->values().narrow(0, 0, 24).fill_(0.5f);
+  }
+  EXPECT_TRUE(torch::equal(first, torch::full({6, 4}, 0.5f)));
+  EXPECT_TRUE(torch::equal(p.tail->parameters()[1].reshape({1}),
+                           p.params->values().narrow(0, p.params->size() - 1, 1)));
+}
+
+TEST(PackedParametersTest, GradientsLandInThePackedGradientAcrossZeroGrad) {
+  PackedPair p;
+  const torch::Tensor x = torch::randn({5, 4});
+  for (int round = 0; round < 2; ++round) {
+    p.params->zero_grad();
+    for (auto& t : p.loose->parameters()) t.mutable_grad() = torch::Tensor();
+    p.packed->forward(x).pow(2).sum().backward();
+    p.loose->forward(x).pow(2).sum().backward();
+    const torch::Tensor& grad = p.params->values().grad();
+    std::int64_t offset = 0;
+    for (const auto& t : p.loose->parameters()) {
+      EXPECT_TRUE(torch::equal(grad.narrow(0, offset, t.numel()).view(t.sizes()), t.grad()))
+          << "round " << round << " offset " << offset;
+      offset += t.numel();
+    }
+    // The tail got no gradient: its slots stay zero.
+    EXPECT_EQ(grad.narrow(0, offset, p.params->size() - offset).abs().sum().item<float>(), 0.0f);
+  }
+}
+
+TEST(PackedParametersTest, AdamOnThePackedBufferEqualsAdamPerParameter) {
+  PackedPair p;
+  torch::optim::Adam packed_adam(std::vector<torch::Tensor>{p.params->values()},
+                                 torch::optim::AdamOptions(1e-2));
+  torch::optim::Adam loose_adam(p.loose->parameters(), torch::optim::AdamOptions(1e-2));
+  for (int step = 0; step < 5; ++step) {
+    const torch::Tensor x = torch::randn({5, 4});
+    p.params->zero_grad();
+    p.packed->forward(x).pow(2).sum().backward();
+    packed_adam.step();
+    loose_adam.zero_grad();
+    p.loose->forward(x).pow(2).sum().backward();
+    loose_adam.step();
+  }
+  const auto a = p.packed->parameters(), b = p.loose->parameters();
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    // Elementwise arithmetic; only how elements fall into vector lanes differs (≤ 1 ulp).
+    EXPECT_TRUE(torch::allclose(a[k], b[k], 1e-6, 1e-7)) << "parameter " << k;
+  }
+}
+
+TEST(PackedParametersTest, PolyakAndCopyMatchTheModuleVersions) {
+  torch::manual_seed(2);
+  Mlp source(3, std::vector<int>{4}, 2), target(3, std::vector<int>{4}, 2);
+  Mlp loose_target(3, std::vector<int>{4}, 2);
+  hard_update(*loose_target, *target);
+  const PackedParameters source_params({source.get()}, true);
+  const PackedParameters target_params({target.get()}, false);
+  EXPECT_FALSE(target->parameters()[0].requires_grad());
+  EXPECT_TRUE(source->parameters()[0].requires_grad());
+  polyak_update(target_params, source_params, 0.25);
+  polyak_update(*loose_target, *source, 0.25);
+  for (std::size_t k = 0; k < target->parameters().size(); ++k) {
+    // The same elementwise ops; vector lanes may fuse a multiply-add the tail does not.
+    EXPECT_TRUE(
+        torch::allclose(target->parameters()[k], loose_target->parameters()[k], 1e-6, 1e-7));
+  }
+  hard_update(target_params, source_params);
+  for (std::size_t k = 0; k < target->parameters().size(); ++k) {
+    EXPECT_TRUE(torch::equal(target->parameters()[k], source->parameters()[k]));
+  }
 }
 
 TEST(ReplayBufferTest, WrapsAroundAndSamplesOnlyFilledRows) {
