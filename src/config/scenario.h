@@ -124,9 +124,10 @@ enum class GuidanceObservation {
   // arena edge (orbit_direction_at_edge, env/guidance_field.h, with kDefaultReverseDistanceM
   // = 0.8 m: the lgvf controller's rule), checked after every decision.
   kReversing,
-  // "reversing", and bent around the obstacles and the arena edges (bend_around_obstacles_
-  // and_edges with the default SurfaceAvoidance, env/guidance_field.h: the lgvf controller's
-  // avoidance, without its current compensation, spacing or AUV repulsion).
+  // "reversing", bent around the obstacles and the arena edges and pushed away from AUVs
+  // closer than 0.4 m (bend_around_obstacles_and_edges, repel_from_auvs with their defaults,
+  // env/guidance_field.h: the lgvf controller's avoidance, without its current compensation
+  // or spacing).
   kReversingAvoiding,
 };
 

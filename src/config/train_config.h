@@ -26,7 +26,7 @@ enum class GuidanceObservationChoice {
   kCounterClockwise,   // counter-clockwise orbit field
   kClockwise,          // clockwise orbit field
   kReversing,          // counter-clockwise, reversed at the arena edge (GuidanceObservation)
-  kReversingAvoiding,  // the same, bent around obstacles and edges
+  kReversingAvoiding,  // the same, bent around obstacles, edges and near AUVs
 };
 
 // Learner-side choice of the arena-edge observation (ObservationConfig::arena_edge).

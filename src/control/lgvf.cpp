@@ -242,22 +242,8 @@ void LgvfPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) 
     bool modified = bend_around_obstacles_and_edges(avoidance, sc.obstacles, sc.auv.safety_radius_m,
                                                     h, q, s, d);
     if (gains_.auv_repulsion_gain > 0.0) {
-      Vec2 push{};
-      const double span = gains_.auv_repulsion_distance_m - auv_contact;
-      for (int j = 0; j < n; ++j) {
-        if (j == i) continue;
-        const Vec2 offset = q - w.auvs[j].position_m;
-        const double dist = norm(offset);
-        if (dist >= gains_.auv_repulsion_distance_m) continue;
-        const double weight =
-            span > 0.0 ? std::clamp((gains_.auv_repulsion_distance_m - dist) / span, 0.0, 1.0)
-                       : 1.0;
-        push += weight * normalized_or(offset, Vec2{i < j ? 1.0 : -1.0, 0.0});
-      }
-      if (norm_squared(push) > 0.0) {
-        d = normalized_or(d + gains_.auv_repulsion_gain * push, d);
-        modified = true;
-      }
+      modified |= repel_from_auvs(w.auvs, i, auv_contact, gains_.auv_repulsion_distance_m,
+                                  gains_.auv_repulsion_gain, d);
     }
     if (modified) {
       // Ground speed σ along d with |σ·d − c| = v.

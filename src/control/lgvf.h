@@ -96,10 +96,10 @@ struct LgvfGains {
   double obstacle_push = kSurfacePush;  // 1
   // d_rep [m]: AUVs closer than this repel each other (0.4 m = 4 safety radii of 0.05 m;
   // contact is at 2 safety radii).
-  double auv_repulsion_distance_m = 0.4;
+  double auv_repulsion_distance_m = kAuvRepulsionDistanceM;  // 0.4 m
   // k_rep [-]: weight of the repulsion relative to the unit guidance direction when the
   // AUVs touch (falls linearly to 0 at d_rep).
-  double auv_repulsion_gain = 2.0;
+  double auv_repulsion_gain = kAuvRepulsionGain;  // 2
   // Arena walls (leaving the arena ends the episode): avoidance like an obstacle's, with the
   // clearance = distance of the AUV's centre to the arena edge.
   double wall_influence_m = kEdgeInfluenceM;  // [m] avoidance starts below this (0.5)

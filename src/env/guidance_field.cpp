@@ -69,6 +69,25 @@ bool bend_around_surface(Vec2 out, double clearance, double influence, double ma
   return modified;
 }
 
+bool repel_from_auvs(std::span<const VehicleState> auvs, int i, double contact_distance_m,
+                     double repulsion_distance_m, double gain, Vec2& d) {
+  Vec2 push{};
+  const double span = repulsion_distance_m - contact_distance_m;
+  const Vec2 q = auvs[i].position_m;
+  for (int j = 0; j < static_cast<int>(auvs.size()); ++j) {
+    if (j == i) continue;
+    const Vec2 offset = q - auvs[j].position_m;
+    const double dist = norm(offset);
+    if (dist >= repulsion_distance_m) continue;
+    const double weight =
+        span > 0.0 ? std::clamp((repulsion_distance_m - dist) / span, 0.0, 1.0) : 1.0;
+    push += weight * normalized_or(offset, Vec2{i < j ? 1.0 : -1.0, 0.0});
+  }
+  if (norm_squared(push) == 0.0) return false;
+  d = normalized_or(d + gain * push, d);
+  return true;
+}
+
 bool bend_around_obstacles_and_edges(const SurfaceAvoidance& gains,
                                      std::span<const Obstacle> obstacles, double safety_radius_m,
                                      double half_width_m, Vec2 q, double tie_sign, Vec2& d) {

@@ -57,6 +57,17 @@ inline constexpr double kSurfacePush = 1.0;
 inline constexpr double kEdgeInfluenceM = 0.5;
 inline constexpr double kEdgeMarginM = 0.15;
 
+// Pushes the unit direction d of AUV i away from the AUVs closer than repulsion_distance_m:
+// each adds its unit offset (q_i − q_j)/|q_i − q_j| with weight 1 at contact_distance_m,
+// falling linearly to 0 at repulsion_distance_m; d ← normalise(d + gain·Σ). Returns whether
+// d changed.
+bool repel_from_auvs(std::span<const VehicleState> auvs, int i, double contact_distance_m,
+                     double repulsion_distance_m, double gain, Vec2& d);
+// Defaults (the lgvf controller's, the avoiding guidance observation's) [m, -]: 4 safety
+// radii of the paper's AUV (contact is at 2), and a push twice the unit direction at contact.
+inline constexpr double kAuvRepulsionDistanceM = 0.4;
+inline constexpr double kAuvRepulsionGain = 2.0;
+
 struct SurfaceAvoidance {
   double obstacle_influence_m = kObstacleInfluenceM;
   double obstacle_margin_m = kObstacleMarginM;

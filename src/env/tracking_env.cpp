@@ -244,6 +244,8 @@ void TrackingEnv::write_observations(float* out) const {
         bend_around_obstacles_and_edges(SurfaceAvoidance{}, s.obstacles, s.auv.safety_radius_m,
                                         s.arena_half_width_m, me.position_m, guidance_direction_,
                                         d);
+        repel_from_auvs(world_.auvs, i, 2.0 * s.auv.safety_radius_m, kAuvRepulsionDistanceM,
+                        kAuvRepulsionGain, d);
       }
       put(frame(d));
     }

@@ -131,5 +131,28 @@ TEST(BendAroundSurfaceTest, ObstaclesThenEdges) {
                                                {5.0, 5.0}, 1.0, d));
 }
 
+TEST(RepelFromAuvsTest, PushesAwayFromCloseAuvsOnly) {
+  // AUV 1 0.25 m east of AUV 0: weight (0.4 − 0.25)/(0.4 − 0.1) = 1/2 along −x, times gain 2.
+  std::vector<VehicleState> auvs{VehicleState{.position_m = {0.0, 0.0}},
+                                 VehicleState{.position_m = {0.25, 0.0}},
+                                 VehicleState{.position_m = {5.0, 5.0}}};
+  Vec2 d{0.0, 1.0};
+  EXPECT_TRUE(repel_from_auvs(auvs, 0, 0.1, 0.4, 2.0, d));
+  EXPECT_NEAR(d.x, -std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(d.y, std::sqrt(0.5), 1e-12);
+  // AUV 1 is pushed the other way; AUV 2 has nobody within 0.4 m.
+  d = {0.0, 1.0};
+  repel_from_auvs(auvs, 1, 0.1, 0.4, 2.0, d);
+  EXPECT_NEAR(d.x, std::sqrt(0.5), 1e-12);
+  d = {0.0, 1.0};
+  EXPECT_FALSE(repel_from_auvs(auvs, 2, 0.1, 0.4, 2.0, d));
+  EXPECT_EQ(d.y, 1.0);
+  // At or inside contact the weight is 1; coincident AUVs split by index.
+  auvs[1].position_m = {0.0, 0.0};
+  d = {0.0, 1.0};
+  repel_from_auvs(auvs, 0, 0.1, 0.4, 2.0, d);
+  EXPECT_NEAR(d.x, 2.0 / std::sqrt(5.0), 1e-12);  // offset fallback +x for i < j
+}
+
 }  // namespace
 }  // namespace auvtrack
