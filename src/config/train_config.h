@@ -50,8 +50,9 @@ struct TrainConfig {
   // Learner-side shaping: the collision term R3 counts this many times in the learning
   // reward (1 = the scenario's reward as is). The success metric fails an AUV for the rest
   // of the episode after one contact, which Eq. 13's −5 per step barely reflects. The env's
-  // reported rewards and returns are never changed. Team rewards only.
-  double collision_penalty_multiplier = 5.0;
+  // reported rewards and returns are never changed. Team rewards only. 20 (was 5): with 5,
+  // one of two training seeds kept colliding (docs/training.md).
+  double collision_penalty_multiplier = 20.0;
   // Learner-side shaping: −k·|d_i − r0| per AUV and decision [1/m]. The paper's reward peaks
   // just outside r0 (R2 is −1 at r0 and 0 beyond it, R1's slope is only −1/m), so policies
   // settle 0.1–0.4 m outside the circle and often leave the ±0.2 m success band. k = 5 keeps
@@ -72,11 +73,13 @@ struct TrainConfig {
   // Learner-side shaping: −P per AUV in the decision whose episode ends by termination
   // (leaving the arena, or a collision where the scenario makes it terminal). Leaving the
   // arena fails every AUV for the rest of the episode; with bootstrap_on_arena_exit the
-  // learner would otherwise not see it at all. 0 = off.
-  double termination_penalty = 0.0;
+  // learner would otherwise not see it at all (measured: without it no policy learned to
+  // turn back at the edge, docs/training.md). 0 = off.
+  double termination_penalty = 100.0;
   RewardDecomposition reward_decomposition = RewardDecomposition::kPerAgent;
-  // The guidance field as an observation (tuned: counter-clockwise, docs/training.md).
-  GuidanceObservationChoice guidance_observation = GuidanceObservationChoice::kCounterClockwise;
+  // The guidance field as an observation (tuned: reversing at the arena edge and avoiding
+  // obstacles, edges and close AUVs, docs/training.md).
+  GuidanceObservationChoice guidance_observation = GuidanceObservationChoice::kReversingAvoiding;
   ArenaObservationChoice arena_observation = ArenaObservationChoice::kScenario;
   // Arena exit ends the episode (NOTES §4); true = still bootstrap from the last state
   // when learning, so that leaving cannot look like an escape from negative rewards.

@@ -175,23 +175,13 @@ FieldCommand field_command(Vec2 relative_m, double radius_m, double direction, V
 
 double heading_of(Vec2 a) { return std::atan2(a.y, a.x); }
 
-// The four arena walls: inward normal and clearance of a point.
-struct Wall {
-  Vec2 inward;
-  double clearance;
-};
-std::array<Wall, 4> walls_at(double half_width, Vec2 p) {
-  return {Wall{{-1.0, 0.0}, half_width - p.x}, Wall{{1.0, 0.0}, half_width + p.x},
-          Wall{{0.0, -1.0}, half_width - p.y}, Wall{{0.0, 1.0}, half_width + p.y}};
-}
-
 }  // namespace
 
 bool LgvfPolicy::target_near_wall(const WorldState& w, double half_width) const {
   if (gains_.wall_reverse_distance_m <= 0.0) return false;
   const double reach = standoff_ + kOrbitNeighbourhoodM + gains_.wall_reverse_distance_m;
-  for (const Wall& wall : walls_at(half_width, w.target.position_m)) {
-    if (wall.clearance < reach) return true;
+  for (const ArenaEdge& edge : arena_edges(half_width, w.target.position_m)) {
+    if (edge.clearance_m < reach) return true;
   }
   return false;
 }

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <utility>
 
 namespace auvtrack {
 
@@ -18,6 +17,11 @@ Vec2 lyapunov_guidance_field(Vec2 relative_m, double radius_m, double direction)
   return {k * (x * (r2 - rd2) + cross * y), k * (y * (r2 - rd2) - cross * x)};
 }
 
+std::array<ArenaEdge, 4> arena_edges(double half_width_m, Vec2 q) {
+  return {ArenaEdge{{-1.0, 0.0}, half_width_m - q.x}, ArenaEdge{{1.0, 0.0}, half_width_m + q.x},
+          ArenaEdge{{0.0, -1.0}, half_width_m - q.y}, ArenaEdge{{0.0, 1.0}, half_width_m + q.y}};
+}
+
 bool orbit_heads_into_edge(std::span<const VehicleState> auvs, Vec2 target_m, double half_width_m,
                            double standoff_m, double reverse_distance_m, double direction) {
   if (reverse_distance_m <= 0.0) return false;
@@ -26,14 +30,10 @@ bool orbit_heads_into_edge(std::span<const VehicleState> auvs, Vec2 target_m, do
     const double r = norm(rel);
     if (r == 0.0 || r > standoff_m + kOrbitNeighbourhoodM) continue;  // not orbiting yet
     const Vec2 tangent = (direction / r) * Vec2{-rel.y, rel.x};
-    const Vec2 q = auv.position_m;
-    // The four edges: outward normal and the AUV's clearance to the edge.
-    const std::array<std::pair<Vec2, double>, 4> edges{{{{1.0, 0.0}, half_width_m - q.x},
-                                                        {{-1.0, 0.0}, half_width_m + q.x},
-                                                        {{0.0, 1.0}, half_width_m - q.y},
-                                                        {{0.0, -1.0}, half_width_m + q.y}}};
-    for (const auto& [outward, clearance] : edges) {
-      if (clearance < reverse_distance_m && dot(tangent, outward) > kTowardEdgeCos) return true;
+    for (const ArenaEdge& edge : arena_edges(half_width_m, auv.position_m)) {
+      if (edge.clearance_m < reverse_distance_m && dot(tangent, edge.inward) < -kTowardEdgeCos) {
+        return true;
+      }
     }
   }
   return false;
@@ -99,14 +99,9 @@ bool bend_around_obstacles_and_edges(const SurfaceAvoidance& gains,
                                     gains.obstacle_influence_m, gains.obstacle_margin_m, gains.push,
                                     tie_sign, d);
   }
-  // The four edges: inward (free-side) normal and the clearance of q.
-  const std::array<std::pair<Vec2, double>, 4> edges{{{{-1.0, 0.0}, half_width_m - q.x},
-                                                      {{1.0, 0.0}, half_width_m + q.x},
-                                                      {{0.0, -1.0}, half_width_m - q.y},
-                                                      {{0.0, 1.0}, half_width_m + q.y}}};
-  for (const auto& [inward, clearance] : edges) {
-    modified |= bend_around_surface(inward, clearance, gains.edge_influence_m, gains.edge_margin_m,
-                                    gains.push, tie_sign, d);
+  for (const ArenaEdge& edge : arena_edges(half_width_m, q)) {
+    modified |= bend_around_surface(edge.inward, edge.clearance_m, gains.edge_influence_m,
+                                    gains.edge_margin_m, gains.push, tie_sign, d);
   }
   return modified;
 }

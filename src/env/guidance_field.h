@@ -4,6 +4,7 @@
 // (ObservationConfig::guidance).
 #pragma once
 
+#include <array>
 #include <span>
 
 #include "config/scenario.h"
@@ -18,6 +19,16 @@ namespace auvtrack {
 // |f| = 1 everywhere; on r = r0 it is the orbit tangent; far away it points at the target.
 // At r = 0 it returns (1, 0) (any direction leaves the target).
 Vec2 lyapunov_guidance_field(Vec2 relative_m, double radius_m, double direction);
+
+// One edge of the arena |x|, |y| ≤ H seen from a point q: the edge's inward (free-side) unit
+// normal and q's clearance to it [m] (negative outside).
+struct ArenaEdge {
+  Vec2 inward;
+  double clearance_m;
+};
+// The four edges, in the order −x facing (east edge), +x facing (west), −y facing (north),
+// +y facing (south).
+std::array<ArenaEdge, 4> arena_edges(double half_width_m, Vec2 q);
 
 // Only AUVs within this of the standoff circle count for the orbit reversal [m].
 inline constexpr double kOrbitNeighbourhoodM = 1.0;

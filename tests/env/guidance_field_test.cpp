@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -17,6 +18,18 @@ std::vector<VehicleState> auvs_at(std::vector<Vec2> offsets_from_target) {
   std::vector<VehicleState> auvs;
   for (Vec2 o : offsets_from_target) auvs.push_back(VehicleState{.position_m = kTarget + o});
   return auvs;
+}
+
+TEST(ArenaEdgesTest, InwardNormalsAndClearances) {
+  const std::array<ArenaEdge, 4> e = arena_edges(20.0, {3.0, -5.0});
+  const std::array<Vec2, 4> inward{{{-1.0, 0.0}, {1.0, 0.0}, {0.0, -1.0}, {0.0, 1.0}}};
+  const std::array<double, 4> clearance{17.0, 23.0, 25.0, 15.0};  // east, west, north, south
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(e[k].inward.x, inward[k].x) << k;
+    EXPECT_EQ(e[k].inward.y, inward[k].y) << k;
+    EXPECT_EQ(e[k].clearance_m, clearance[k]) << k;
+  }
+  EXPECT_EQ(arena_edges(20.0, {21.0, 0.0})[0].clearance_m, -1.0);  // outside: negative
 }
 
 TEST(OrbitEdgeTest, CounterClockwiseOrbitNorthOfTheTargetHeadsIntoTheWestEdge) {

@@ -61,6 +61,7 @@ Outcome train_and_compare(Algorithm algorithm, const std::string& name,
   run.train.band_bonus = 0.0;
   run.train.standoff_penalty_per_m = 0.0;
   run.train.separation_penalty = 0.0;
+  run.train.termination_penalty = 0.0;
   run.seed = 1;
   if (tune) tune(run.train);
   const fs::path dir = fs::temp_directory_path() / ("auvtrack_learning_" + name);

@@ -4,7 +4,10 @@
 
 #include <cmath>
 #include <memory>
+#include <sstream>
+#include <string>
 
+#include "rl/agent.h"
 #include "rl/replay_buffer.h"
 
 namespace auvtrack::rl {
@@ -174,6 +177,31 @@ TEST(PackedParametersTest, PolyakAndCopyMatchTheModuleVersions) {
   hard_update(target_params, source_params);
   for (std::size_t k = 0; k < target->parameters().size(); ++k) {
     EXPECT_TRUE(torch::equal(target->parameters()[k], source->parameters()[k]));
+  }
+}
+
+TEST(PackedParametersTest, PerTensorOptimiserStateIsRefusedWithAMessage) {
+  // A checkpoint of the earlier layout: Adam over each parameter tensor of a network.
+  PackedPair p;
+  torch::optim::Adam loose_adam(p.loose->parameters(), torch::optim::AdamOptions(1e-2));
+  loose_adam.zero_grad();
+  p.loose->forward(torch::randn({5, 4})).sum().backward();
+  loose_adam.step();
+  torch::serialize::OutputArchive out;
+  save_optimizer(out, "critic_optimizer", loose_adam);
+  std::stringstream bytes;
+  out.save_to(bytes);
+  torch::serialize::InputArchive in;
+  in.load_from(bytes);
+  torch::optim::Adam packed_adam(std::vector<torch::Tensor>{p.params->values()},
+                                 torch::optim::AdamOptions(1e-2));
+  try {
+    load_optimizer(in, "critic_optimizer", packed_adam);
+    ADD_FAILURE() << "loaded per-tensor state into the packed optimiser";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'critic_optimizer' does not fit this optimiser"),
+              std::string::npos)
+        << e.what();
   }
 }
 

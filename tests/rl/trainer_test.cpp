@@ -123,7 +123,7 @@ TEST(TrainerTest, PolicyFileReproducesTheTrainedActor) {
   auto policy = LearnedPolicy::load(dir);
   auto again = LearnedPolicy::load(dir);
   // The run's scenario: tiny_run()'s plus the guidance observation the tuned config adds.
-  EXPECT_EQ(policy->run().scenario.observation.guidance, GuidanceObservation::kCounterClockwise);
+  EXPECT_EQ(policy->run().scenario.observation.guidance, GuidanceObservation::kReversingAvoiding);
   TrackingEnv env(policy->run().scenario);
   env.reset(3);
   std::vector<double> a(2), b(2);
