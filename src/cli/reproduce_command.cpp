@@ -62,11 +62,10 @@ namespace fs = std::filesystem;
 const std::vector<std::string> kKnownAlgorithms = {"masac", "maddpg", "mappo", "lgvf"};
 constexpr int kPaperEpisodes = 500;  // N of Table I
 
-// The quick budget: env decisions per training run. MASAC gets what its tuned config needs to
-// converge (300k decisions: 12–13 min per run, two at a time on the 2-core VM; 0.82 and 0.86
-// mean per-AUV success on 2 of 3 seeds, docs/training.md); MADDPG, which does not converge anyway,
-// 60k (1.5–3 min); MAPPO, whose updates are cheap, 200k (about 1 min). docs/reproduce.md has the
-// measured durations.
+// The quick budget: env decisions per training run. MASAC gets what fits the 15-minute goal
+// (300k decisions: 10.5–12 min per run, two at a time on the 2-core VM; its training success
+// still rises at the end, docs/reproduce.md); MADDPG, which does not converge anyway, 60k
+// (about 1.2 min); MAPPO, whose updates are cheap, 200k (under 1 min).
 std::int64_t quick_budget_steps(const std::string& algorithm) {
   if (algorithm == "mappo") return 200000;  // on-policy: cheap updates, many samples
   if (algorithm == "masac") return 300000;
