@@ -571,7 +571,7 @@ class LoadPolicyTest(unittest.TestCase):
         # The run's scenario is the file's, with the observation the tuned config adds.
         expected = auvtrack.load_scenario(self.scenario_path).to_toml()
         self.assertIn('guidance = "off"', expected)
-        expected = expected.replace('guidance = "off"', 'guidance = "counter-clockwise"')
+        expected = expected.replace('guidance = "off"', 'guidance = "reversing-avoiding"')
         self.assertEqual(policy.scenario.to_toml(), expected)
         env = auvtrack.parallel_env(policy.scenario)
         seed = auvtrack.evaluation_episode_seed(self.eval_json["seed"], 0)
