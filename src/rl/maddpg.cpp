@@ -28,12 +28,8 @@ Maddpg::Maddpg(const TrainConfig& config, int num_agents, int observation_size, 
   critic_target_params_ = std::make_unique<PackedParameters>(Modules{critic_target_.get()}, false);
   hard_update(*actor_target_params_, *actor_params_);
   hard_update(*critic_target_params_, *critic_params_);
-  actor_optimizer_ =
-      std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{actor_params_->values()},
-                                           torch::optim::AdamOptions(config.actor_lr));
-  critic_optimizer_ =
-      std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{critic_params_->values()},
-                                           torch::optim::AdamOptions(config.critic_lr));
+  actor_optimizer_ = make_adam(*actor_params_, config.actor_lr);
+  critic_optimizer_ = make_adam(*critic_params_, config.critic_lr);
 }
 
 void Maddpg::on_env_steps(std::int64_t total_env_steps) {

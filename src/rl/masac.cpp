@@ -39,12 +39,8 @@ Masac::Masac(const TrainConfig& config, int num_agents, int observation_size, in
   refresh_mirrors();
   log_alpha_ = torch::full({num_agents}, std::log(config.alpha)).set_requires_grad(true);
 
-  actor_optimizer_ =
-      std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{actor_params_->values()},
-                                           torch::optim::AdamOptions(config.actor_lr));
-  critic_optimizer_ =
-      std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{critic_params_->values()},
-                                           torch::optim::AdamOptions(config.critic_lr));
+  actor_optimizer_ = make_adam(*actor_params_, config.actor_lr);
+  critic_optimizer_ = make_adam(*critic_params_, config.critic_lr);
   alpha_optimizer_ = std::make_unique<torch::optim::Adam>(
       std::vector<torch::Tensor>{log_alpha_}, torch::optim::AdamOptions(config.alpha_lr));
   if (config.threads >= 2) {

@@ -143,6 +143,12 @@ PackedParameters::PackedParameters(const std::vector<torch::nn::Module*>& module
 
 void PackedParameters::zero_grad() { values_.mutable_grad().zero_(); }
 
+std::unique_ptr<torch::optim::Adam> make_adam(const PackedParameters& parameters,
+                                              double learning_rate) {
+  return std::make_unique<torch::optim::Adam>(std::vector<torch::Tensor>{parameters.values()},
+                                              torch::optim::AdamOptions(learning_rate));
+}
+
 void polyak_update(const PackedParameters& target, const PackedParameters& source, double tau) {
   torch::NoGradGuard no_grad;
   target.values().mul_(1.0 - tau).add_(source.values(), tau);

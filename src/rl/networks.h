@@ -5,6 +5,7 @@
 
 #include <torch/torch.h>
 
+#include <memory>
 #include <vector>
 
 namespace auvtrack::rl {
@@ -99,6 +100,10 @@ class PackedParameters {
  private:
   torch::Tensor values_;
 };
+
+// Adam over the packed values alone (the optimiser of a trainable PackedParameters).
+std::unique_ptr<torch::optim::Adam> make_adam(const PackedParameters& parameters,
+                                              double learning_rate);
 
 // target ← (1 − τ)·target + τ·source (Algorithm 1, line 13); both packed from modules of the
 // same shapes, in the same order.

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <ostream>
 #include <string>
+#include <utility>
 
 namespace auvtrack {
 namespace {
@@ -360,22 +361,16 @@ strength_m2ps = -0.25
 }
 
 TEST(ScenarioParse, ReversingGuidanceReadsBack) {
-  const Scenario s = parse_scenario(R"([auv]
-starts_m = [[16.0, 16.0]]
-[observation]
-guidance = "reversing"
-)",
-                                    "cfg.toml");
-  EXPECT_EQ(s.observation.guidance, GuidanceObservation::kReversing);
-  ExpectSameScenario(s, parse_scenario(scenario_to_toml(s), "round-trip"));
-  const Scenario a = parse_scenario(R"([auv]
-starts_m = [[16.0, 16.0]]
-[observation]
-guidance = "reversing-avoiding"
-)",
-                                    "cfg.toml");
-  EXPECT_EQ(a.observation.guidance, GuidanceObservation::kReversingAvoiding);
-  ExpectSameScenario(a, parse_scenario(scenario_to_toml(a), "round-trip"));
+  for (const auto& [name, value] :
+       {std::pair{"reversing", GuidanceObservation::kReversing},
+        std::pair{"reversing-avoiding", GuidanceObservation::kReversingAvoiding}}) {
+    const Scenario s = parse_scenario(
+        std::string("[auv]\nstarts_m = [[16.0, 16.0]]\n[observation]\nguidance = \"") + name +
+            "\"\n",
+        "cfg.toml");
+    EXPECT_EQ(s.observation.guidance, value) << name;
+    ExpectSameScenario(s, parse_scenario(scenario_to_toml(s), "round-trip"));
+  }
 }
 
 TEST(ScenarioParse, IntegersAreAcceptedForFloats) {
