@@ -1,6 +1,7 @@
 // MASAC gradient updates per second on `paper`-shaped batches (3 agents, 22 observations,
-// batch 256) for hidden widths 64 and 256 and 1 or 2 learner threads, with the GFLOP/s
-// achieved counted from the layer shapes (forward 2·B·in·out; backward twice that).
+// batch 256) for hidden widths 64 and 256, 1 or 2 learner threads and the joint or the
+// agent-centred critic (third argument 0 / 1), with the GFLOP/s achieved counted from the layer
+// shapes (forward 2·B·in·out; backward twice that).
 #include <benchmark/benchmark.h>
 
 #include "config/train_config.h"
@@ -21,11 +22,13 @@ double mlp_flops(int rows, int in, int width, int out) {
 
 // One MASAC update: critic step (target actor fwd, 2 target critic fwd, 2 critics fwd+bwd)
 // and actor step (actor fwd+bwd, 2 mirror critics fwd + input-gradient bwd).
-double masac_update_flops(int width, bool shared) {
+// The agent-centred critic evaluates every sample once per agent.
+double masac_update_flops(int width, bool shared, bool agent_centred) {
   const int actor_rows = kBatch * kAgents;
   const int actor_in = kObs + (shared ? kAgents : 0);
   const double actor = mlp_flops(actor_rows, actor_in, width, 2);
-  const double critic = mlp_flops(kBatch, kAgents * (kObs + 1), width, 1);
+  const double critic =
+      mlp_flops(agent_centred ? kBatch * kAgents : kBatch, kAgents * (kObs + 1), width, 1);
   return (actor + 2 * critic + 2 * 3 * critic) + (3 * actor + 2 * 2 * critic);
 }
 
@@ -34,6 +37,7 @@ void BM_MasacUpdate(benchmark::State& state) {
   TrainConfig config;
   config.hidden_sizes = {static_cast<int>(state.range(0)), static_cast<int>(state.range(0))};
   config.threads = static_cast<int>(state.range(1));
+  config.critic_view = state.range(2) == 1 ? CriticView::kAgentCentred : CriticView::kJoint;
   torch::manual_seed(1);
   Masac agent(config, kAgents, kObs, 1, 1);
   ReplayBuffer replay(4096, kAgents, kObs, 1, 1);
@@ -51,16 +55,19 @@ void BM_MasacUpdate(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
   state.counters["GFLOP/s"] =
-      benchmark::Counter(masac_update_flops(static_cast<int>(state.range(0)), config.shared_actor) *
+      benchmark::Counter(masac_update_flops(static_cast<int>(state.range(0)), config.shared_actor,
+                                            config.critic_view == CriticView::kAgentCentred) *
                              1e-9 * static_cast<double>(state.iterations()),
                          benchmark::Counter::kIsRate);
   state.counters["threads"] = static_cast<double>(config.threads);
 }
 BENCHMARK(BM_MasacUpdate)
-    ->Args({64, 1})
-    ->Args({64, 2})
-    ->Args({256, 1})
-    ->Args({256, 2})
+    ->Args({64, 1, 0})
+    ->Args({64, 2, 0})
+    ->Args({256, 1, 0})
+    ->Args({256, 2, 0})
+    ->Args({64, 1, 1})
+    ->Args({64, 2, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

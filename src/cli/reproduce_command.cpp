@@ -63,12 +63,12 @@ const std::vector<std::string> kKnownAlgorithms = {"masac", "maddpg", "mappo", "
 constexpr int kPaperEpisodes = 500;  // N of Table I
 
 // The quick budget: env decisions per training run. MASAC gets what fits the 15-minute goal
-// (300k decisions: 10.5–12 min per run, two at a time on the 2-core VM; its training success
-// still rises at the end, docs/reproduce.md); MADDPG, which does not converge anyway, 60k
-// (about 1.2 min); MAPPO, whose updates are cheap, 200k (under 1 min).
+// (200k decisions with the agent-centred critic, whose updates cost twice the joint one's;
+// docs/reproduce.md has the measured times); MADDPG, which does not converge anyway, 60k;
+// MAPPO, whose updates are cheap, 200k (under 1 min).
 std::int64_t quick_budget_steps(const std::string& algorithm) {
   if (algorithm == "mappo") return 200000;  // on-policy: cheap updates, many samples
-  if (algorithm == "masac") return 300000;
+  if (algorithm == "masac") return 200000;
   return 60000;  // maddpg
 }
 

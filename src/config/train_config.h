@@ -36,11 +36,26 @@ enum class ArenaObservationChoice {
   kOn,
 };
 
+// What a centralised critic (MASAC, MADDPG) reads.
+enum class CriticView {
+  kJoint,         // one input: every agent's observation, then every action, in agent order;
+                  // one output head per reward head
+  kAgentCentred,  // one network shared by the agents, evaluated once per agent i on the joint
+                  // input ordered from i (i, i+1, … mod L, the order the observation lists the
+                  // other AUVs in); its output is Q_i (a team head: the mean over the agents)
+};
+
 struct TrainConfig {
   std::string preset = "tuned";  // the preset this config started from (informational)
   Algorithm algorithm = Algorithm::kMasac;
   std::vector<int> hidden_sizes = {64, 64};  // per hidden layer, actors and critics
   bool shared_actor = true;                  // one actor for all agents (+ one-hot agent index)
+  // With shared_actor: the shared actor also reads a one-hot agent index. false = one policy
+  // for all agents, told apart only by their observations (per-agent actors never read one).
+  // false with the agent-centred critic is the tuned choice: every agent's experience then
+  // trains the same actor and critic (docs/training.md, session 5).
+  bool actor_agent_index = false;
+  CriticView critic_view = CriticView::kAgentCentred;
   int episodes = 500;            // stop after this many finished episodes (N of Table I)
   std::int64_t total_steps = 0;  // also stop after this many env decisions (0 = no limit)
   int num_envs = 1;              // vectorized env copies (the paper: 1)
@@ -80,7 +95,9 @@ struct TrainConfig {
   // The guidance field as an observation (tuned: reversing at the arena edge and avoiding
   // obstacles, edges and close AUVs, docs/training.md).
   GuidanceObservationChoice guidance_observation = GuidanceObservationChoice::kReversingAvoiding;
-  ArenaObservationChoice arena_observation = ArenaObservationChoice::kScenario;
+  // The nearest arena edge as an observation (tuned: on; with it the policies learn to turn
+  // back at the edge within the quick budget, docs/training.md, session 5).
+  ArenaObservationChoice arena_observation = ArenaObservationChoice::kOn;
   // Arena exit ends the episode (NOTES §4); true = still bootstrap from the last state
   // when learning, so that leaving cannot look like an escape from negative rewards.
   bool bootstrap_on_arena_exit = true;
@@ -120,5 +137,6 @@ struct TrainConfig {
 };
 
 const char* algorithm_name(Algorithm algorithm);
+const char* critic_view_name(CriticView view);  // as the [train] table spells it
 
 }  // namespace auvtrack

@@ -40,6 +40,11 @@ constexpr std::array<EnumName<ArenaObservationChoice>, 3> kArenaChoices{{
     {"on", ArenaObservationChoice::kOn},
 }};
 
+constexpr std::array<EnumName<CriticView>, 2> kCriticViews{{
+    {"joint", CriticView::kJoint},
+    {"agent-centred", CriticView::kAgentCentred},
+}};
+
 constexpr std::array<EnumName<GuidanceObservationChoice>, 6> kGuidanceChoices{{
     {"scenario", GuidanceObservationChoice::kScenario},
     {"off", GuidanceObservationChoice::kOff},
@@ -68,6 +73,8 @@ constexpr std::string_view kPaper =
 algorithm = "masac"             # "masac" | "maddpg" | "mappo"
 hidden_sizes = [256, 256]       # hidden layer widths of actors and critics, each in [1, 4096]
 shared_actor = false            # one actor per AUV (NOTES §7), not one shared by all
+actor_agent_index = true        # with shared_actor: it also reads a one-hot agent index (per-agent actors never do)
+critic_view = "joint"           # "joint" (agents in fixed order) | "agent-centred" (one critic shared by the agents, input ordered from each)
 episodes = 500                  # N, Table I: stop after this many finished episodes, >= 1
 total_steps = 0                 # also stop after this many env decisions (0 = no limit), >= 0
 num_envs = 1                    # vectorized env copies, in [1, 4096]
@@ -153,6 +160,8 @@ void read_train_fields(TableReader& t, TrainConfig& c) {
   t.read("algorithm", c.algorithm, kAlgorithms);
   t.read("hidden_sizes", c.hidden_sizes);
   t.read("shared_actor", c.shared_actor);
+  t.read("actor_agent_index", c.actor_agent_index);
+  t.read("critic_view", c.critic_view, kCriticViews);
   t.read("episodes", c.episodes);
   t.read("total_steps", c.total_steps);
   t.read("num_envs", c.num_envs);
@@ -405,6 +414,10 @@ const char* algorithm_name(Algorithm algorithm) {
   return "invalid";
 }
 
+const char* critic_view_name(CriticView view) {
+  return name_of(kCriticViews, view).data();  // the table's names are literals
+}
+
 TrainConfig parse_train_config(std::string_view toml_text, std::string_view source_name) {
   return read_train_document(parse_toml(toml_text, source_name), source_name,
                              preset_config(kDefaultTrainPresetName), preset_configs());
@@ -443,6 +456,8 @@ toml::table train_config_to_table(const TrainConfig& c) {
       {"algorithm", name_of(kAlgorithms, c.algorithm)},
       {"hidden_sizes", std::move(hidden_sizes)},
       {"shared_actor", c.shared_actor},
+      {"actor_agent_index", c.actor_agent_index},
+      {"critic_view", name_of(kCriticViews, c.critic_view)},
       {"episodes", c.episodes},
       {"total_steps", c.total_steps},
       {"num_envs", c.num_envs},

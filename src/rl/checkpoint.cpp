@@ -35,6 +35,8 @@ void write_header(torch::serialize::OutputArchive& archive, const CheckpointHead
   archive.write("header/observation_size", c10::IValue(h.observation_size));
   archive.write("header/hidden_sizes", c10::IValue(h.hidden_sizes));
   archive.write("header/shared_actor", c10::IValue(h.shared_actor));
+  archive.write("header/actor_agent_index", c10::IValue(h.actor_agent_index));
+  archive.write("header/critic_view", c10::IValue(h.critic_view));
 }
 
 namespace {
@@ -46,6 +48,13 @@ c10::IValue read_value(torch::serialize::InputArchive& archive, const std::strin
         fmt::format("checkpoint '{}' has no '{}': not an auvtrack checkpoint", path.string(), key));
   }
   return value;
+}
+
+// A key added after format version 1 was fixed: files without it hold its old meaning.
+c10::IValue read_value_or(torch::serialize::InputArchive& archive, const std::string& key,
+                          c10::IValue fallback) {
+  c10::IValue value;
+  return archive.try_read(key, value) ? value : fallback;
 }
 }  // namespace
 
@@ -76,13 +85,29 @@ void check_header(torch::serialize::InputArchive& archive, const CheckpointHeade
   const auto obs = read_value(archive, "header/observation_size", path).toInt();
   const auto hidden = read_value(archive, "header/hidden_sizes", path).toIntVector();
   const bool shared = read_value(archive, "header/shared_actor", path).toBool();
+  const bool agent_index =
+      read_value_or(archive, "header/actor_agent_index", c10::IValue(true)).toBool();
   if (agents != expected.num_agents || obs != expected.observation_size ||
-      hidden != expected.hidden_sizes || shared != expected.shared_actor) {
+      hidden != expected.hidden_sizes || shared != expected.shared_actor ||
+      (shared && agent_index != expected.actor_agent_index)) {
     throw std::runtime_error(fmt::format(
         "checkpoint '{}' holds networks of another shape: {} agents, {} observations, hidden [{}], "
-        "shared actor {}; expected {} agents, {} observations, hidden [{}], shared actor {}",
-        where, agents, obs, fmt::join(hidden, ", "), shared, expected.num_agents,
-        expected.observation_size, fmt::join(expected.hidden_sizes, ", "), expected.shared_actor));
+        "shared actor {}, agent index {}; expected {} agents, {} observations, hidden [{}], shared "
+        "actor {}, agent index {}",
+        where, agents, obs, fmt::join(hidden, ", "), shared, agent_index, expected.num_agents,
+        expected.observation_size, fmt::join(expected.hidden_sizes, ", "), expected.shared_actor,
+        expected.actor_agent_index));
+  }
+  if (expected.kind == "training") {
+    const std::string critic_view =
+        read_value_or(archive, "header/critic_view", c10::IValue(std::string("joint")))
+            .toStringRef();
+    if (critic_view != expected.critic_view) {
+      throw std::runtime_error(
+          fmt::format("checkpoint '{}' holds a critic with the {} view; the run's config.toml "
+                      "says {}",
+                      where, critic_view, expected.critic_view));
+    }
   }
 }
 

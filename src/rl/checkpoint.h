@@ -21,6 +21,8 @@ struct CheckpointHeader {
   std::int64_t observation_size = 0;
   std::vector<std::int64_t> hidden_sizes;
   bool shared_actor = false;
+  bool actor_agent_index = true;      // files written before this key existed had the index
+  std::string critic_view = "joint";  // training checkpoints; older files: "joint"
 };
 
 void write_header(torch::serialize::OutputArchive& archive, const CheckpointHeader& header);

@@ -21,7 +21,8 @@ std::unique_ptr<LearnedPolicy> LearnedPolicy::load(const std::filesystem::path& 
   RunConfig run = read_run_config(run_dir);
   const TrackingEnv probe(run.scenario);
   MultiAgentActor actor(probe.num_agents(), probe.observation_size(), 1, run.train.hidden_sizes,
-                        run.train.shared_actor, run.train.algorithm != Algorithm::kMaddpg);
+                        run.train.shared_actor, run.train.algorithm != Algorithm::kMaddpg,
+                        run.train.actor_agent_index);
   const std::filesystem::path path = run_dir / kPolicyFile;
   torch::serialize::InputArchive archive;
   load_archive(archive, path);

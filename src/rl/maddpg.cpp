@@ -15,11 +15,14 @@ Maddpg::Maddpg(const TrainConfig& config, int num_agents, int observation_size, 
       reward_heads_(reward_heads),
       generator_(at::detail::createCPUGenerator(seed)),
       noise_std_(config.noise_start),
-      actor_(num_agents, observation_size, 1, config.hidden_sizes, config.shared_actor, false),
+      actor_(num_agents, observation_size, 1, config.hidden_sizes, config.shared_actor, false,
+             config.actor_agent_index),
       actor_target_(num_agents, observation_size, 1, config.hidden_sizes, config.shared_actor,
-                    false),
-      critic_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads),
-      critic_target_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads) {
+                    false, config.actor_agent_index),
+      critic_(num_agents, observation_size, 1, config.hidden_sizes, reward_heads,
+              config.critic_view),
+      critic_target_(num_agents, observation_size, 1, config.hidden_sizes, reward_heads,
+                     config.critic_view) {
   // One packed buffer per network (networks.h): optimiser and Polyak steps are one op each.
   using Modules = std::vector<torch::nn::Module*>;
   actor_params_ = std::make_unique<PackedParameters>(Modules{actor_.get()}, true);

@@ -13,15 +13,20 @@ Masac::Masac(const TrainConfig& config, int num_agents, int observation_size, in
       num_agents_(num_agents),
       reward_heads_(reward_heads),
       generator_(at::detail::createCPUGenerator(seed)),
-      actor_(num_agents, observation_size, 1, config.hidden_sizes, config.shared_actor, true),
-      q1_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads),
-      q2_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads),
-      q1_target_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads),
-      q2_target_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads),
-      actor_mirror_(num_agents, observation_size, 1, config.hidden_sizes, config.shared_actor,
-                    true),
-      q1_mirror_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads),
-      q2_mirror_(num_agents * (observation_size + 1), config.hidden_sizes, reward_heads) {
+      actor_(num_agents, observation_size, 1, config.hidden_sizes, config.shared_actor, true,
+             config.actor_agent_index),
+      q1_(num_agents, observation_size, 1, config.hidden_sizes, reward_heads, config.critic_view),
+      q2_(num_agents, observation_size, 1, config.hidden_sizes, reward_heads, config.critic_view),
+      q1_target_(num_agents, observation_size, 1, config.hidden_sizes, reward_heads,
+                 config.critic_view),
+      q2_target_(num_agents, observation_size, 1, config.hidden_sizes, reward_heads,
+                 config.critic_view),
+      actor_mirror_(num_agents, observation_size, 1, config.hidden_sizes, config.shared_actor, true,
+                    config.actor_agent_index),
+      q1_mirror_(num_agents, observation_size, 1, config.hidden_sizes, reward_heads,
+                 config.critic_view),
+      q2_mirror_(num_agents, observation_size, 1, config.hidden_sizes, reward_heads,
+                 config.critic_view) {
   // Every network's parameters packed into one buffer per role (networks.h): the optimiser
   // steps, the Polyak update and the mirror refreshes are one tensor operation each.
   actor_params_ =

@@ -1,6 +1,7 @@
 #include "rl/networks.h"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace auvtrack::rl {
 
@@ -34,17 +35,18 @@ torch::Tensor squashed_gaussian_log_prob(const torch::Tensor& z, const torch::Te
 
 MultiAgentActorImpl::MultiAgentActorImpl(int num_agents, int observation_size, int action_size,
                                          const std::vector<int>& hidden_sizes, bool shared,
-                                         bool stochastic)
+                                         bool stochastic, bool agent_index)
     : num_agents_(num_agents),
       observation_size_(observation_size),
       action_size_(action_size),
       shared_(shared),
-      stochastic_(stochastic) {
+      stochastic_(stochastic),
+      agent_index_(shared && agent_index) {
   const int outputs = stochastic ? 2 * action_size : action_size;
   agent_one_hot_ = register_buffer("agent_one_hot", torch::eye(num_agents));
   if (shared) {
-    networks_.push_back(
-        register_module("shared", Mlp(observation_size + num_agents, hidden_sizes, outputs)));
+    const int inputs = observation_size + (agent_index_ ? num_agents : 0);
+    networks_.push_back(register_module("shared", Mlp(inputs, hidden_sizes, outputs)));
   } else {
     for (int i = 0; i < num_agents; ++i) {
       networks_.push_back(register_module("agent" + std::to_string(i),
@@ -56,7 +58,9 @@ MultiAgentActorImpl::MultiAgentActorImpl(int num_agents, int observation_size, i
 std::pair<torch::Tensor, torch::Tensor> MultiAgentActorImpl::heads(
     const torch::Tensor& observations) {
   torch::Tensor out;
-  if (shared_) {
+  if (shared_ && !agent_index_) {
+    out = networks_[0]->forward(observations);
+  } else if (shared_) {
     const auto batch = observations.size(0);
     const torch::Tensor index =
         agent_one_hot_.unsqueeze(0).expand({batch, num_agents_, num_agents_});
@@ -86,15 +90,39 @@ torch::Tensor MultiAgentActorImpl::mean_action(const torch::Tensor& observations
   return torch::tanh(heads(observations).first);
 }
 
-CentralCriticImpl::CentralCriticImpl(int joint_input_size, const std::vector<int>& hidden_sizes,
-                                     int num_heads)
-    : network_(register_module("network", Mlp(joint_input_size, hidden_sizes, num_heads))) {}
+CentralCriticImpl::CentralCriticImpl(int num_agents, int observation_size, int action_size,
+                                     const std::vector<int>& hidden_sizes, int num_heads,
+                                     CriticView view)
+    : num_agents_(num_agents),
+      num_heads_(num_heads),
+      view_(view),
+      network_(register_module("network",
+                               Mlp(num_agents * (observation_size + action_size), hidden_sizes,
+                                   view == CriticView::kJoint ? num_heads : 1))) {
+  if (view == CriticView::kAgentCentred && num_heads != 1 && num_heads != num_agents) {
+    throw std::invalid_argument("an agent-centred critic has 1 or num_agents heads");
+  }
+  std::vector<std::int64_t> order;
+  for (int i = 0; i < num_agents; ++i) {
+    for (int k = 0; k < num_agents; ++k) order.push_back((i + k) % num_agents);
+  }
+  rotations_ = torch::tensor(order, torch::kLong);
+}
 
 torch::Tensor CentralCriticImpl::forward(const torch::Tensor& observations,
                                          const torch::Tensor& actions) {
   const auto batch = observations.size(0);
-  return network_->forward(
-      torch::cat({observations.reshape({batch, -1}), actions.reshape({batch, -1})}, -1));
+  if (view_ == CriticView::kJoint) {
+    return network_->forward(
+        torch::cat({observations.reshape({batch, -1}), actions.reshape({batch, -1})}, -1));
+  }
+  // Row i of [B, L, ·] holds the joint input seen from agent i.
+  const torch::Tensor views =
+      torch::cat({observations.index_select(1, rotations_).reshape({batch, num_agents_, -1}),
+                  actions.index_select(1, rotations_).reshape({batch, num_agents_, -1})},
+                 -1);
+  const torch::Tensor q = network_->forward(views).squeeze(-1);  // [B, L]
+  return num_heads_ == 1 ? q.mean(-1, true) : q;
 }
 
 void polyak_update(torch::nn::Module& target, const torch::nn::Module& source, double tau) {

@@ -8,6 +8,8 @@
 #include <memory>
 #include <vector>
 
+#include "config/train_config.h"
+
 namespace auvtrack::rl {
 
 // Linear layers with ReLU between them; no activation after the last one.
@@ -29,9 +31,11 @@ torch::Tensor squashed_gaussian_log_prob(const torch::Tensor& z, const torch::Te
 // The per-agent policies of L agents. Observations are [B, L, obs]; outputs [B, L, ...].
 class MultiAgentActorImpl : public torch::nn::Module {
  public:
-  // shared = one network for all agents, with a one-hot agent index appended to its input.
+  // shared = one network for all agents, with a one-hot agent index appended to its input
+  // when agent_index (without it the agents are told apart by their observations alone).
   MultiAgentActorImpl(int num_agents, int observation_size, int action_size,
-                      const std::vector<int>& hidden_sizes, bool shared, bool stochastic);
+                      const std::vector<int>& hidden_sizes, bool shared, bool stochastic,
+                      bool agent_index = true);
 
   // Raw network heads: mean (and log-std if stochastic), each [B, L, action].
   std::pair<torch::Tensor, torch::Tensor> heads(const torch::Tensor& observations);
@@ -58,20 +62,31 @@ class MultiAgentActorImpl : public torch::nn::Module {
   int action_size_;
   bool shared_;
   bool stochastic_;
+  bool agent_index_;
   torch::Tensor agent_one_hot_;  // [L, L] buffer
   std::vector<Mlp> networks_;    // 1 if shared, else L
 };
 TORCH_MODULE(MultiAgentActor);
 
 // A centralised critic Q(joint observation, joint action) with `num_heads` outputs
-// (1 for a team reward, L for per-agent rewards).
+// (1 for a team reward, L for per-agent rewards). CriticView::kJoint: one MLP on the joint
+// input in agent order, one output per head. kAgentCentred: one single-output MLP shared by the
+// agents, evaluated for each agent i on the joint input rotated to start at i (agents i, i+1, …
+// mod L), so every agent's experience trains the same function; with L heads Q_i is agent i's
+// evaluation, with one head the mean of the agents' evaluations.
 class CentralCriticImpl : public torch::nn::Module {
  public:
-  CentralCriticImpl(int joint_input_size, const std::vector<int>& hidden_sizes, int num_heads);
+  CentralCriticImpl(int num_agents, int observation_size, int action_size,
+                    const std::vector<int>& hidden_sizes, int num_heads,
+                    CriticView view = CriticView::kJoint);
   // observations [B, L, obs], actions [B, L, A] → [B, heads]
   torch::Tensor forward(const torch::Tensor& observations, const torch::Tensor& actions);
 
  private:
+  int num_agents_;
+  int num_heads_;
+  CriticView view_;
+  torch::Tensor rotations_;  // [L·L] agent indices (i + k) mod L, row i = agent i's order
   Mlp network_;
 };
 TORCH_MODULE(CentralCritic);

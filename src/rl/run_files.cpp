@@ -23,6 +23,7 @@ RunConfig read_run_config(const std::filesystem::path& run_dir) {
 CheckpointHeader training_header(const RunConfig& run, const TrackingEnv& env) {
   CheckpointHeader h = policy_header(run, env);
   h.kind = "training";
+  h.critic_view = critic_view_name(run.train.critic_view);
   return h;
 }
 
@@ -35,6 +36,7 @@ CheckpointHeader policy_header(const RunConfig& run, const TrackingEnv& env) {
   h.observation_size = env.observation_size();
   h.hidden_sizes.assign(run.train.hidden_sizes.begin(), run.train.hidden_sizes.end());
   h.shared_actor = run.train.shared_actor;
+  h.actor_agent_index = run.train.actor_agent_index;
   return h;
 }
 

@@ -70,6 +70,8 @@ void ExpectSameTrain(const TrainConfig& e, const TrainConfig& a) {
   EXPECT_EQ(e.algorithm, a.algorithm);
   EXPECT_EQ(e.hidden_sizes, a.hidden_sizes);
   EXPECT_EQ(e.shared_actor, a.shared_actor);
+  EXPECT_EQ(e.actor_agent_index, a.actor_agent_index);
+  EXPECT_EQ(e.critic_view, a.critic_view);
   EXPECT_EQ(e.episodes, a.episodes);
   EXPECT_EQ(e.total_steps, a.total_steps);
   EXPECT_EQ(e.num_envs, a.num_envs);
@@ -126,6 +128,8 @@ TrainConfig UnusualTrainConfig() {
   c.algorithm = Algorithm::kMappo;
   c.hidden_sizes = {1, 4096, 37};
   c.shared_actor = false;
+  c.actor_agent_index = true;
+  c.critic_view = CriticView::kJoint;
   c.episodes = 123457;
   c.total_steps = 9000000000123;
   c.num_envs = 4096;
@@ -138,7 +142,7 @@ TrainConfig UnusualTrainConfig() {
   c.separation_distance_m = 0.75;
   c.band_bonus = 1.25;
   c.termination_penalty = 7.5;
-  c.arena_observation = ArenaObservationChoice::kOn;
+  c.arena_observation = ArenaObservationChoice::kOff;
   c.reward_decomposition = RewardDecomposition::kScenario;
   c.guidance_observation = GuidanceObservationChoice::kClockwise;
   c.bootstrap_on_arena_exit = false;
@@ -284,7 +288,7 @@ TEST(TrainConfigRoundTrip, EveryFieldAndAwkwardDoublesReadBackExactly) {
   const std::map<std::string, std::string> unusual = Values(text);
   const std::map<std::string, std::string> defaults = Values(train_config_to_toml(TrainConfig{}));
   ASSERT_EQ(unusual.size(), defaults.size());
-  EXPECT_EQ(unusual.size(), 45u);  // `base` and the 44 keys of [train]
+  EXPECT_EQ(unusual.size(), 47u);  // `base` and the 46 keys of [train]
   for (const auto& [key, value] : defaults) {
     ASSERT_TRUE(unusual.contains(key)) << key;
     EXPECT_NE(unusual.at(key), value) << key;
@@ -306,7 +310,7 @@ TEST(TrainConfigRoundTrip, WritesBaseThenTheTrainTableWithShortDoubles) {
 
 TEST(TrainConfigRoundTrip, TableHasEveryFieldAndThePreset) {
   const toml::table table = train_config_to_table(UnusualTrainConfig());
-  EXPECT_EQ(table.size(), 45u);
+  EXPECT_EQ(table.size(), 47u);
   EXPECT_EQ(table["preset"].value<std::string>(), "paper");
   EXPECT_EQ(table["algorithm"].value<std::string>(), "mappo");
   EXPECT_EQ(table["total_steps"].value<std::int64_t>(), 9000000000123);
@@ -518,6 +522,8 @@ constexpr ErrorCase kErrorCases[] = {
     {"GammaOne", "[train]\ngamma = 1\n", "cfg.toml:2:", "train.gamma", "must be in (0, 1) (got 1)"},
     {"GammaNegative", "[train]\ngamma = -0.5\n", "cfg.toml:2:", "train.gamma",
      "must be in (0, 1) (got -0.5)"},
+    {"UnknownCriticView", "[train]\ncritic_view = \"shared\"\n", "cfg.toml:2:", "train.critic_view",
+     "(allowed: \"joint\", \"agent-centred\")"},
     {"UnknownDecomposition", "[train]\nreward_decomposition = \"team\"\n",
      "cfg.toml:2:", "train.reward_decomposition", "per-agent"},
     {"UnknownGuidance", "[train]\nguidance_observation = \"on\"\n",
@@ -675,6 +681,7 @@ TEST(TrainConfigRunFile, LearnerObservationSetsTheScenarioGuidance) {
   s.observation.guidance = GuidanceObservation::kClockwise;
   TrainConfig c;
   c.guidance_observation = GuidanceObservationChoice::kScenario;
+  c.arena_observation = ArenaObservationChoice::kScenario;
   apply_learner_observation(c, s);
   EXPECT_EQ(s.observation.guidance, GuidanceObservation::kClockwise);
   c.guidance_observation = GuidanceObservationChoice::kCounterClockwise;

@@ -568,10 +568,12 @@ class LoadPolicyTest(unittest.TestCase):
         policy = auvtrack.load_policy(self.run_dir)
         self.assertEqual(policy.num_agents, 3)
         self.assertEqual(policy.algorithm, "masac")
-        # The run's scenario is the file's, with the observation the tuned config adds.
+        # The run's scenario is the file's, with the observations the tuned config adds.
         expected = auvtrack.load_scenario(self.scenario_path).to_toml()
         self.assertIn('guidance = "off"', expected)
+        self.assertIn("arena_edge = false", expected)
         expected = expected.replace('guidance = "off"', 'guidance = "reversing-avoiding"')
+        expected = expected.replace("arena_edge = false", "arena_edge = true")
         self.assertEqual(policy.scenario.to_toml(), expected)
         env = auvtrack.parallel_env(policy.scenario)
         seed = auvtrack.evaluation_episode_seed(self.eval_json["seed"], 0)

@@ -72,6 +72,67 @@ TEST(ActorTest, SampleShapesRangeAndSharedIndex) {
   }
 }
 
+TEST(ActorTest, SharedActorWithoutIndexIsOnePolicyForAllAgents) {
+  torch::manual_seed(2);
+  MultiAgentActor actor(3, 5, 1, std::vector<int>{16, 16}, true, true, false);
+  EXPECT_EQ(parameter_count(*actor), (5 * 16 + 16) + (16 * 16 + 16) + (16 * 2 + 2));
+  const torch::Tensor obs = torch::randn({4, 3, 5});
+  const torch::Tensor m = actor->mean_action(obs);
+  // Swapping two agents' observations swaps their actions and nothing else.
+  const torch::Tensor swapped = obs.index_select(1, torch::tensor({1, 0, 2}, torch::kLong));
+  const torch::Tensor m_swapped = actor->mean_action(swapped);
+  EXPECT_TRUE(torch::equal(m_swapped.select(1, 0), m.select(1, 1)));
+  EXPECT_TRUE(torch::equal(m_swapped.select(1, 1), m.select(1, 0)));
+  EXPECT_TRUE(torch::equal(m_swapped.select(1, 2), m.select(1, 2)));
+}
+
+TEST(CriticTest, JointCriticHasOneHeadPerRewardHead) {
+  torch::manual_seed(3);
+  CentralCritic critic(3, 5, 1, std::vector<int>{16}, 3);
+  EXPECT_EQ(parameter_count(*critic), (3 * 6 * 16 + 16) + (16 * 3 + 3));
+  EXPECT_EQ(critic->forward(torch::randn({4, 3, 5}), torch::randn({4, 3, 1})).sizes(),
+            (std::vector<int64_t>{4, 3}));
+}
+
+TEST(CriticTest, AgentCentredCriticEvaluatesEachAgentOnTheInputRotatedToIt) {
+  torch::manual_seed(4);
+  const int agents = 3;
+  CentralCritic per_agent(agents, 5, 1, std::vector<int>{16}, agents, CriticView::kAgentCentred);
+  EXPECT_EQ(parameter_count(*per_agent), (agents * 6 * 16 + 16) + (16 + 1));  // one output
+  const torch::Tensor obs = torch::randn({4, agents, 5});
+  const torch::Tensor act = torch::randn({4, agents, 1});
+  const torch::Tensor q = per_agent->forward(obs, act);
+  ASSERT_EQ(q.sizes(), (std::vector<int64_t>{4, agents}));
+  // Q_i is the shared network's value of the joint input that starts at agent i: rolling the
+  // agents by one (agent k's data moved to slot k − 1) rolls the values the same way.
+  const torch::Tensor roll = torch::tensor({1, 2, 0}, torch::kLong);
+  const torch::Tensor q_rolled =
+      per_agent->forward(obs.index_select(1, roll), act.index_select(1, roll));
+  for (int i = 0; i < agents; ++i) {
+    EXPECT_TRUE(torch::allclose(q_rolled.select(1, i), q.select(1, (i + 1) % agents)));
+  }
+  // Agent 1's value by hand: the joint input ordered 1, 2, 0.
+  const torch::Tensor own = torch::tensor({1, 2, 0}, torch::kLong);
+  torch::Tensor input = torch::cat(
+      {obs.index_select(1, own).reshape({4, -1}), act.index_select(1, own).reshape({4, -1})}, -1);
+  auto parameters = per_agent->parameters();  // weight, bias of the two layers
+  const torch::Tensor by_hand =
+      torch::linear(torch::relu(torch::linear(input, parameters[0], parameters[1])), parameters[2],
+                    parameters[3])
+          .squeeze(-1);
+  EXPECT_TRUE(torch::allclose(q.select(1, 1), by_hand, 1e-5, 1e-6));
+
+  // A team head is the mean of the agents' evaluations.
+  CentralCritic team(agents, 5, 1, std::vector<int>{16}, 1, CriticView::kAgentCentred);
+  torch::NoGradGuard no_grad;
+  for (std::size_t k = 0; k < parameters.size(); ++k) team->parameters()[k].copy_(parameters[k]);
+  const torch::Tensor q_team = team->forward(obs, act);
+  ASSERT_EQ(q_team.sizes(), (std::vector<int64_t>{4, 1}));
+  EXPECT_TRUE(torch::allclose(q_team.squeeze(-1), q.mean(-1)));
+  EXPECT_THROW(CentralCritic(agents, 5, 1, std::vector<int>{16}, 2, CriticView::kAgentCentred),
+               std::invalid_argument);
+}
+
 TEST(PolyakTest, MovesTargetByTau) {
   torch::manual_seed(2);
   Mlp source(3, std::vector<int>{4}, 2), target(3, std::vector<int>{4}, 2);

@@ -1,5 +1,6 @@
 #include "rl/trainer.h"
 
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -221,11 +222,59 @@ TEST(TrainerTest, RefusesBadCheckpoints) {
   changed.train.hidden_sizes = {32, 16};
   { std::ofstream(dir / kConfigFile) << run_config_to_toml(changed); }
   expect_refused("another shape");
+  changed = parse_run_config(original_config, "original run file");
+  ASSERT_TRUE(changed.train.shared_actor);
+  changed.train.actor_agent_index = !changed.train.actor_agent_index;
+  { std::ofstream(dir / kConfigFile) << run_config_to_toml(changed); }
+  expect_refused(fmt::format("agent index {}; expected", !changed.train.actor_agent_index));
+  changed = parse_run_config(original_config, "original run file");
+  const CriticView trained_view = changed.train.critic_view;
+  changed.train.critic_view =
+      trained_view == CriticView::kJoint ? CriticView::kAgentCentred : CriticView::kJoint;
+  { std::ofstream(dir / kConfigFile) << run_config_to_toml(changed); }
+  expect_refused(fmt::format("holds a critic with the {} view; the run's config.toml says {}",
+                             critic_view_name(trained_view),
+                             critic_view_name(changed.train.critic_view)));
   // Restored, it resumes.
   { std::ofstream(dir / kConfigFile) << original_config; }
   EXPECT_EQ(resume_run(dir, TrainOptions{std::nullopt, 6, true}).episodes, 6);
   EXPECT_THROW(resume_run(fresh_dir("nowhere"), quiet()), std::runtime_error);
   EXPECT_THROW(LearnedPolicy::load(fresh_dir("nowhere2")), std::runtime_error);
+}
+
+// Files written before the actor_agent_index and critic_view keys existed had the index and
+// the joint critic: read without the keys, they mean that.
+TEST(TrainerTest, HeaderWithoutTheNewerKeysMeansTheirOldDefaults) {
+  const Scenario scenario = tiny_run().scenario;
+  const auto write_old_header = [&](const fs::path& file) {
+    torch::serialize::OutputArchive out;
+    out.write("header/format_version", c10::IValue(kCheckpointFormatVersion));
+    out.write("header/kind", c10::IValue(std::string("training")));
+    out.write("header/algorithm", c10::IValue(std::string("masac")));
+    out.write("header/scenario_toml", c10::IValue(scenario_to_toml(scenario)));
+    out.write("header/num_agents", c10::IValue(std::int64_t{2}));
+    out.write("header/observation_size", c10::IValue(std::int64_t{24}));
+    out.write("header/hidden_sizes", c10::IValue(std::vector<std::int64_t>{16, 16}));
+    out.write("header/shared_actor", c10::IValue(true));
+    save_archive_atomically(out, file);
+  };
+  const fs::path dir = fresh_dir("old_header");
+  fs::create_directories(dir);
+  const fs::path file = dir / "old.pt";
+  write_old_header(file);
+  CheckpointHeader expected{"training", "masac", scenario_to_toml(scenario), 2, 24, {16, 16}, true};
+  const auto check = [&](const CheckpointHeader& h) {
+    torch::serialize::InputArchive in;
+    load_archive(in, file);
+    check_header(in, h, file);
+  };
+  EXPECT_NO_THROW(check(expected));
+  CheckpointHeader no_index = expected;
+  no_index.actor_agent_index = false;
+  EXPECT_THROW(check(no_index), std::runtime_error);
+  CheckpointHeader centred = expected;
+  centred.critic_view = "agent-centred";
+  EXPECT_THROW(check(centred), std::runtime_error);
 }
 
 // A checkpoint written before a scenario key existed stores its scenario without that key:
