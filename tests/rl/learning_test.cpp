@@ -54,10 +54,11 @@ Outcome train_and_compare(Algorithm algorithm, const std::string& name,
   run.train.checkpoint_every = 100;
   run.train.threads = 2;
   run.train.actor_lr = run.train.critic_lr = 1e-3;
-  // The learning machinery on the paper's reward and observation: no guidance feature and
-  // no shaping beyond the collision multiplier (the tuned shaping targets the 2000-decision
-  // paper episodes; docs/training.md).
+  // The learning machinery on the paper's reward and observation: no guidance or arena
+  // feature and no shaping beyond the collision multiplier (the tuned shaping targets the
+  // 2000-decision paper episodes; docs/training.md).
   run.train.guidance_observation = GuidanceObservationChoice::kOff;
+  run.train.arena_observation = ArenaObservationChoice::kOff;
   run.train.band_bonus = 0.0;
   run.train.standoff_penalty_per_m = 0.0;
   run.train.separation_penalty = 0.0;
