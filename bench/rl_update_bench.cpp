@@ -1,6 +1,7 @@
 // MASAC gradient updates per second on `paper`-shaped batches (3 agents, 22 observations,
-// batch 256) for hidden widths 64 and 256, 1 or 2 learner threads and the joint or the
-// agent-centred critic (third argument 0 / 1), with the GFLOP/s achieved counted from the layer
+// batch 256) for hidden widths 64 and 256, 1 or 2 learner threads and the joint critic with the
+// indexed actor or the tuned agent-centred critic with the index-free actor (third argument
+// 0 / 1), with the GFLOP/s achieved counted from the layer
 // shapes (forward 2·B·in·out; backward twice that).
 #include <benchmark/benchmark.h>
 
@@ -23,9 +24,9 @@ double mlp_flops(int rows, int in, int width, int out) {
 // One MASAC update: critic step (target actor fwd, 2 target critic fwd, 2 critics fwd+bwd)
 // and actor step (actor fwd+bwd, 2 mirror critics fwd + input-gradient bwd).
 // The agent-centred critic evaluates every sample once per agent.
-double masac_update_flops(int width, bool shared, bool agent_centred) {
+double masac_update_flops(int width, bool agent_index, bool agent_centred) {
   const int actor_rows = kBatch * kAgents;
-  const int actor_in = kObs + (shared ? kAgents : 0);
+  const int actor_in = kObs + (agent_index ? kAgents : 0);
   const double actor = mlp_flops(actor_rows, actor_in, width, 2);
   const double critic =
       mlp_flops(agent_centred ? kBatch * kAgents : kBatch, kAgents * (kObs + 1), width, 1);
@@ -37,7 +38,10 @@ void BM_MasacUpdate(benchmark::State& state) {
   TrainConfig config;
   config.hidden_sizes = {static_cast<int>(state.range(0)), static_cast<int>(state.range(0))};
   config.threads = static_cast<int>(state.range(1));
+  // 0: the joint critic with the indexed shared actor (the update of
+  // bench/masac_update_pytorch.py); 1: the tuned networks (agent-centred critic, no index).
   config.critic_view = state.range(2) == 1 ? CriticView::kAgentCentred : CriticView::kJoint;
+  config.actor_agent_index = state.range(2) == 0;
   torch::manual_seed(1);
   Masac agent(config, kAgents, kObs, 1, 1);
   ReplayBuffer replay(4096, kAgents, kObs, 1, 1);
@@ -55,7 +59,8 @@ void BM_MasacUpdate(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations());
   state.counters["GFLOP/s"] =
-      benchmark::Counter(masac_update_flops(static_cast<int>(state.range(0)), config.shared_actor,
+      benchmark::Counter(masac_update_flops(static_cast<int>(state.range(0)),
+                                            config.shared_actor && config.actor_agent_index,
                                             config.critic_view == CriticView::kAgentCentred) *
                              1e-9 * static_cast<double>(state.iterations()),
                          benchmark::Counter::kIsRate);
