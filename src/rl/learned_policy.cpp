@@ -20,9 +20,8 @@ LearnedPolicy::LearnedPolicy(RunConfig run, MultiAgentActor actor, int num_agent
 std::unique_ptr<LearnedPolicy> LearnedPolicy::load(const std::filesystem::path& run_dir) {
   RunConfig run = read_run_config(run_dir);
   const TrackingEnv probe(run.scenario);
-  MultiAgentActor actor(probe.num_agents(), probe.observation_size(), 1, run.train.hidden_sizes,
-                        run.train.shared_actor, run.train.algorithm != Algorithm::kMaddpg,
-                        run.train.actor_agent_index);
+  MultiAgentActor actor = make_actor(run.train, probe.num_agents(), probe.observation_size(),
+                                     run.train.algorithm != Algorithm::kMaddpg);
   const std::filesystem::path path = run_dir / kPolicyFile;
   torch::serialize::InputArchive archive;
   load_archive(archive, path);

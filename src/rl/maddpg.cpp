@@ -15,14 +15,10 @@ Maddpg::Maddpg(const TrainConfig& config, int num_agents, int observation_size, 
       reward_heads_(reward_heads),
       generator_(at::detail::createCPUGenerator(seed)),
       noise_std_(config.noise_start),
-      actor_(num_agents, observation_size, 1, config.hidden_sizes, config.shared_actor, false,
-             config.actor_agent_index),
-      actor_target_(num_agents, observation_size, 1, config.hidden_sizes, config.shared_actor,
-                    false, config.actor_agent_index),
-      critic_(num_agents, observation_size, 1, config.hidden_sizes, reward_heads,
-              config.critic_view),
-      critic_target_(num_agents, observation_size, 1, config.hidden_sizes, reward_heads,
-                     config.critic_view) {
+      actor_(make_actor(config, num_agents, observation_size, false)),
+      actor_target_(make_actor(config, num_agents, observation_size, false)),
+      critic_(make_critic(config, num_agents, observation_size, reward_heads)),
+      critic_target_(make_critic(config, num_agents, observation_size, reward_heads)) {
   // One packed buffer per network (networks.h): optimiser and Polyak steps are one op each.
   using Modules = std::vector<torch::nn::Module*>;
   actor_params_ = std::make_unique<PackedParameters>(Modules{actor_.get()}, true);

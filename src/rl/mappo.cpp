@@ -85,8 +85,7 @@ Mappo::Mappo(const TrainConfig& config, int num_agents, int observation_size, in
       num_agents_(num_agents),
       reward_heads_(reward_heads),
       generator_(at::detail::createCPUGenerator(seed)),
-      actor_(num_agents, observation_size, 1, config.hidden_sizes, config.shared_actor, true,
-             config.actor_agent_index),
+      actor_(make_actor(config, num_agents, observation_size, true)),
       critic_(state_size, config.hidden_sizes, reward_heads),
       value_norm_(reward_heads) {
   std::vector<torch::Tensor> parameters = actor_->parameters();

@@ -13,20 +13,14 @@ Masac::Masac(const TrainConfig& config, int num_agents, int observation_size, in
       num_agents_(num_agents),
       reward_heads_(reward_heads),
       generator_(at::detail::createCPUGenerator(seed)),
-      actor_(num_agents, observation_size, 1, config.hidden_sizes, config.shared_actor, true,
-             config.actor_agent_index),
-      q1_(num_agents, observation_size, 1, config.hidden_sizes, reward_heads, config.critic_view),
-      q2_(num_agents, observation_size, 1, config.hidden_sizes, reward_heads, config.critic_view),
-      q1_target_(num_agents, observation_size, 1, config.hidden_sizes, reward_heads,
-                 config.critic_view),
-      q2_target_(num_agents, observation_size, 1, config.hidden_sizes, reward_heads,
-                 config.critic_view),
-      actor_mirror_(num_agents, observation_size, 1, config.hidden_sizes, config.shared_actor, true,
-                    config.actor_agent_index),
-      q1_mirror_(num_agents, observation_size, 1, config.hidden_sizes, reward_heads,
-                 config.critic_view),
-      q2_mirror_(num_agents, observation_size, 1, config.hidden_sizes, reward_heads,
-                 config.critic_view) {
+      actor_(make_actor(config, num_agents, observation_size, true)),
+      q1_(make_critic(config, num_agents, observation_size, reward_heads)),
+      q2_(make_critic(config, num_agents, observation_size, reward_heads)),
+      q1_target_(make_critic(config, num_agents, observation_size, reward_heads)),
+      q2_target_(make_critic(config, num_agents, observation_size, reward_heads)),
+      actor_mirror_(make_actor(config, num_agents, observation_size, true)),
+      q1_mirror_(make_critic(config, num_agents, observation_size, reward_heads)),
+      q2_mirror_(make_critic(config, num_agents, observation_size, reward_heads)) {
   // Every network's parameters packed into one buffer per role (networks.h): the optimiser
   // steps, the Polyak update and the mirror refreshes are one tensor operation each.
   actor_params_ =
@@ -99,9 +93,9 @@ UpdateStats Masac::update_critics(const ReplayBatch& batch, const torch::Tensor&
     // Line 10: y = r + β(1 − d)(min_j Q_t,j(s', ã') − α log π(ã'|s')), ã' ~ π(·|s').
     torch::NoGradGuard no_grad;
     const auto next = actor_mirror_->sample(batch.next_observations, next_noise);
+    const torch::Tensor next_input = q1_target_->joint_input(batch.next_observations, next.action);
     const torch::Tensor q_next =
-        torch::min(q1_target_->forward(batch.next_observations, next.action),
-                   q2_target_->forward(batch.next_observations, next.action));
+        torch::min(q1_target_->evaluate(next_input), q2_target_->evaluate(next_input));
     const torch::Tensor entropy_term = next.log_prob * alpha;  // [B, L]
     // A team head pays every agent's entropy term; per-agent heads pay their own.
     const torch::Tensor soft =
@@ -109,8 +103,9 @@ UpdateStats Masac::update_critics(const ReplayBatch& batch, const torch::Tensor&
     target = batch.rewards + config_.gamma * (1.0 - batch.terminals) * soft;
   }
   // Line 11: both critics regress on the same target.
-  const torch::Tensor q1 = q1_->forward(batch.observations, batch.actions);
-  const torch::Tensor q2 = q2_->forward(batch.observations, batch.actions);
+  const torch::Tensor input = q1_->joint_input(batch.observations, batch.actions);
+  const torch::Tensor q1 = q1_->evaluate(input);
+  const torch::Tensor q2 = q2_->evaluate(input);
   const torch::Tensor loss = torch::mse_loss(q1, target) + torch::mse_loss(q2, target);
   critic_params_->zero_grad();
   loss.backward();

@@ -111,18 +111,37 @@ CentralCriticImpl::CentralCriticImpl(int num_agents, int observation_size, int a
 
 torch::Tensor CentralCriticImpl::forward(const torch::Tensor& observations,
                                          const torch::Tensor& actions) {
+  return evaluate(joint_input(observations, actions));
+}
+
+torch::Tensor CentralCriticImpl::joint_input(const torch::Tensor& observations,
+                                             const torch::Tensor& actions) const {
   const auto batch = observations.size(0);
   if (view_ == CriticView::kJoint) {
-    return network_->forward(
-        torch::cat({observations.reshape({batch, -1}), actions.reshape({batch, -1})}, -1));
+    return torch::cat({observations.reshape({batch, -1}), actions.reshape({batch, -1})}, -1);
   }
   // Row i of [B, L, ·] holds the joint input seen from agent i.
-  const torch::Tensor views =
-      torch::cat({observations.index_select(1, rotations_).reshape({batch, num_agents_, -1}),
-                  actions.index_select(1, rotations_).reshape({batch, num_agents_, -1})},
-                 -1);
-  const torch::Tensor q = network_->forward(views).squeeze(-1);  // [B, L]
+  return torch::cat({observations.index_select(1, rotations_).reshape({batch, num_agents_, -1}),
+                     actions.index_select(1, rotations_).reshape({batch, num_agents_, -1})},
+                    -1);
+}
+
+torch::Tensor CentralCriticImpl::evaluate(const torch::Tensor& joint_input) {
+  if (view_ == CriticView::kJoint) return network_->forward(joint_input);
+  const torch::Tensor q = network_->forward(joint_input).squeeze(-1);  // [B, L]
   return num_heads_ == 1 ? q.mean(-1, true) : q;
+}
+
+MultiAgentActor make_actor(const TrainConfig& config, int num_agents, int observation_size,
+                           bool stochastic) {
+  return MultiAgentActor(num_agents, observation_size, 1, config.hidden_sizes, config.shared_actor,
+                         stochastic, config.actor_agent_index);
+}
+
+CentralCritic make_critic(const TrainConfig& config, int num_agents, int observation_size,
+                          int reward_heads) {
+  return CentralCritic(num_agents, observation_size, 1, config.hidden_sizes, reward_heads,
+                       config.critic_view);
 }
 
 void polyak_update(torch::nn::Module& target, const torch::nn::Module& source, double tau) {

@@ -81,6 +81,11 @@ class CentralCriticImpl : public torch::nn::Module {
                     CriticView view = CriticView::kJoint);
   // observations [B, L, obs], actions [B, L, A] → [B, heads]
   torch::Tensor forward(const torch::Tensor& observations, const torch::Tensor& actions);
+  // forward() in two steps, so that critics of one shape evaluating the same batch (the twin
+  // critics, their targets) arrange the input once: joint_input() gives [B, in] (joint) or
+  // [B, L, in] (agent-centred), evaluate() the values of such an input.
+  torch::Tensor joint_input(const torch::Tensor& observations, const torch::Tensor& actions) const;
+  torch::Tensor evaluate(const torch::Tensor& joint_input);
 
  private:
   int num_agents_;
@@ -90,6 +95,13 @@ class CentralCriticImpl : public torch::nn::Module {
   Mlp network_;
 };
 TORCH_MODULE(CentralCritic);
+
+// The networks of a training config, for agents with one action each (the yaw rate).
+// stochastic: squashed-Gaussian heads (MASAC, MAPPO), else deterministic (MADDPG).
+MultiAgentActor make_actor(const TrainConfig& config, int num_agents, int observation_size,
+                           bool stochastic);
+CentralCritic make_critic(const TrainConfig& config, int num_agents, int observation_size,
+                          int reward_heads);
 
 // The parameters of some modules packed into one contiguous float buffer, and (when
 // trainable) their gradients into another: the modules' parameters become views of values(),
