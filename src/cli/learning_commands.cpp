@@ -56,7 +56,7 @@ void register_learning_commands(CLI::App& app) {
   auto t = std::make_shared<TrainArgs>();
   CLI::App* train = app.add_subcommand("train", "Train a multi-agent policy");
   train->add_option("--algo", t->algo, "masac | maddpg | mappo")
-      ->check(CLI::IsMember({"masac", "maddpg", "mappo"}))
+      ->check(CLI::IsMember(learner_algorithm_names()))
       ->capture_default_str();
   train->add_option("--scenario", t->scenario, "Preset name or TOML file")->capture_default_str();
   train->add_option("--config", t->config,
@@ -90,9 +90,7 @@ void register_learning_commands(CLI::App& app) {
       run.scenario = load_scenario(t->scenario);
       run.train = load_train_config(t->config.empty() ? "tuned" : t->config);
       if (train->count("--algo") > 0 || t->config.empty()) {
-        run.train.algorithm = t->algo == "masac"    ? Algorithm::kMasac
-                              : t->algo == "maddpg" ? Algorithm::kMaddpg
-                                                    : Algorithm::kMappo;
+        run.train.algorithm = *algorithm_from_name(t->algo);
       }
       run.seed = t->seed;
       summary = rl::train_new_run(run, t->out, options);

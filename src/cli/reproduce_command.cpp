@@ -13,12 +13,9 @@
 // DIR/runs/lgvf/           eval.csv and trajectory.csv of the guidance-law baseline
 // DIR/logs/<run>.log       each training process's output
 // DIR/figures/             Fig. 2–5 (PNG, SVG, the gnuplot scripts and their data)
-#include <fcntl.h>
 #include <fmt/chrono.h>
 #include <fmt/core.h>
-#include <sys/file.h>
 #include <sys/utsname.h>
-#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
@@ -40,6 +37,7 @@
 #include "config/train_config_loader.h"
 #include "control/policy.h"
 #include "core/atomic_file.h"
+#include "core/directory_lock.h"
 #include "core/progress.h"
 #include "core/subprocess.h"
 #include "eval/evaluate.h"
@@ -59,7 +57,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::vector<std::string> kKnownAlgorithms = {"masac", "maddpg", "mappo", "lgvf"};
+// The learners, then the classical controller.
+const std::vector<std::string> kKnownAlgorithms = [] {
+  std::vector<std::string> names = learner_algorithm_names();
+  names.emplace_back("lgvf");
+  return names;
+}();
 constexpr int kPaperEpisodes = 500;  // N of Table I
 
 // The quick budget: env decisions per training run. MASAC gets what fits the 15-minute goal
@@ -171,29 +174,6 @@ void check_or_write_plan(const fs::path& dir, const Plan& plan) {
   fs::create_directories(dir);
   write_file_atomically(path, wanted.dump(2) + "\n");
 }
-
-// Holds DIR/.lock for the life of the command: two commands on one experiment would train
-// the same runs twice over.
-class DirectoryLock {
- public:
-  explicit DirectoryLock(const fs::path& dir) {
-    const fs::path path = dir / ".lock";
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw std::runtime_error(fmt::format("{}: cannot be created", path.string()));
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      ::close(fd_);
-      throw std::runtime_error(
-          fmt::format("another `auvtrack reproduce` is working in {}: wait for it or stop it first",
-                      dir.string()));
-    }
-  }
-  ~DirectoryLock() { ::close(fd_); }
-  DirectoryLock(const DirectoryLock&) = delete;
-  DirectoryLock& operator=(const DirectoryLock&) = delete;
-
- private:
-  int fd_ = -1;
-};
 
 // Env decisions and episodes a run has logged (the last complete metrics.csv row).
 std::pair<std::int64_t, int> run_progress(const fs::path& run_dir) {
@@ -512,15 +492,14 @@ void register_reproduce(CLI::App& app) {
     if (!a->no_figures) report::find_gnuplot();
     const fs::path dir = a->out;
     check_or_write_plan(dir, plan);
-    const DirectoryLock lock(dir);
+    // Two commands on one experiment would train the same runs twice over.
+    const DirectoryLock lock(dir, "`auvtrack reproduce`");
     write_file_atomically(dir / "scenario.toml", scenario_to_toml(scenario));
     fs::create_directories(dir / "configs");
     for (const std::string& algo : plan.algorithms) {
       if (!plan.is_learning(algo)) continue;
       TrainConfig c = base_config;
-      c.algorithm = algo == "masac"    ? Algorithm::kMasac
-                    : algo == "maddpg" ? Algorithm::kMaddpg
-                                       : Algorithm::kMappo;
+      c.algorithm = *algorithm_from_name(algo);
       c.threads = 1;  // one core per run; --jobs runs share the machine
       if (plan.counts_steps()) {
         c.total_steps = static_cast<std::int64_t>(plan.run_length(algo));

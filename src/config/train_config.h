@@ -4,12 +4,27 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace auvtrack {
 
 enum class Algorithm { kMasac, kMaddpg, kMappo };
+
+// The learners' names as every input and output spells them, in the order commands list them:
+// the one table that parsing, printing and CLI choices derive from.
+struct AlgorithmName {
+  std::string_view name;
+  Algorithm value;
+};
+inline constexpr AlgorithmName kAlgorithmNames[] = {
+    {"masac", Algorithm::kMasac},
+    {"maddpg", Algorithm::kMaddpg},
+    {"mappo", Algorithm::kMappo},
+};
 
 // What the learner optimises (the env's reported rewards never change).
 enum class RewardDecomposition {
@@ -136,7 +151,11 @@ struct TrainConfig {
   double ppo_lr = 3e-4;
 };
 
-const char* algorithm_name(Algorithm algorithm);
+const char* algorithm_name(Algorithm algorithm);  // "invalid" for a value outside the enum
+// The algorithm named `name` ("masac", ...), or nothing.
+std::optional<Algorithm> algorithm_from_name(std::string_view name);
+// Every learner's name, in kAlgorithmNames order.
+std::vector<std::string> learner_algorithm_names();
 const char* critic_view_name(CriticView view);  // as the [train] table spells it
 
 }  // namespace auvtrack

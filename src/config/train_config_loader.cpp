@@ -23,11 +23,13 @@ using config_detail::quoted_list;
 using config_detail::SourceMap;
 using config_detail::TableReader;
 
-constexpr std::array<EnumName<Algorithm>, 3> kAlgorithms{{
-    {"masac", Algorithm::kMasac},
-    {"maddpg", Algorithm::kMaddpg},
-    {"mappo", Algorithm::kMappo},
-}};
+constexpr std::array<EnumName<Algorithm>, std::size(kAlgorithmNames)> kAlgorithms = [] {
+  std::array<EnumName<Algorithm>, std::size(kAlgorithmNames)> out{};
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    out[i] = {kAlgorithmNames[i].name, kAlgorithmNames[i].value};
+  }
+  return out;
+}();
 
 constexpr std::array<EnumName<RewardDecomposition>, 2> kDecompositions{{
     {"scenario", RewardDecomposition::kScenario},
@@ -403,15 +405,20 @@ RunConfig read_run_document(const toml::table& root, std::string_view source_nam
 // Public API
 
 const char* algorithm_name(Algorithm algorithm) {
-  switch (algorithm) {
-    case Algorithm::kMasac:
-      return "masac";
-    case Algorithm::kMaddpg:
-      return "maddpg";
-    case Algorithm::kMappo:
-      return "mappo";
+  return name_of(kAlgorithms, algorithm).data();  // the table's names are literals
+}
+
+std::optional<Algorithm> algorithm_from_name(std::string_view name) {
+  for (const AlgorithmName& entry : kAlgorithmNames) {
+    if (entry.name == name) return entry.value;
   }
-  return "invalid";
+  return std::nullopt;
+}
+
+std::vector<std::string> learner_algorithm_names() {
+  std::vector<std::string> names;
+  for (const AlgorithmName& entry : kAlgorithmNames) names.emplace_back(entry.name);
+  return names;
 }
 
 const char* critic_view_name(CriticView view) {
