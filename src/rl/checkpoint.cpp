@@ -1,16 +1,23 @@
 #include "rl/checkpoint.h"
 
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <unistd.h>
 
-#include <stdexcept>
+#include <cerrno>
+#include <cstring>
+#include <functional>
 #include <system_error>
 
 #include "config/scenario_loader.h"
+#include "rl/zip_integrity.h"
 
 namespace auvtrack::rl {
 
 namespace {
+
+// The first line of a LibTorch message (the rest is a C++ backtrace).
+std::string first_line(const std::string& message) { return message.substr(0, message.find('\n')); }
 
 // The same scenario, read by this version's loader: a checkpoint written before a scenario
 // key existed stored its text without it, and the key's default is what that version used.
@@ -21,6 +28,74 @@ bool same_scenario(const std::string& stored_toml, const std::string& expected_t
            scenario_to_toml(parse_scenario(expected_toml, "run scenario"));
   } catch (const std::exception&) {
     return false;  // unreadable: not the same
+  }
+}
+
+std::runtime_error not_auvtrack(const std::string& where, const std::string& key,
+                                const char* problem) {
+  return std::runtime_error(
+      fmt::format("checkpoint '{}' {} '{}': not an auvtrack checkpoint", where, problem, key));
+}
+
+// A header value of the expected type; `fallback` (a key added after format version 1 was
+// fixed: files without it hold its old meaning) or a refusal when the key is absent.
+template <typename Check>
+c10::IValue read_value(torch::serialize::InputArchive& archive, const std::string& key,
+                       const std::string& where, Check is_type,
+                       const c10::IValue* fallback = nullptr) {
+  c10::IValue value;
+  if (!archive.try_read(key, value)) {
+    if (fallback) return *fallback;
+    throw not_auvtrack(where, key, "has no");
+  }
+  if (!is_type(value)) throw not_auvtrack(where, key, "has a mistyped");
+  return value;
+}
+
+const auto is_string = [](const c10::IValue& v) { return v.isString(); };
+const auto is_int = [](const c10::IValue& v) { return v.isInt(); };
+const auto is_bool = [](const c10::IValue& v) { return v.isBool(); };
+const auto is_int_list = [](const c10::IValue& v) { return v.isIntList(); };
+
+std::runtime_error damaged(const std::string& where, const std::string& reason) {
+  return std::runtime_error(
+      fmt::format("checkpoint '{}' is corrupt or truncated: {}", where, reason));
+}
+
+// Reads all of `size` bytes at `offset`; false at the end of the file or on a read error.
+bool read_at(int fd, std::uint64_t offset, std::size_t size, std::uint8_t* out) {
+  while (size > 0) {
+    const ssize_t got = ::pread(fd, out, size, static_cast<off_t>(offset));
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) return false;
+    out += got;
+    offset += static_cast<std::uint64_t>(got);
+    size -= static_cast<std::size_t>(got);
+  }
+  return true;
+}
+
+void verify_file(const std::filesystem::path& path) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    throw std::runtime_error(
+        fmt::format("cannot read checkpoint '{}': {}", path.string(), std::strerror(errno)));
+  }
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  const off_t size = ::lseek(fd, 0, SEEK_END);
+  if (size < 0) {
+    throw std::runtime_error(
+        fmt::format("cannot read checkpoint '{}': {}", path.string(), std::strerror(errno)));
+  }
+  try {
+    verify_zip_archive([fd](std::uint64_t offset, std::size_t n,
+                            std::uint8_t* out) { return read_at(fd, offset, n, out); },
+                       static_cast<std::uint64_t>(size));
+  } catch (const std::runtime_error& e) {
+    throw damaged(path.string(), e.what());
   }
 }
 
@@ -39,108 +114,158 @@ void write_header(torch::serialize::OutputArchive& archive, const CheckpointHead
   archive.write("header/critic_view", c10::IValue(h.critic_view));
 }
 
-namespace {
-c10::IValue read_value(torch::serialize::InputArchive& archive, const std::string& key,
-                       const std::filesystem::path& path) {
-  c10::IValue value;
-  if (!archive.try_read(key, value)) {
-    throw std::runtime_error(
-        fmt::format("checkpoint '{}' has no '{}': not an auvtrack checkpoint", path.string(), key));
+CheckpointHeader read_header(torch::serialize::InputArchive& archive,
+                             const std::filesystem::path& path) {
+  const std::string where = path.string();
+  try {
+    const auto version = read_value(archive, "header/format_version", where, is_int);
+    if (version.toInt() != kCheckpointFormatVersion) {
+      throw std::runtime_error(
+          fmt::format("checkpoint '{}' has an unsupported format version", where));
+    }
+    CheckpointHeader h;
+    h.kind = read_value(archive, "header/kind", where, is_string).toStringRef();
+    h.algorithm = read_value(archive, "header/algorithm", where, is_string).toStringRef();
+    h.scenario_toml = read_value(archive, "header/scenario_toml", where, is_string).toStringRef();
+    h.num_agents = read_value(archive, "header/num_agents", where, is_int).toInt();
+    h.observation_size = read_value(archive, "header/observation_size", where, is_int).toInt();
+    h.hidden_sizes = read_value(archive, "header/hidden_sizes", where, is_int_list).toIntVector();
+    h.shared_actor = read_value(archive, "header/shared_actor", where, is_bool).toBool();
+    const c10::IValue with_index(true), joint(std::string("joint"));
+    h.actor_agent_index =
+        read_value(archive, "header/actor_agent_index", where, is_bool, &with_index).toBool();
+    h.critic_view =
+        read_value(archive, "header/critic_view", where, is_string, &joint).toStringRef();
+    return h;
+  } catch (const c10::Error& e) {
+    throw damaged(where, first_line(e.what_without_backtrace()));
   }
-  return value;
 }
-
-// A key added after format version 1 was fixed: files without it hold its old meaning.
-c10::IValue read_value_or(torch::serialize::InputArchive& archive, const std::string& key,
-                          c10::IValue fallback) {
-  c10::IValue value;
-  return archive.try_read(key, value) ? value : fallback;
-}
-}  // namespace
 
 void check_header(torch::serialize::InputArchive& archive, const CheckpointHeader& expected,
                   const std::filesystem::path& path) {
   const std::string where = path.string();
-  const auto version = read_value(archive, "header/format_version", path);
-  if (!version.isInt() || version.toInt() != kCheckpointFormatVersion) {
-    throw std::runtime_error(
-        fmt::format("checkpoint '{}' has an unsupported format version", where));
+  const CheckpointHeader h = read_header(archive, path);
+  if (h.kind != expected.kind) {
+    throw std::runtime_error(fmt::format("checkpoint '{}' is a {} checkpoint, expected {}", where,
+                                         h.kind, expected.kind));
   }
-  const std::string kind = read_value(archive, "header/kind", path).toStringRef();
-  if (kind != expected.kind) {
-    throw std::runtime_error(
-        fmt::format("checkpoint '{}' is a {} checkpoint, expected {}", where, kind, expected.kind));
-  }
-  const std::string algorithm = read_value(archive, "header/algorithm", path).toStringRef();
-  if (algorithm != expected.algorithm) {
+  if (h.algorithm != expected.algorithm) {
     throw std::runtime_error(fmt::format("checkpoint '{}' was trained with {}, not {}", where,
-                                         algorithm, expected.algorithm));
+                                         h.algorithm, expected.algorithm));
   }
-  if (!same_scenario(read_value(archive, "header/scenario_toml", path).toStringRef(),
-                     expected.scenario_toml)) {
+  if (!same_scenario(h.scenario_toml, expected.scenario_toml)) {
     throw std::runtime_error(fmt::format(
         "checkpoint '{}' was written for another scenario than the run's config.toml", where));
   }
-  const auto agents = read_value(archive, "header/num_agents", path).toInt();
-  const auto obs = read_value(archive, "header/observation_size", path).toInt();
-  const auto hidden = read_value(archive, "header/hidden_sizes", path).toIntVector();
-  const bool shared = read_value(archive, "header/shared_actor", path).toBool();
-  const bool agent_index =
-      read_value_or(archive, "header/actor_agent_index", c10::IValue(true)).toBool();
-  if (agents != expected.num_agents || obs != expected.observation_size ||
-      hidden != expected.hidden_sizes || shared != expected.shared_actor ||
-      (shared && agent_index != expected.actor_agent_index)) {
+  if (h.num_agents != expected.num_agents || h.observation_size != expected.observation_size ||
+      h.hidden_sizes != expected.hidden_sizes || h.shared_actor != expected.shared_actor ||
+      (h.shared_actor && h.actor_agent_index != expected.actor_agent_index)) {
     throw std::runtime_error(fmt::format(
         "checkpoint '{}' holds networks of another shape: {} agents, {} observations, hidden [{}], "
         "shared actor {}, agent index {}; expected {} agents, {} observations, hidden [{}], shared "
         "actor {}, agent index {}",
-        where, agents, obs, fmt::join(hidden, ", "), shared, agent_index, expected.num_agents,
-        expected.observation_size, fmt::join(expected.hidden_sizes, ", "), expected.shared_actor,
-        expected.actor_agent_index));
+        where, h.num_agents, h.observation_size, fmt::join(h.hidden_sizes, ", "), h.shared_actor,
+        h.actor_agent_index, expected.num_agents, expected.observation_size,
+        fmt::join(expected.hidden_sizes, ", "), expected.shared_actor, expected.actor_agent_index));
   }
-  if (expected.kind == "training") {
-    const std::string critic_view =
-        read_value_or(archive, "header/critic_view", c10::IValue(std::string("joint")))
-            .toStringRef();
-    if (critic_view != expected.critic_view) {
-      throw std::runtime_error(
-          fmt::format("checkpoint '{}' holds a critic with the {} view; the run's config.toml "
-                      "says {}",
-                      where, critic_view, expected.critic_view));
-    }
+  if (expected.kind == "training" && h.critic_view != expected.critic_view) {
+    throw std::runtime_error(
+        fmt::format("checkpoint '{}' holds a critic with the {} view; the run's config.toml "
+                    "says {}",
+                    where, h.critic_view, expected.critic_view));
   }
 }
 
-void save_archive_atomically(torch::serialize::OutputArchive& archive,
-                             const std::filesystem::path& path) {
-  const std::filesystem::path temp = path.string() + fmt::format(".tmp-{}", ::getpid());
+CheckpointHeader read_checkpoint_header(const std::filesystem::path& path) {
+  torch::serialize::InputArchive archive;
+  load_archive(archive, path);
+  return read_header(archive, path);
+}
+
+CheckpointHeader read_checkpoint_header(std::span<const std::uint8_t> bytes,
+                                        const std::string& name) {
   try {
-    archive.save_to(temp.string());
+    verify_zip_archive(bytes);
+  } catch (const std::runtime_error& e) {
+    throw damaged(name, e.what());
+  }
+  torch::serialize::InputArchive archive;
+  try {
+    archive.load_from(reinterpret_cast<const char*>(bytes.data()), bytes.size());
   } catch (const std::exception& e) {
+    throw damaged(name, first_line(e.what()));
+  }
+  return read_header(archive, name);
+}
+
+namespace {
+
+// Writes what `produce` gives its writer to a temporary file beside `path`, flushes it to
+// disk and renames it over `path`. The writer always reports every byte taken: LibTorch's
+// zip writer turns a short write into an exception that its destructor raises again
+// (std::terminate); the first error is kept and reported after `produce` returns.
+void write_durably(
+    const std::filesystem::path& path,
+    const std::function<void(const std::function<std::size_t(const void*, std::size_t)>&)>&
+        produce) {
+  const std::filesystem::path temp = path.string() + fmt::format(".tmp-{}", ::getpid());
+  const auto fail = [&](const std::string& cause) {
     std::error_code ignored;
     std::filesystem::remove(temp, ignored);
-    throw std::runtime_error(
-        fmt::format("cannot write checkpoint '{}': {}", path.string(), e.what()));
+    return RunFileError(fmt::format("cannot write '{}': {}", path.string(), cause));
+  };
+  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw fail(std::strerror(errno));
+  int write_error = 0;
+  const auto writer = [&](const void* data, std::size_t size) -> std::size_t {
+    const char* p = static_cast<const char*>(data);
+    for (std::size_t left = size; left > 0 && write_error == 0;) {
+      const ssize_t n = ::write(fd, p, left);
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) {
+        write_error = errno;
+      } else {
+        p += n;
+        left -= static_cast<std::size_t>(n);
+      }
+    }
+    return size;
+  };
+  try {
+    produce(writer);
+  } catch (const std::exception& e) {
+    ::close(fd);
+    throw fail(first_line(e.what()));
   }
+  if (write_error == 0 && ::fsync(fd) != 0) write_error = errno;
+  if (::close(fd) != 0 && write_error == 0) write_error = errno;
+  if (write_error != 0) throw fail(std::strerror(write_error));
   std::error_code error;
   std::filesystem::rename(temp, path, error);
-  if (error) {
-    std::filesystem::remove(temp, error);
-    throw std::runtime_error(fmt::format("cannot write checkpoint '{}'", path.string()));
-  }
+  if (error) throw fail(error.message());
+}
+
+}  // namespace
+
+void save_archive_atomically(torch::serialize::OutputArchive& archive,
+                             const std::filesystem::path& path) {
+  write_durably(path, [&](const auto& writer) { archive.save_to(writer); });
+}
+
+void write_run_file(const std::filesystem::path& path, const std::string& contents) {
+  write_durably(path, [&](const auto& writer) { writer(contents.data(), contents.size()); });
 }
 
 void load_archive(torch::serialize::InputArchive& archive, const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(path)) {
     throw std::runtime_error(fmt::format("checkpoint '{}' does not exist", path.string()));
   }
+  verify_file(path);
   try {
     archive.load_from(path.string());
   } catch (const std::exception& e) {
-    std::string reason = e.what();
-    if (const auto nl = reason.find('\n'); nl != std::string::npos) reason.resize(nl);
-    throw std::runtime_error(
-        fmt::format("checkpoint '{}' is corrupt or truncated: {}", path.string(), reason));
+    throw damaged(path.string(), first_line(e.what()));
   }
 }
 

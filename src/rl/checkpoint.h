@@ -1,17 +1,33 @@
 // Checkpoint files: torch archives written atomically (temporary file + rename), with a
 // header that ties them to one scenario and one network shape so that a mismatched or
 // damaged file is refused with a clear message instead of crashing.
+//
+// Integrity: LibTorch writes a zip archive whose every entry carries a CRC-32, but its reader
+// never checks them. load_archive and read_checkpoint_header verify the container and every
+// CRC-32 (zip_integrity.h) before LibTorch parses a byte, so a damaged file is refused naming
+// it. Files of any auvtrack version carry these CRCs: intact older files are still accepted.
 #pragma once
 
 #include <torch/torch.h>
 
+#include <cstdint>
 #include <filesystem>
+#include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace auvtrack::rl {
 
 inline constexpr std::int64_t kCheckpointFormatVersion = 1;
+
+// A run file (checkpoint.pt, policy.pt, metrics.csv, config.toml) could not be written;
+// what() names the file and the cause ("No space left on device"). The file's previous
+// version is intact and no temporary file is left.
+class RunFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 struct CheckpointHeader {
   std::string kind;           // "training" (everything) or "policy" (the actor only)
@@ -26,14 +42,30 @@ struct CheckpointHeader {
 };
 
 void write_header(torch::serialize::OutputArchive& archive, const CheckpointHeader& header);
+// The header of a loaded archive. Throws std::runtime_error naming `path` when a key is missing
+// or of another type ("not an auvtrack checkpoint") or the format version is unsupported.
+CheckpointHeader read_header(torch::serialize::InputArchive& archive,
+                             const std::filesystem::path& path);
 // Reads the header and checks it against `expected`; throws std::runtime_error saying what
 // differs (scenario, algorithm, shape) and naming `path`.
 void check_header(torch::serialize::InputArchive& archive, const CheckpointHeader& expected,
                   const std::filesystem::path& path);
 
+// The header of the checkpoint or policy file at `path`, or of a file's bytes (`name` stands
+// for the file in messages). For any input, a header or a std::runtime_error naming the file
+// and what is wrong: the zip container and its CRC-32s are verified before LibTorch reads it.
+CheckpointHeader read_checkpoint_header(const std::filesystem::path& path);
+CheckpointHeader read_checkpoint_header(std::span<const std::uint8_t> bytes,
+                                        const std::string& name);
+
+// Writes through a temporary file beside `path`, flushed to disk, then renamed over it.
+// Throws RunFileError naming `path` and the cause; `path` keeps its previous content.
 void save_archive_atomically(torch::serialize::OutputArchive& archive,
                              const std::filesystem::path& path);
-// Throws std::runtime_error("checkpoint 'path' is missing/corrupt or truncated: ...").
+// Writes `contents` the same way (config.toml, metrics.csv's header).
+void write_run_file(const std::filesystem::path& path, const std::string& contents);
+// Throws std::runtime_error("checkpoint 'path' does not exist" / "... is corrupt or truncated:
+// <what>"), the CRC-32s verified first.
 void load_archive(torch::serialize::InputArchive& archive, const std::filesystem::path& path);
 
 }  // namespace auvtrack::rl

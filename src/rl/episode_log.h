@@ -5,7 +5,6 @@
 
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -16,15 +15,24 @@
 
 namespace auvtrack::rl {
 
+// Every write throws RunFileError (checkpoint.h) naming metrics.csv and the cause; a row that
+// cannot be written whole is taken back.
 class EpisodeLog {
  public:
   EpisodeLog(std::filesystem::path metrics_path, int num_envs, int num_agents);
+  ~EpisodeLog();
+  EpisodeLog(const EpisodeLog&) = delete;
+  EpisodeLog& operator=(const EpisodeLog&) = delete;
 
   // Starts metrics.csv with its header (a new run).
   void write_header() const;
   // Opens metrics.csv for appending rows; `env_steps`, `wall_s` are where the run stands.
   void open(std::int64_t env_steps, double wall_s);
 
+  // Before a resume: throws std::runtime_error naming the file unless metrics.csv exists,
+  // starts with this log's header and holds at least the `episodes` rows the checkpoint
+  // covers (the rows of a resumed run continue them).
+  void check_resumable(int episodes) const;
   // After a resume: keeps the header and the first `episodes` rows (those the checkpoint
   // covers), so that re-run episodes are not listed twice.
   void keep_rows(int episodes) const;
@@ -42,10 +50,12 @@ class EpisodeLog {
     double return_sum = 0.0;
     double terms[kNumRewardTerms] = {0, 0, 0, 0};
   };
+  std::string header() const;
+  void append(const std::string& row);
   std::filesystem::path path_;
   int num_agents_;
   std::vector<Sums> sums_;
-  std::ofstream out_;
+  int fd_ = -1;  // metrics.csv, opened for appending
   std::int64_t steps_at_last_row_ = 0;
   double wall_at_last_row_ = 0.0;
   double recent_success_ = 0.0;

@@ -21,7 +21,7 @@ std::unique_ptr<LearnedPolicy> LearnedPolicy::load(const std::filesystem::path& 
   RunConfig run = read_run_config(run_dir);
   const TrackingEnv probe(run.scenario);
   MultiAgentActor actor = make_actor(run.train, probe.num_agents(), probe.observation_size(),
-                                     run.train.algorithm != Algorithm::kMaddpg);
+                                     actor_head_of(run.train.algorithm));
   const std::filesystem::path path = run_dir / kPolicyFile;
   torch::serialize::InputArchive archive;
   load_archive(archive, path);

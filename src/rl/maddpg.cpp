@@ -15,16 +15,18 @@ Maddpg::Maddpg(const TrainConfig& config, int num_agents, int observation_size, 
       reward_heads_(reward_heads),
       generator_(at::detail::createCPUGenerator(seed)),
       noise_std_(config.noise_start),
-      actor_(make_actor(config, num_agents, observation_size, false)),
-      actor_target_(make_actor(config, num_agents, observation_size, false)),
+      actor_(make_actor(config, num_agents, observation_size, ActorHead::kDeterministic)),
+      actor_target_(make_actor(config, num_agents, observation_size, ActorHead::kDeterministic)),
       critic_(make_critic(config, num_agents, observation_size, reward_heads)),
       critic_target_(make_critic(config, num_agents, observation_size, reward_heads)) {
   // One packed buffer per network (networks.h): optimiser and Polyak steps are one op each.
   using Modules = std::vector<torch::nn::Module*>;
-  actor_params_ = std::make_unique<PackedParameters>(Modules{actor_.get()}, true);
-  actor_target_params_ = std::make_unique<PackedParameters>(Modules{actor_target_.get()}, false);
-  critic_params_ = std::make_unique<PackedParameters>(Modules{critic_.get()}, true);
-  critic_target_params_ = std::make_unique<PackedParameters>(Modules{critic_target_.get()}, false);
+  using enum PackedParameters::Gradients;
+  actor_params_ = std::make_unique<PackedParameters>(Modules{actor_.get()}, kTrainable);
+  actor_target_params_ = std::make_unique<PackedParameters>(Modules{actor_target_.get()}, kFrozen);
+  critic_params_ = std::make_unique<PackedParameters>(Modules{critic_.get()}, kTrainable);
+  critic_target_params_ =
+      std::make_unique<PackedParameters>(Modules{critic_target_.get()}, kFrozen);
   hard_update(*actor_target_params_, *actor_params_);
   hard_update(*critic_target_params_, *critic_params_);
   actor_optimizer_ = make_adam(*actor_params_, config.actor_lr);
@@ -37,10 +39,10 @@ void Maddpg::on_env_steps(std::int64_t total_env_steps) {
   noise_std_ = config_.noise_start + (config_.noise_end - config_.noise_start) * progress;
 }
 
-torch::Tensor Maddpg::act(const torch::Tensor& observations, bool explore) {
+torch::Tensor Maddpg::act(const torch::Tensor& observations, Acting mode) {
   torch::NoGradGuard no_grad;
   torch::Tensor a = actor_->mean_action(observations);
-  if (!explore) return a;
+  if (mode == Acting::kDeterministic) return a;
   return (a + noise_std_ * torch::randn(a.sizes(), generator_)).clamp(-1.0, 1.0);
 }
 

@@ -15,7 +15,7 @@ class Maddpg final : public OffPolicyAgent {
   Maddpg(const TrainConfig& config, int num_agents, int observation_size, int reward_heads,
          std::uint64_t seed);
 
-  torch::Tensor act(const torch::Tensor& observations, bool explore) override;
+  torch::Tensor act(const torch::Tensor& observations, Acting mode) override;
   UpdateStats update(const ReplayBatch& batch) override;
   void save(torch::serialize::OutputArchive& archive) override;
   void load(torch::serialize::InputArchive& archive) override;

@@ -1,4 +1,4 @@
-// Multi-agent PPO (the paper's PPO baseline in its multi-agent form, NOTES §7): decentralised
+// Multi-agent PPO (the paper's PPO baseline in its multi-agent form): decentralised
 // squashed-Gaussian actors (the same MultiAgentActor as MASAC, so that eval loads policy.pt
 // unchanged) and one centralised value function V(global state) with one head for a team
 // reward or one per agent (the same rule as the off-policy trainer).
@@ -23,16 +23,12 @@
 //   learner thread; results never depend on it).
 #pragma once
 
-#include <atomic>
-#include <filesystem>
-#include <functional>
 #include <memory>
 
 #include "config/train_config.h"
 #include "rl/agent.h"
 #include "rl/networks.h"
 #include "rl/rollout_buffer.h"
-#include "rl/trainer.h"
 
 namespace auvtrack::rl {
 
@@ -65,22 +61,15 @@ struct PpoBatch {
   torch::Tensor returns;       // [B, H] in reward units
 };
 
-class Mappo {
+class Mappo final : public OnPolicyAgent {
  public:
   // reward_heads: 1 for a team reward (Eq. 15), L for per-agent rewards.
   Mappo(const TrainConfig& config, int num_agents, int observation_size, int state_size,
         int reward_heads, std::uint64_t seed);
 
-  struct Decision {
-    torch::Tensor pre_squash;  // z [N, L, 1]
-    torch::Tensor action;      // tanh z [N, L, 1]
-    torch::Tensor log_prob;    // [N, L]
-    torch::Tensor raw_value;   // [N, H] critic outputs (normalised units)
-  };
-  // observations [N, L, obs], states [N, S]; samples with the agent's generator.
-  Decision act(const torch::Tensor& observations, const torch::Tensor& states);
-  // V(states) [N, H] in reward units.
-  torch::Tensor value(const torch::Tensor& states);
+  // Samples with the agent's generator; raw_value is in normalised units.
+  Decision act(const torch::Tensor& observations, const torch::Tensor& states) override;
+  torch::Tensor value(const torch::Tensor& states) override;
   torch::Tensor denormalize(const torch::Tensor& raw_values) const;
   // log π of the stored pre-squash samples under the current actor, [B, L].
   torch::Tensor log_prob(const torch::Tensor& observations, const torch::Tensor& pre_squash);
@@ -89,11 +78,14 @@ class Mappo {
   // stats (actor_loss, critic_loss, entropy, approx_kl, clip_fraction) right after it, e.g. to
   // stop on a non-finite loss. Returns the means over all steps, plus "ratio_error_first": max
   // |ratio − 1| over the first minibatch of the first epoch (0 up to float rounding).
-  UpdateStats update(PpoBatch batch, const std::function<void(const UpdateStats&)>& after_step);
+  UpdateStats update(PpoBatch batch, const StepObserver& after_step);
+  // GAE(λ) over the rollout (values denormalised), then update() on it as one batch.
+  UpdateStats update(const RolloutBuffer& rollout, const torch::Tensor& last_values,
+                     const StepObserver& after_step) override;
 
-  void save(torch::serialize::OutputArchive& archive);
-  void load(torch::serialize::InputArchive& archive);
-  MultiAgentActor actor() { return actor_; }
+  void save(torch::serialize::OutputArchive& archive) override;
+  void load(torch::serialize::InputArchive& archive) override;
+  MultiAgentActor actor() override { return actor_; }
 
  private:
   TrainConfig config_;
@@ -105,22 +97,5 @@ class Mappo {
   ValueNormalizer value_norm_;
   std::unique_ptr<torch::optim::Adam> optimizer_;
 };
-
-// The training loop's entry points; trainer.cpp's train_new_run/resume_run dispatch here for
-// Algorithm::kMappo after applying the option overrides and validating the config. `stop` is
-// the flag the SIGINT/SIGTERM handlers set.
-//
-// Same run directory as the off-policy trainer: config.toml, metrics.csv (same header; alpha
-// and q_mean empty, actor_loss = policy loss, critic_loss = value loss, entropy = pre-squash
-// Gaussian entropy, each the mean of the most recent update cycle, empty before the first;
-// updates = gradient steps), checkpoint.pt and policy.pt. Checkpoints are written after the
-// episode that completes each checkpoint_every episodes (inside a rollout: the partial rollout is
-// saved with them) and at the end, so resume is exact at those boundaries with num_envs = 1.
-// A copy that was mid-episode at the checkpoint (a signal, or num_envs > 1) restarts its episode
-// on resume; its last stored decision is then cut there, bootstrapped with V(state it was in).
-TrainSummary train_mappo_new_run(const RunConfig& run, const std::filesystem::path& run_dir,
-                                 bool force_plain_progress, const std::atomic<bool>& stop);
-TrainSummary resume_mappo_run(const RunConfig& run, const std::filesystem::path& run_dir,
-                              bool force_plain_progress, const std::atomic<bool>& stop);
 
 }  // namespace auvtrack::rl

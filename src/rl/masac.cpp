@@ -13,26 +13,25 @@ Masac::Masac(const TrainConfig& config, int num_agents, int observation_size, in
       num_agents_(num_agents),
       reward_heads_(reward_heads),
       generator_(at::detail::createCPUGenerator(seed)),
-      actor_(make_actor(config, num_agents, observation_size, true)),
+      actor_(make_actor(config, num_agents, observation_size, ActorHead::kSquashedGaussian)),
       q1_(make_critic(config, num_agents, observation_size, reward_heads)),
       q2_(make_critic(config, num_agents, observation_size, reward_heads)),
       q1_target_(make_critic(config, num_agents, observation_size, reward_heads)),
       q2_target_(make_critic(config, num_agents, observation_size, reward_heads)),
-      actor_mirror_(make_actor(config, num_agents, observation_size, true)),
+      actor_mirror_(make_actor(config, num_agents, observation_size, ActorHead::kSquashedGaussian)),
       q1_mirror_(make_critic(config, num_agents, observation_size, reward_heads)),
       q2_mirror_(make_critic(config, num_agents, observation_size, reward_heads)) {
   // Every network's parameters packed into one buffer per role (networks.h): the optimiser
   // steps, the Polyak update and the mirror refreshes are one tensor operation each.
-  actor_params_ =
-      std::make_unique<PackedParameters>(std::vector<torch::nn::Module*>{actor_.get()}, true);
-  critic_params_ = std::make_unique<PackedParameters>(
-      std::vector<torch::nn::Module*>{q1_.get(), q2_.get()}, true);
-  critic_target_params_ = std::make_unique<PackedParameters>(
-      std::vector<torch::nn::Module*>{q1_target_.get(), q2_target_.get()}, false);
-  critic_mirror_params_ = std::make_unique<PackedParameters>(
-      std::vector<torch::nn::Module*>{q1_mirror_.get(), q2_mirror_.get()}, false);
-  actor_mirror_params_ = std::make_unique<PackedParameters>(
-      std::vector<torch::nn::Module*>{actor_mirror_.get()}, false);
+  using Modules = std::vector<torch::nn::Module*>;
+  using enum PackedParameters::Gradients;
+  actor_params_ = std::make_unique<PackedParameters>(Modules{actor_.get()}, kTrainable);
+  critic_params_ = std::make_unique<PackedParameters>(Modules{q1_.get(), q2_.get()}, kTrainable);
+  critic_target_params_ =
+      std::make_unique<PackedParameters>(Modules{q1_target_.get(), q2_target_.get()}, kFrozen);
+  critic_mirror_params_ =
+      std::make_unique<PackedParameters>(Modules{q1_mirror_.get(), q2_mirror_.get()}, kFrozen);
+  actor_mirror_params_ = std::make_unique<PackedParameters>(Modules{actor_mirror_.get()}, kFrozen);
   // Line 2 of Algorithm 1: targets start equal to the critics.
   hard_update(*critic_target_params_, *critic_params_);
   refresh_mirrors();
@@ -50,9 +49,9 @@ Masac::Masac(const TrainConfig& config, int num_agents, int observation_size, in
   }
 }
 
-torch::Tensor Masac::act(const torch::Tensor& observations, bool explore) {
+torch::Tensor Masac::act(const torch::Tensor& observations, Acting mode) {
   torch::NoGradGuard no_grad;
-  if (!explore) return actor_->mean_action(observations);
+  if (mode == Acting::kDeterministic) return actor_->mean_action(observations);
   const torch::Tensor noise = torch::randn({observations.size(0), num_agents_, 1}, generator_);
   return actor_->sample(observations, noise).action;
 }

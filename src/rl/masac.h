@@ -1,4 +1,4 @@
-// Multi-agent soft actor-critic (Algorithm 1, NOTES §7): decentralised squashed-Gaussian
+// Multi-agent soft actor-critic (Algorithm 1): decentralised squashed-Gaussian
 // actors, centralised twin critics on the joint observation and joint action, target
 // critics with Polyak averaging, and automatic entropy tuning per agent.
 #pragma once
@@ -17,7 +17,7 @@ class Masac final : public OffPolicyAgent {
   Masac(const TrainConfig& config, int num_agents, int observation_size, int reward_heads,
         std::uint64_t seed);
 
-  torch::Tensor act(const torch::Tensor& observations, bool explore) override;
+  torch::Tensor act(const torch::Tensor& observations, Acting mode) override;
   UpdateStats update(const ReplayBatch& batch) override;
   void save(torch::serialize::OutputArchive& archive) override;
   void load(torch::serialize::InputArchive& archive) override;

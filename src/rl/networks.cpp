@@ -33,24 +33,26 @@ torch::Tensor squashed_gaussian_log_prob(const torch::Tensor& z, const torch::Te
   return (gaussian - log_det).sum(-1);
 }
 
-MultiAgentActorImpl::MultiAgentActorImpl(int num_agents, int observation_size, int action_size,
-                                         const std::vector<int>& hidden_sizes, bool shared,
-                                         bool stochastic, bool agent_index)
-    : num_agents_(num_agents),
-      observation_size_(observation_size),
-      action_size_(action_size),
-      shared_(shared),
-      stochastic_(stochastic),
-      agent_index_(shared && agent_index) {
-  const int outputs = stochastic ? 2 * action_size : action_size;
-  agent_one_hot_ = register_buffer("agent_one_hot", torch::eye(num_agents));
-  if (shared) {
-    const int inputs = observation_size + (agent_index_ ? num_agents : 0);
-    networks_.push_back(register_module("shared", Mlp(inputs, hidden_sizes, outputs)));
+ActorHead actor_head_of(Algorithm algorithm) {
+  return algorithm == Algorithm::kMaddpg ? ActorHead::kDeterministic : ActorHead::kSquashedGaussian;
+}
+
+MultiAgentActorImpl::MultiAgentActorImpl(const ActorShape& shape)
+    : num_agents_(shape.num_agents),
+      observation_size_(shape.observation_size),
+      action_size_(shape.action_size),
+      shared_(shape.shared),
+      stochastic_(shape.head == ActorHead::kSquashedGaussian),
+      agent_index_(shape.shared && shape.agent_index) {
+  const int outputs = stochastic_ ? 2 * action_size_ : action_size_;
+  agent_one_hot_ = register_buffer("agent_one_hot", torch::eye(num_agents_));
+  if (shared_) {
+    const int inputs = observation_size_ + (agent_index_ ? num_agents_ : 0);
+    networks_.push_back(register_module("shared", Mlp(inputs, shape.hidden_sizes, outputs)));
   } else {
-    for (int i = 0; i < num_agents; ++i) {
+    for (int i = 0; i < num_agents_; ++i) {
       networks_.push_back(register_module("agent" + std::to_string(i),
-                                          Mlp(observation_size, hidden_sizes, outputs)));
+                                          Mlp(observation_size_, shape.hidden_sizes, outputs)));
     }
   }
 }
@@ -133,9 +135,14 @@ torch::Tensor CentralCriticImpl::evaluate(const torch::Tensor& joint_input) {
 }
 
 MultiAgentActor make_actor(const TrainConfig& config, int num_agents, int observation_size,
-                           bool stochastic) {
-  return MultiAgentActor(num_agents, observation_size, 1, config.hidden_sizes, config.shared_actor,
-                         stochastic, config.actor_agent_index);
+                           ActorHead head) {
+  return MultiAgentActor(ActorShape{.num_agents = num_agents,
+                                    .observation_size = observation_size,
+                                    .action_size = 1,
+                                    .hidden_sizes = config.hidden_sizes,
+                                    .head = head,
+                                    .shared = config.shared_actor,
+                                    .agent_index = config.actor_agent_index});
 }
 
 CentralCritic make_critic(const TrainConfig& config, int num_agents, int observation_size,
@@ -160,7 +167,9 @@ void hard_update(torch::nn::Module& target, const torch::nn::Module& source) {
   for (std::size_t k = 0; k < target_params.size(); ++k) target_params[k].copy_(source_params[k]);
 }
 
-PackedParameters::PackedParameters(const std::vector<torch::nn::Module*>& modules, bool trainable) {
+PackedParameters::PackedParameters(const std::vector<torch::nn::Module*>& modules,
+                                   Gradients gradient_mode) {
+  const bool trainable = gradient_mode == Gradients::kTrainable;
   std::vector<torch::Tensor> parameters;
   for (torch::nn::Module* m : modules) {
     for (torch::Tensor& p : m->parameters()) parameters.push_back(p);

@@ -28,14 +28,28 @@ TORCH_MODULE(Mlp);
 torch::Tensor squashed_gaussian_log_prob(const torch::Tensor& z, const torch::Tensor& mean,
                                          const torch::Tensor& log_std);
 
+// What an actor outputs: squashed-Gaussian heads, mean and log-std (MASAC, MAPPO), or a
+// deterministic action (MADDPG).
+enum class ActorHead { kSquashedGaussian, kDeterministic };
+// The head each algorithm's actor has (policy.pt holds that actor).
+ActorHead actor_head_of(Algorithm algorithm);
+
+struct ActorShape {
+  int num_agents = 1;
+  int observation_size = 1;
+  int action_size = 1;
+  std::vector<int> hidden_sizes;
+  ActorHead head = ActorHead::kSquashedGaussian;
+  // One network for all agents, with a one-hot agent index appended to its input when
+  // agent_index (without it the agents are told apart by their observations alone).
+  bool shared = false;
+  bool agent_index = true;
+};
+
 // The per-agent policies of L agents. Observations are [B, L, obs]; outputs [B, L, ...].
 class MultiAgentActorImpl : public torch::nn::Module {
  public:
-  // shared = one network for all agents, with a one-hot agent index appended to its input
-  // when agent_index (without it the agents are told apart by their observations alone).
-  MultiAgentActorImpl(int num_agents, int observation_size, int action_size,
-                      const std::vector<int>& hidden_sizes, bool shared, bool stochastic,
-                      bool agent_index = true);
+  explicit MultiAgentActorImpl(const ActorShape& shape);
 
   // Raw network heads: mean (and log-std if stochastic), each [B, L, action].
   std::pair<torch::Tensor, torch::Tensor> heads(const torch::Tensor& observations);
@@ -97,9 +111,8 @@ class CentralCriticImpl : public torch::nn::Module {
 TORCH_MODULE(CentralCritic);
 
 // The networks of a training config, for agents with one action each (the yaw rate).
-// stochastic: squashed-Gaussian heads (MASAC, MAPPO), else deterministic (MADDPG).
 MultiAgentActor make_actor(const TrainConfig& config, int num_agents, int observation_size,
-                           bool stochastic);
+                           ActorHead head);
 CentralCritic make_critic(const TrainConfig& config, int num_agents, int observation_size,
                           int reward_heads);
 
@@ -112,11 +125,13 @@ CentralCritic make_critic(const TrainConfig& config, int num_agents, int observa
 // Keep the modules alive as long as this (it holds no reference to them).
 class PackedParameters {
  public:
+  // Whether the packed parameters learn: kFrozen for targets and mirrors, which take no
+  // gradients (the parameters stop requiring grad).
+  enum class Gradients { kTrainable, kFrozen };
   // Packs the parameters of `modules` in order (Module::parameters() of each).
-  // trainable = false: no gradients (targets and mirrors); the parameters stop requiring grad.
-  PackedParameters(const std::vector<torch::nn::Module*>& modules, bool trainable);
+  PackedParameters(const std::vector<torch::nn::Module*>& modules, Gradients gradients);
 
-  // The packed values, a leaf tensor; when trainable it requires grad and its grad() is the
+  // The packed values, a leaf tensor; when kTrainable it requires grad and its grad() is the
   // packed gradient: give it (alone) to the optimiser.
   const torch::Tensor& values() const { return values_; }
   // Zeroes the packed gradient in place. Use this, never Optimizer::zero_grad(), which would

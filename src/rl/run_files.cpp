@@ -40,6 +40,23 @@ CheckpointHeader policy_header(const RunConfig& run, const TrackingEnv& env) {
   return h;
 }
 
+RunProgress read_run_progress(const std::filesystem::path& run_dir) {
+  const std::filesystem::path path = run_dir / kCheckpointFile;
+  torch::serialize::InputArchive archive;
+  load_archive(archive, path);
+  read_header(archive, path);
+  const auto read = [&](const char* key) {
+    torch::Tensor t;
+    if (!archive.try_read(key, t) || t.numel() != 1) {
+      throw std::runtime_error(fmt::format("checkpoint '{}' has no '{}': not a training checkpoint",
+                                           path.string(), key));
+    }
+    return t.item<std::int64_t>();
+  };
+  return {read("trainer/env_steps"), static_cast<int>(read("trainer/episodes")),
+          read("trainer/updates")};
+}
+
 void save_env_seeds(torch::serialize::OutputArchive& archive, const VectorEnv& venv) {
   const VectorEnv::SeedState seeds = venv.seed_state();
   std::vector<std::int64_t> flat;

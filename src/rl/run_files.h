@@ -25,6 +25,16 @@ RunConfig read_run_config(const std::filesystem::path& run_dir);
 CheckpointHeader training_header(const RunConfig& run, const TrackingEnv& env);
 CheckpointHeader policy_header(const RunConfig& run, const TrackingEnv& env);
 
+// How far the run in `run_dir` has trained: its checkpoint's counters (the env decisions
+// trained, which a stop between episodes puts past the last metrics.csv row). Throws
+// std::runtime_error naming checkpoint.pt when it is missing or damaged.
+struct RunProgress {
+  std::int64_t env_steps = 0;
+  int episodes = 0;
+  std::int64_t updates = 0;
+};
+RunProgress read_run_progress(const std::filesystem::path& run_dir);
+
 // The env copies' seed streams in a training checkpoint ("trainer/seed_streams",
 // "trainer/episode_seeds"); restore_env_seeds throws std::runtime_error when the checkpoint
 // was written for another num_envs, then puts every copy at the start of its episode.

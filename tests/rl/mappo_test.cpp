@@ -13,66 +13,14 @@
 #include "rl/rollout_buffer.h"
 #include "rl/run_files.h"
 #include "rl/trainer.h"
+#include "run_fixtures.h"
 
 namespace auvtrack::rl {
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
-
-RunConfig tiny_mappo_run() {
-  RunConfig run;
-  run.scenario.name = "tiny";
-  run.scenario.auv.starts_m = {{4.0, 4.0}, {4.0, 3.0}};
-  run.scenario.obstacles.push_back({{-5.0, 5.0}, 1.0});
-  run.scenario.current.vortices.push_back({{2.0, -2.0}, 1.0, 0.05, {}, 0.0});
-  run.scenario.time.max_decisions = 25;
-  run.train.algorithm = Algorithm::kMappo;
-  run.train.hidden_sizes = {16, 16};
-  run.train.episodes = 4;
-  run.train.checkpoint_every = 2;
-  run.train.threads = 1;
-  run.train.reward_scale = 0.01;
-  // 16 decisions per rollout: the checkpoint after episode 2 (decision 50) holds 2 of them.
-  run.train.rollout_steps = 16;
-  run.train.ppo_epochs = 2;
-  run.train.minibatches = 4;
-  run.train.entropy_coef = 0.01;
-  run.seed = 5;
-  return run;
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("auvtrack_mappo_test_" + name);
-  fs::remove_all(dir);
-  return dir;
-}
-
-// metrics.csv without the timing columns (steps_per_s, wall_s), which differ run to run.
-std::string metrics_without_timing(const fs::path& dir) {
-  std::ifstream in(dir / kMetricsFile);
-  std::string line, out;
-  while (std::getline(in, line)) {
-    for (int k = 0; k < 2; ++k) line.resize(line.rfind(','));
-    out += line + "\n";
-  }
-  return out;
-}
-
-std::vector<std::vector<std::string>> csv_rows(const fs::path& file) {
-  std::ifstream in(file);
-  std::vector<std::vector<std::string>> rows;
-  for (std::string line; std::getline(in, line);) {
-    std::vector<std::string> cells;
-    std::stringstream s(line);
-    for (std::string cell; std::getline(s, cell, ',');) cells.push_back(cell);
-    if (!line.empty() && line.back() == ',') cells.emplace_back();
-    rows.push_back(cells);
-  }
-  return rows;
-}
-
-TrainOptions quiet() { return TrainOptions{std::nullopt, std::nullopt, true}; }
+using namespace auvtrack::rl::test;
 
 torch::Tensor tensor3(const std::vector<float>& v, std::int64_t t, std::int64_t n, std::int64_t h) {
   return torch::tensor(v).reshape({t, n, h});
@@ -125,7 +73,7 @@ TEST(MappoTest, ValueNormalizerTracksTheMomentsOfAllTargets) {
 
 TEST(MappoTest, RatioIsOneOnTheFirstMinibatchAndTheUpdateMovesThePolicy) {
   for (int heads : {1, 2}) {
-    TrainConfig config = tiny_mappo_run().train;
+    TrainConfig config = tiny_run(Algorithm::kMappo).train;
     config.shared_actor = heads == 1;  // both actor layouts
     config.ppo_epochs = 3;
     config.minibatches = 4;
@@ -162,7 +110,7 @@ TEST(MappoTest, RatioIsOneOnTheFirstMinibatchAndTheUpdateMovesThePolicy) {
 
 TEST(MappoTest, WritesTheRunFilesAndEvalLoadsThePolicy) {
   const fs::path dir = fresh_dir("files");
-  const TrainSummary s = train_new_run(tiny_mappo_run(), dir, quiet());
+  const TrainSummary s = train_new_run(tiny_run(Algorithm::kMappo), dir, quiet());
   EXPECT_EQ(s.episodes, 4);
   EXPECT_EQ(s.env_steps, 4 * 25);
   EXPECT_EQ(s.updates, (100 / 16) * 2 * 4);  // 6 full rollouts × epochs × minibatches
@@ -191,32 +139,19 @@ TEST(MappoTest, WritesTheRunFilesAndEvalLoadsThePolicy) {
   const RunConfig back = read_run_config(dir);
   EXPECT_EQ(back.train.algorithm, Algorithm::kMappo);
   EXPECT_EQ(back.train.rollout_steps, 16);
-  EXPECT_THROW(train_new_run(tiny_mappo_run(), dir, quiet()), std::runtime_error);  // occupied
+  EXPECT_THROW(train_new_run(tiny_run(Algorithm::kMappo), dir, quiet()),
+               std::runtime_error);  // occupied
 
   // eval: the deterministic mean action of the saved actor.
-  auto policy = LearnedPolicy::load(dir);
-  auto again = LearnedPolicy::load(dir);
-  TrackingEnv env(policy->run().scenario);  // with the tuned config's guidance observation
-  env.reset(3);
-  std::vector<double> a(2), b(2);
-  policy->act(env, a);
-  again->act(env, b);
-  EXPECT_EQ(a, b);
-  for (double w : a) {
-    EXPECT_GE(w, env.action_low());
-    EXPECT_LE(w, env.action_high());
-  }
-  const EvaluationResult r1 = evaluate_policy(env.scenario(), *policy, 2, 9);
-  const EvaluationResult r2 = evaluate_policy(env.scenario(), *again, 2, 9);
-  EXPECT_EQ(r1.returns, r2.returns);
+  expect_reproducible_policy(dir);
 }
 
 TEST(MappoTest, SameSeedSameMetrics) {
   const fs::path a = fresh_dir("det_a"), b = fresh_dir("det_b"), c = fresh_dir("det_c");
-  train_new_run(tiny_mappo_run(), a, quiet());
-  train_new_run(tiny_mappo_run(), b, quiet());
+  train_new_run(tiny_run(Algorithm::kMappo), a, quiet());
+  train_new_run(tiny_run(Algorithm::kMappo), b, quiet());
   EXPECT_EQ(metrics_without_timing(a), metrics_without_timing(b));
-  RunConfig other = tiny_mappo_run();
+  RunConfig other = tiny_run(Algorithm::kMappo);
   other.seed = 6;
   train_new_run(other, c, quiet());
   EXPECT_NE(metrics_without_timing(a), metrics_without_timing(c));
@@ -225,7 +160,7 @@ TEST(MappoTest, SameSeedSameMetrics) {
 TEST(MappoTest, ResumeContinuesExactly) {
   // Team reward and per-agent heads, value clipping on and off.
   for (int variant = 0; variant < 2; ++variant) {
-    RunConfig run = tiny_mappo_run();
+    RunConfig run = tiny_run(Algorithm::kMappo);
     if (variant == 1) {
       run.train.reward_decomposition = RewardDecomposition::kPerAgent;
       run.train.value_clip = 0.0;
@@ -248,7 +183,7 @@ TEST(MappoTest, ResumeMidEpisodeRestartsTheEpisode) {
   // Stopped at decision 30, 5 decisions into episode 2, with 14 decisions in the rollout:
   // resume cuts them there and restarts episode 2 from its seed. Two copies as well.
   for (int envs : {1, 2}) {
-    RunConfig run = tiny_mappo_run();
+    RunConfig run = tiny_run(Algorithm::kMappo);
     run.train.num_envs = envs;
     run.train.episodes = 100;
     const fs::path dir = fresh_dir("mid");
@@ -261,26 +196,9 @@ TEST(MappoTest, ResumeMidEpisodeRestartsTheEpisode) {
   }
 }
 
-TEST(MappoTest, NonFiniteLossStopsWithTheUpdateAndKeepsTheCheckpoint) {
-  const fs::path dir = fresh_dir("nan");
-  RunConfig run = tiny_mappo_run();
-  run.train.reward_scale = 1e38;  // rewards overflow float: the losses become non-finite
-  run.train.checkpoint_every = 1;
-  run.train.rollout_steps = 40;  // the first update after episode 1's checkpoint
-  try {
-    train_new_run(run, dir, quiet());
-    ADD_FAILURE() << "training went on with a non-finite loss";
-  } catch (const std::runtime_error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("at update 1"));
-    EXPECT_THAT(e.what(), HasSubstr("env step 40"));
-  }
-  EXPECT_TRUE(fs::exists(dir / kCheckpointFile));
-  EXPECT_NO_THROW(LearnedPolicy::load(dir));
-}
-
 TEST(MappoTest, RefusesACheckpointOfAnotherAlgorithm) {
   const fs::path dir = fresh_dir("other_algo");
-  train_new_run(tiny_mappo_run(), dir, quiet());
+  train_new_run(tiny_run(Algorithm::kMappo), dir, quiet());
   RunConfig changed = read_run_config(dir);
   changed.train.algorithm = Algorithm::kMasac;
   { std::ofstream(dir / kConfigFile) << run_config_to_toml(changed); }

@@ -60,7 +60,11 @@ TEST(SquashedGaussianTest, GradientMatchesFiniteDifferences) {
 TEST(ActorTest, SampleShapesRangeAndSharedIndex) {
   torch::manual_seed(1);
   for (bool shared : {true, false}) {
-    MultiAgentActor actor(3, 5, 1, std::vector<int>{16, 16}, shared, true);
+    MultiAgentActor actor(ActorShape{.num_agents = 3,
+                                     .observation_size = 5,
+                                     .hidden_sizes = {16, 16},
+                                     .head = ActorHead::kSquashedGaussian,
+                                     .shared = shared});
     const torch::Tensor obs = torch::zeros({4, 3, 5});  // identical observations
     const auto s = actor->sample(obs, torch::randn({4, 3, 1}));
     EXPECT_EQ(s.action.sizes(), (std::vector<int64_t>{4, 3, 1}));
@@ -74,7 +78,12 @@ TEST(ActorTest, SampleShapesRangeAndSharedIndex) {
 
 TEST(ActorTest, SharedActorWithoutIndexIsOnePolicyForAllAgents) {
   torch::manual_seed(2);
-  MultiAgentActor actor(3, 5, 1, std::vector<int>{16, 16}, true, true, false);
+  MultiAgentActor actor(ActorShape{.num_agents = 3,
+                                   .observation_size = 5,
+                                   .hidden_sizes = {16, 16},
+                                   .head = ActorHead::kSquashedGaussian,
+                                   .shared = true,
+                                   .agent_index = false});
   EXPECT_EQ(parameter_count(*actor), (5 * 16 + 16) + (16 * 16 + 16) + (16 * 2 + 2));
   const torch::Tensor obs = torch::randn({4, 3, 5});
   const torch::Tensor m = actor->mean_action(obs);
@@ -155,7 +164,8 @@ struct PackedPair {
     packed = Mlp(4, std::vector<int>{6}, 3);
     tail = Mlp(3, std::vector<int>{}, 1);
     params = std::make_unique<PackedParameters>(
-        std::vector<torch::nn::Module*>{packed.get(), tail.get()}, true);
+        std::vector<torch::nn::Module*>{packed.get(), tail.get()},
+        PackedParameters::Gradients::kTrainable);
   }
 };
 
@@ -224,8 +234,8 @@ TEST(PackedParametersTest, PolyakAndCopyMatchTheModuleVersions) {
   Mlp source(3, std::vector<int>{4}, 2), target(3, std::vector<int>{4}, 2);
   Mlp loose_target(3, std::vector<int>{4}, 2);
   hard_update(*loose_target, *target);
-  const PackedParameters source_params({source.get()}, true);
-  const PackedParameters target_params({target.get()}, false);
+  const PackedParameters source_params({source.get()}, PackedParameters::Gradients::kTrainable);
+  const PackedParameters target_params({target.get()}, PackedParameters::Gradients::kFrozen);
   EXPECT_FALSE(target->parameters()[0].requires_grad());
   EXPECT_TRUE(source->parameters()[0].requires_grad());
   polyak_update(target_params, source_params, 0.25);

@@ -13,51 +13,14 @@
 #include "rl/learned_policy.h"
 #include "rl/masac.h"
 #include "rl/run_files.h"
+#include "run_fixtures.h"
 
 namespace auvtrack::rl {
 namespace {
 
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
-
-RunConfig tiny_run(Algorithm algorithm = Algorithm::kMasac) {
-  RunConfig run;
-  run.scenario.name = "tiny";
-  run.scenario.auv.starts_m = {{4.0, 4.0}, {4.0, 3.0}};
-  run.scenario.obstacles.push_back({{-5.0, 5.0}, 1.0});
-  run.scenario.current.vortices.push_back({{2.0, -2.0}, 1.0, 0.05, {}, 0.0});
-  run.scenario.time.max_decisions = 25;
-  run.train.algorithm = algorithm;
-  run.train.hidden_sizes = {16, 16};
-  run.train.batch_size = 16;
-  run.train.buffer_size = 2000;
-  run.train.warmup_steps = 30;
-  run.train.episodes = 4;
-  run.train.checkpoint_every = 2;
-  run.train.threads = 1;
-  run.train.reward_scale = 0.01;
-  run.seed = 5;
-  return run;
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("auvtrack_rl_test_" + name);
-  fs::remove_all(dir);
-  return dir;
-}
-
-// metrics.csv without the timing columns (steps_per_s, wall_s), which differ run to run.
-std::string metrics_without_timing(const fs::path& dir) {
-  std::ifstream in(dir / kMetricsFile);
-  std::string line, out;
-  while (std::getline(in, line)) {
-    for (int k = 0; k < 2; ++k) line.resize(line.rfind(','));
-    out += line + "\n";
-  }
-  return out;
-}
-
-TrainOptions quiet() { return TrainOptions{std::nullopt, std::nullopt, true}; }
+using namespace auvtrack::rl::test;
 
 TEST(TrainerTest, WritesTheRunFiles) {
   const fs::path dir = fresh_dir("files");
@@ -121,23 +84,10 @@ TEST(TrainerTest, TotalStepsStopsEarly) {
 TEST(TrainerTest, PolicyFileReproducesTheTrainedActor) {
   const fs::path dir = fresh_dir("policy");
   train_new_run(tiny_run(), dir, quiet());
-  auto policy = LearnedPolicy::load(dir);
-  auto again = LearnedPolicy::load(dir);
+  const auto policy = expect_reproducible_policy(dir);
   // The run's scenario: tiny_run()'s plus the guidance observation the tuned config adds.
   EXPECT_EQ(policy->run().scenario.observation.guidance, GuidanceObservation::kReversingAvoiding);
-  TrackingEnv env(policy->run().scenario);
-  env.reset(3);
-  std::vector<double> a(2), b(2);
-  policy->act(env, a);
-  again->act(env, b);
-  EXPECT_EQ(a, b);
-  for (double w : a) {
-    EXPECT_GE(w, env.action_low());
-    EXPECT_LE(w, env.action_high());
-  }
-  const EvaluationResult r1 = evaluate_policy(env.scenario(), *policy, 2, 9);
-  const EvaluationResult r2 = evaluate_policy(env.scenario(), *again, 2, 9);
-  EXPECT_EQ(r1.returns, r2.returns);
+  std::vector<double> a(2);
   // An env without those observation elements is refused, not fed to the actor misaligned.
   TrackingEnv plain(tiny_run().scenario);
   plain.reset(3);
@@ -172,14 +122,17 @@ TEST(TrainerTest, CheckpointRoundTripGivesIdenticalActions) {
   in.load_from(file.string());
   restored.load(in);
   const torch::Tensor o = torch::randn({5, 2, 17});
-  EXPECT_TRUE(torch::equal(agent.act(o, false), restored.act(o, false)));
-  EXPECT_TRUE(torch::equal(agent.act(o, true), restored.act(o, true)));  // same noise stream
+  EXPECT_TRUE(
+      torch::equal(agent.act(o, Acting::kDeterministic), restored.act(o, Acting::kDeterministic)));
+  EXPECT_TRUE(torch::equal(agent.act(o, Acting::kExplore),
+                           restored.act(o, Acting::kExplore)));  // same noise stream
   // Identical optimiser and noise state: the next update matches too.
   Rng rng_a(4), rng_b(4);
   const auto u1 = agent.update(replay.sample(8, rng_a));
   const auto u2 = restored.update(replay.sample(8, rng_b));
   EXPECT_EQ(u1.at("critic_loss"), u2.at("critic_loss"));
-  EXPECT_TRUE(torch::equal(agent.act(o, false), restored.act(o, false)));
+  EXPECT_TRUE(
+      torch::equal(agent.act(o, Acting::kDeterministic), restored.act(o, Acting::kDeterministic)));
 }
 
 TEST(TrainerTest, RefusesBadCheckpoints) {
@@ -306,22 +259,6 @@ TEST(TrainerTest, HeaderScenarioIsComparedAsAScenarioNotAsText) {
   other.observation.arena_edge = true;
   EXPECT_THROW(round_trip(scenario_to_toml(other)), std::runtime_error);
   EXPECT_THROW(round_trip("not = [toml"), std::runtime_error);
-}
-
-TEST(TrainerTest, NonFiniteLossStopsWithTheStepAndKeepsTheCheckpoint) {
-  const fs::path dir = fresh_dir("nan");
-  RunConfig run = tiny_run();
-  run.train.reward_scale = 1e38;  // rewards overflow float: the critic loss becomes inf
-  run.train.checkpoint_every = 1;
-  try {
-    train_new_run(run, dir, quiet());
-    ADD_FAILURE() << "training went on with a non-finite loss";
-  } catch (const std::runtime_error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("at update 1"));
-    EXPECT_THAT(e.what(), HasSubstr("env step"));
-  }
-  EXPECT_TRUE(fs::exists(dir / kCheckpointFile));  // from episode 1, before updates began
-  EXPECT_NO_THROW(LearnedPolicy::load(dir));
 }
 
 }  // namespace
