@@ -33,6 +33,8 @@ constexpr std::size_t kEndSize = 22;
 constexpr std::size_t kZip64LocatorSize = 20;
 constexpr std::size_t kZip64EndSize = 56;
 constexpr std::uint16_t kZip64ExtraId = 0x0001;
+constexpr std::uint16_t kStored = 0;
+constexpr std::uint16_t kDeflated = 8;
 constexpr std::uint64_t kMaxEntries = 1u << 20;  // far above any archive auvtrack writes
 
 std::runtime_error broken(const std::string& what) { return std::runtime_error(what); }
@@ -184,8 +186,8 @@ void verify_entry(const Reader& r, const Directory& d, const Entry& e) {
   const auto where = [&](const char* what) {
     return broken(fmt::format("entry '{}' {}", e.name, what));
   };
-  if (e.method != 0) throw where("is compressed (LibTorch archives store every entry as is)");
-  if (e.compressed_size != e.size) throw where("has inconsistent sizes");
+  if (e.method != kStored && e.method != kDeflated) throw where("has an unknown compression");
+  if (e.method == kStored && e.compressed_size != e.size) throw where("has inconsistent sizes");
   const auto local = r.bytes(e.local_offset, kLocalHeaderSize, "local header");
   if (little_endian(local.data(), 4) != kLocalHeaderSignature) throw where("has no local header");
   const auto name_length = little_endian(local.data() + 26, 2);
@@ -195,9 +197,12 @@ void verify_entry(const Reader& r, const Directory& d, const Entry& e) {
     throw where("has another name in its local header");
   }
   const std::uint64_t data = e.local_offset + kLocalHeaderSize + name_length + extra_length;
-  if (data > d.offset || e.size > d.offset - data) {
+  if (data > d.offset || e.compressed_size > d.offset - data) {
     throw where("has data that overlaps the central directory or runs past the end");
   }
+  // Deflated entries (LibTorch compresses some TorchScript source files, never tensors or the
+  // pickled values) would need an inflater to check; their bounds are checked above.
+  if (e.method == kDeflated) return;
   std::uint32_t crc = 0;
   constexpr std::uint64_t kChunk = 1 << 20;
   for (std::uint64_t done = 0; done < e.size; done += kChunk) {
@@ -227,7 +232,7 @@ void verify_zip_archive(const ByteReader& read, std::uint64_t total_size) {
             [](const Entry* a, const Entry* b) { return a->local_offset < b->local_offset; });
   for (std::size_t k = 0; k + 1 < by_offset.size(); ++k) {
     const Entry& e = *by_offset[k];
-    if (e.size > by_offset[k + 1]->local_offset - e.local_offset) {
+    if (e.compressed_size > by_offset[k + 1]->local_offset - e.local_offset) {
       throw broken(fmt::format("entry '{}' overlaps entry '{}'", e.name, by_offset[k + 1]->name));
     }
   }

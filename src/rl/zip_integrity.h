@@ -1,8 +1,11 @@
 // Integrity check of the zip container LibTorch writes its archives in (checkpoint.pt,
 // policy.pt), done before LibTorch parses any of it: LibTorch's reader skips the CRC-32 that
 // every zip entry carries, so a flipped byte inside a tensor would load silently, and its
-// parser is not made for arbitrary bytes. The check reads the central directory, every local
-// header, and the CRC-32 of every entry's data; any inconsistency is refused.
+// parser is not made for arbitrary bytes. The check reads the central directory and every
+// local header, checks that every entry lies inside the file without overlapping another, and
+// the CRC-32 of every stored entry (all tensors and pickled values; the few deflated
+// TorchScript source entries are bounds-checked only: checking them needs an inflater). Any
+// inconsistency is refused.
 #pragma once
 
 #include <cstddef>
@@ -21,7 +24,8 @@ using ByteReader = std::function<bool(std::uint64_t offset, std::size_t size, st
 
 // Throws std::runtime_error saying what is wrong ("entry 'x/data/3' fails its CRC-32 check",
 // "truncated: no zip end record", ...) unless the `total_size` bytes behind `read` are a
-// complete zip archive of stored (uncompressed) entries whose data all match their CRC-32.
+// complete zip archive whose entries are consistent and whose stored entries match their
+// CRC-32.
 // The message does not name the file: callers prefix it.
 void verify_zip_archive(const ByteReader& read, std::uint64_t total_size);
 void verify_zip_archive(std::span<const std::uint8_t> bytes);
