@@ -3,9 +3,10 @@
 // damaged file is refused with a clear message instead of crashing.
 //
 // Integrity: LibTorch writes a zip archive whose every entry carries a CRC-32, but its reader
-// never checks them. load_archive and read_checkpoint_header verify the container and every
-// CRC-32 (zip_integrity.h) before LibTorch parses a byte, so a damaged file is refused naming
-// it. Files of any auvtrack version carry these CRCs: intact older files are still accepted.
+// never checks them. load_archive and read_checkpoint_header verify the container and the
+// CRC-32 of every stored entry, i.e. all tensors and values (zip_integrity.h), before LibTorch
+// parses a byte, so a damaged file is refused naming it. Files of any auvtrack version carry
+// these CRCs: intact older files are still accepted, without a format change.
 #pragma once
 
 #include <torch/torch.h>
