@@ -3,15 +3,13 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <signal.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
-
-extern char** environ;
 
 namespace auvtrack {
 
@@ -26,22 +24,60 @@ int decode_status(int status) {
 ChildProcess ChildProcess::start(const std::vector<std::string>& argv,
                                  const std::filesystem::path& log_file) {
   if (argv.empty()) throw std::invalid_argument("ChildProcess: empty command");
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_file.c_str(),
-                                   O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  // Everything the child needs is prepared here: between fork and exec only async-signal-safe
+  // calls are allowed (another thread may hold the allocator's lock).
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
-  pid_t pid = -1;
-  const int error = posix_spawnp(&pid, args[0], &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (error != 0) {
-    throw std::runtime_error(fmt::format("cannot start '{}': {}", argv[0], std::strerror(error)));
+  const std::string log = log_file.string();
+  // The child reports a failed exec through this pipe; a successful exec closes it.
+  int report[2];
+  if (::pipe2(report, O_CLOEXEC) != 0) {
+    throw std::runtime_error(
+        fmt::format("cannot start '{}': pipe: {}", argv[0], std::strerror(errno)));
   }
-  return ChildProcess(pid);
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    const int error = errno;
+    ::close(report[0]);
+    ::close(report[1]);
+    throw std::runtime_error(
+        fmt::format("cannot start '{}': fork: {}", argv[0], std::strerror(error)));
+  }
+  if (pid == 0) {
+    ::close(report[0]);
+    // The child must not outlive its parent (a killed `reproduce` would leave its trainings
+    // running): the kernel sends SIGTERM when the parent dies. A parent that died before the
+    // prctl has already been replaced by another (init or a subreaper).
+    if (::prctl(PR_SET_PDEATHSIG, SIGTERM) != 0 || ::getppid() != parent) ::_exit(127);
+    int error = 0;
+    const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    const int in = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+    if (out < 0 || in < 0 || ::dup2(out, STDOUT_FILENO) < 0 || ::dup2(out, STDERR_FILENO) < 0 ||
+        ::dup2(in, STDIN_FILENO) < 0) {
+      error = errno;
+    } else {
+      ::execvp(args[0], args.data());
+      error = errno;
+    }
+    [[maybe_unused]] const ssize_t written = ::write(report[1], &error, sizeof error);
+    ::_exit(127);
+  }
+  ::close(report[1]);
+  int child_error = 0;
+  ssize_t got = 0;
+  do {
+    got = ::read(report[0], &child_error, sizeof child_error);
+  } while (got < 0 && errno == EINTR);
+  ::close(report[0]);
+  ChildProcess child(pid);
+  if (got == static_cast<ssize_t>(sizeof child_error)) {
+    child.wait();
+    throw std::runtime_error(
+        fmt::format("cannot start '{}': {}", argv[0], std::strerror(child_error)));
+  }
+  return child;
 }
 
 ChildProcess::ChildProcess(ChildProcess&& other) noexcept

@@ -14,8 +14,11 @@ namespace auvtrack {
 // A started child process; argv[0] is the executable (searched on PATH when it has no '/').
 class ChildProcess {
  public:
-  // Starts argv with stdout and stderr appended to `log_file`. Throws std::runtime_error
-  // naming the program when it cannot be started.
+  // Starts argv with stdout and stderr appended to `log_file` and stdin from /dev/null.
+  // Throws std::runtime_error naming the program when it cannot be started. The child is
+  // sent SIGTERM when its parent dies (PR_SET_PDEATHSIG), even by SIGKILL, so that no work
+  // outlives the command that started it. Linux ties this to the thread that called start():
+  // that thread must outlive the child (wait for it before the thread ends).
   static ChildProcess start(const std::vector<std::string>& argv,
                             const std::filesystem::path& log_file);
   ChildProcess(ChildProcess&& other) noexcept;
