@@ -4,6 +4,7 @@
 
 #include <cmath>
 
+#include "config/scenario_loader.h"
 #include "core/rng.h"
 #include "eval/metrics_json.h"
 #include "eval/statistics.h"
@@ -28,7 +29,8 @@ void write_trajectory_rows(std::ostream& out, const TrackingEnv& env) {
 }
 
 EvaluationResult evaluate_policy(const Scenario& scenario, Policy& policy, int episodes,
-                                 std::uint64_t seed, std::ostream* trajectory, int first_episode) {
+                                 std::uint64_t seed, std::ostream* trajectory, int first_episode,
+                                 const EpisodeProgress& on_episode) {
   EvaluationResult result;
   TrackingEnv env(scenario);
   std::vector<double> actions(env.num_agents());
@@ -47,8 +49,57 @@ EvaluationResult evaluate_policy(const Scenario& scenario, Policy& policy, int e
     }
     result.episodes.push_back(env.metrics());
     result.returns.push_back(team_return);
+    if (on_episode) on_episode(e + 1);
   }
   return result;
+}
+
+SimulatedEpisode simulate_episode(const Scenario& scenario, Policy& policy, std::uint64_t seed,
+                                  std::ostream* trajectory) {
+  TrackingEnv env(scenario);
+  env.reset(seed);
+  policy.reset(env, seed);
+  if (trajectory) write_trajectory_rows(*trajectory, env);
+  std::vector<double> actions(env.num_agents());
+  SimulatedEpisode episode;
+  RewardTerms& sums = episode.reward_term_sums;
+  while (!env.done()) {
+    policy.act(env, actions);
+    env.step(std::span<const double>(actions));
+    episode.return_agent0 += env.rewards()[0];
+    const RewardTerms& t = env.reward_terms();
+    sums.approach += t.approach;
+    sums.follow += t.follow;
+    sums.collision += t.collision;
+    sums.formation += t.formation;
+    if (trajectory) write_trajectory_rows(*trajectory, env);
+  }
+  episode.metrics = env.metrics();
+  return episode;
+}
+
+nlohmann::json simulated_episode_json(const SimulatedEpisode& episode,
+                                      const std::string& scenario_name,
+                                      const std::string& policy_name, std::uint64_t seed) {
+  nlohmann::json result = episode_metrics_json(episode.metrics);
+  result["scenario"] = scenario_name;
+  result["policy"] = policy_name;
+  result["seed"] = seed;
+  result["return_agent0"] = episode.return_agent0;
+  const RewardTerms& sums = episode.reward_term_sums;
+  result["reward_terms"] = {{"approach", sums.approach},
+                            {"follow", sums.follow},
+                            {"collision", sums.collision},
+                            {"formation", sums.formation}};
+  return result;
+}
+
+LoadedPolicy load_builtin_policy(const std::string& name, const std::string& scenario_argument) {
+  LoadedPolicy loaded;
+  loaded.scenario = load_scenario(scenario_argument);
+  loaded.policy = make_builtin_policy(name, loaded.scenario);
+  loaded.label = name;
+  return loaded;
 }
 
 namespace {

@@ -1,4 +1,4 @@
-// JSON form of the episode metrics (NOTES §6), shared by simulate, eval and reports.
+// JSON form of the episode metrics (env/metrics.h), shared by simulate, eval and reports.
 #pragma once
 
 #include <nlohmann/json.hpp>
