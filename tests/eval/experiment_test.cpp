@@ -7,30 +7,13 @@
 #include <fstream>
 #include <sstream>
 
+#include "episode_fixtures.h"
+
 namespace auvtrack {
 namespace {
 
-EpisodeMetrics episode(std::vector<double> success, double system, std::vector<int> contact,
-                       std::vector<int> collisions, double formation) {
-  EpisodeMetrics m;
-  m.num_decisions = 100;
-  m.horizon = 100;
-  m.per_auv_success = std::move(success);
-  m.system_success = system;
-  m.first_contact_step = std::move(contact);
-  m.collisions = collisions;
-  m.collision_steps = collisions;
-  m.formation_error_m = formation;
-  return m;
-}
-
-EvaluationResult two_episodes(double offset) {
-  EvaluationResult r;
-  r.episodes.push_back(episode({0.5 + offset, 0.25}, 0.75, {10, -1}, {0, 2}, 0.125));
-  r.episodes.push_back(episode({1.0, 0.0}, 1.0, {30, 40}, {1, 0}, std::nan("")));
-  r.returns = {-10.5, -20.0 + offset};
-  return r;
-}
+using fixtures::episode;
+using fixtures::two_episodes;
 
 std::filesystem::path temp_file(const std::string& name, const std::string& contents) {
   const auto path = std::filesystem::temp_directory_path() / name;

@@ -1,0 +1,646 @@
+#include "eval/reproduce.h"
+
+#include <fmt/chrono.h>
+#include <fmt/format.h>
+#include <sys/utsname.h>
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <csignal>
+#include <ctime>
+#include <fstream>
+#include <iterator>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "config/scenario_loader.h"
+#include "config/toml_reader.h"
+#include "config/train_config_loader.h"
+#include "core/atomic_file.h"
+#include "core/directory_lock.h"
+#include "core/progress.h"
+#include "core/subprocess.h"
+#include "eval/experiment.h"
+#include "eval/job_runner.h"
+#include "report/figures.h"
+#include "report/gnuplot.h"
+
+namespace auvtrack {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// trained.json and plan.json: the file's name and what is wrong in every error.
+nlohmann::json read_json_file(const fs::path& path, std::string_view what) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(fmt::format("{}: cannot be read", path.string()));
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(fmt::format("{}: not {} ({})", path.string(), what, e.what()));
+  }
+}
+
+std::string utc_now() {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  return fmt::format("{:%Y-%m-%d %H:%M} UTC", tm);
+}
+
+std::string machine_description() {
+  std::string cpu = "unknown CPU";
+  std::ifstream cpuinfo("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(cpuinfo, line)) {
+    if (line.starts_with("model name")) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  }
+  long memory_kib = 0;
+  std::ifstream meminfo("/proc/meminfo");
+  while (std::getline(meminfo, line)) {
+    if (line.starts_with("MemTotal:")) memory_kib = std::stol(line.substr(9));
+  }
+  utsname u{};
+  ::uname(&u);
+  return fmt::format("{}, {} cores, {:.0f} GiB, {} {}", cpu, std::thread::hardware_concurrency(),
+                     memory_kib / 1048576.0, u.sysname, u.release);
+}
+
+fs::path log_path(const fs::path& dir, const ExperimentRun& run) {
+  return dir / "logs" / (run.name + ".log");
+}
+
+}  // namespace
+
+std::vector<std::string> experiment_algorithm_names() {
+  std::vector<std::string> names = learner_algorithm_names();
+  names.emplace_back(kBaselineAlgorithm);
+  return names;
+}
+
+bool is_learning_algorithm(std::string_view name) { return algorithm_from_name(name).has_value(); }
+
+std::vector<std::string> parse_algorithm_list(const std::string& list) {
+  const std::vector<std::string> known = experiment_algorithm_names();
+  std::vector<std::string> out;
+  std::set<std::string> seen;
+  std::stringstream in(list);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (item.empty()) throw std::invalid_argument("--algos: empty name in the list");
+    if (std::find(known.begin(), known.end(), item) == known.end()) {
+      throw std::invalid_argument(
+          fmt::format("--algos: unknown algorithm '{}' (known: {})", item, fmt::join(known, ", ")));
+    }
+    if (!seen.insert(item).second) {
+      throw std::invalid_argument(fmt::format("--algos: '{}' is listed twice", item));
+    }
+    out.push_back(item);
+  }
+  if (out.empty()) throw std::invalid_argument("--algos: no algorithm given");
+  return out;
+}
+
+std::int64_t quick_budget_steps(Algorithm algorithm) {
+  switch (algorithm) {
+    case Algorithm::kMasac:
+      return 200000;
+    case Algorithm::kMappo:
+      return 200000;  // on-policy: cheap updates, many samples
+    case Algorithm::kMaddpg:
+      return 60000;
+  }
+  throw std::invalid_argument("quick_budget_steps: unknown algorithm");
+}
+
+double ExperimentPlan::run_length(const std::string& algorithm) const {
+  if (total_steps > 0) return static_cast<double>(total_steps);
+  if (budget != "quick") return static_cast<double>(kPaperEpisodes);
+  const std::optional<Algorithm> learner = algorithm_from_name(algorithm);
+  if (!learner) throw std::invalid_argument(fmt::format("'{}' does not train", algorithm));
+  return static_cast<double>(quick_budget_steps(*learner));
+}
+
+bool ExperimentPlan::any_learning() const {
+  return std::any_of(algorithms.begin(), algorithms.end(),
+                     [](const std::string& a) { return is_learning_algorithm(a); });
+}
+
+nlohmann::json ExperimentPlan::to_json() const {
+  return {{"scenario", scenario}, {"algorithms", algorithms},       {"seeds", seeds},
+          {"budget", budget},     {"eval_episodes", eval_episodes}, {"eval_seed", eval_seed},
+          {"config", config},     {"total_steps", total_steps}};
+}
+
+std::string resolved_scenario_argument(const std::string& argument) {
+  if (config_detail::looks_like_path(argument)) {
+    return fs::absolute(argument).lexically_normal().string();
+  }
+  return argument;
+}
+
+void check_or_write_plan(const fs::path& dir, const ExperimentPlan& plan) {
+  const fs::path path = dir / "plan.json";
+  const nlohmann::json wanted = plan.to_json();
+  if (fs::exists(path)) {
+    const nlohmann::json found = read_json_file(path, "a reproduce plan");
+    for (const auto& [key, value] : wanted.items()) {
+      if (!found.is_object() || !found.contains(key) || found[key] != value) {
+        throw std::invalid_argument(fmt::format(
+            "{} holds an experiment with {} = {}, not {}: rerun with the same options to resume "
+            "it, or choose another --out",
+            dir.string(), key,
+            found.is_object() && found.contains(key) ? found[key].dump() : "(missing)",
+            value.dump()));
+      }
+    }
+    return;
+  }
+  if (fs::exists(dir) && !fs::is_empty(dir)) {
+    throw std::invalid_argument(fmt::format(
+        "{} exists and is not a reproduce directory (no plan.json): choose another --out",
+        dir.string()));
+  }
+  fs::create_directories(dir);
+  write_file_atomically(path, wanted.dump(2) + "\n");
+}
+
+std::vector<ExperimentRun> plan_runs(const ExperimentPlan& plan, const fs::path& dir) {
+  std::vector<ExperimentRun> runs;
+  for (const std::string& algorithm : plan.algorithms) {
+    if (!is_learning_algorithm(algorithm)) {
+      runs.push_back({algorithm, 0, algorithm, dir / "runs" / algorithm});
+      continue;
+    }
+    for (int k = 1; k <= plan.seeds; ++k) {
+      const std::string name = fmt::format("{}-seed{}", algorithm, k);
+      runs.push_back({algorithm, static_cast<std::uint64_t>(k), name, dir / "runs" / name});
+    }
+  }
+  return runs;
+}
+
+std::vector<ExperimentRun> runs_to_train(const std::vector<ExperimentRun>& runs) {
+  std::vector<ExperimentRun> pending;
+  for (const ExperimentRun& run : runs) {
+    if (run.learns() && !fs::exists(run.dir / "trained.json")) pending.push_back(run);
+  }
+  return pending;
+}
+
+std::vector<ExperimentRun> runs_to_evaluate(const std::vector<ExperimentRun>& runs) {
+  std::vector<ExperimentRun> pending;
+  for (const ExperimentRun& run : runs) {
+    if (!fs::exists(run.dir / "eval.csv")) pending.push_back(run);
+  }
+  return pending;
+}
+
+TrainConfig run_train_config(const ExperimentPlan& plan, const TrainConfig& base,
+                             Algorithm algorithm) {
+  TrainConfig c = base;
+  c.algorithm = algorithm;
+  c.threads = 1;  // one core per run; --jobs runs share the machine
+  if (plan.counts_steps()) {
+    c.total_steps = static_cast<std::int64_t>(plan.run_length(algorithm_name(algorithm)));
+    c.episodes = 1000000;  // the step budget decides
+  } else {
+    c.total_steps = 0;
+    c.episodes = kPaperEpisodes;
+  }
+  return c;
+}
+
+void write_experiment_inputs(const fs::path& dir, const ExperimentPlan& plan,
+                             const Scenario& scenario, const TrainConfig& base) {
+  write_file_atomically(dir / "scenario.toml", scenario_to_toml(scenario));
+  fs::create_directories(dir / "configs");
+  for (const std::string& name : plan.algorithms) {
+    const std::optional<Algorithm> learner = algorithm_from_name(name);
+    if (!learner) continue;
+    write_file_atomically(dir / "configs" / (name + ".toml"),
+                          train_config_to_toml(run_train_config(plan, base, *learner)));
+  }
+}
+
+std::vector<std::string> training_arguments(const ExperimentRun& run, const fs::path& dir) {
+  std::vector<std::string> args = {"train", "--plain-progress"};
+  if (fs::exists(run.dir / "checkpoint.pt")) {
+    args.insert(args.end(), {"--resume", run.dir.string()});
+  } else {
+    args.insert(args.end(), {"--scenario", (dir / "scenario.toml").string(), "--config",
+                             (dir / "configs" / (run.algorithm + ".toml")).string(), "--seed",
+                             std::to_string(run.seed), "--out", run.dir.string()});
+  }
+  return args;
+}
+
+TrainingProgress read_training_progress(const fs::path& run_dir) {
+  const fs::path path = run_dir / "metrics.csv";
+  std::ifstream in(path);
+  if (!in) return {};
+  // Only rows ending in a newline count: the trainer may be writing the last one.
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::string last;
+  int last_line = 0;
+  int line_number = 0;
+  for (std::size_t begin = 0, end; (end = text.find('\n', begin)) != std::string::npos;
+       begin = end + 1) {
+    ++line_number;
+    if (end > begin) {
+      last = text.substr(begin, end - begin);
+      last_line = line_number;
+    }
+  }
+  if (last.empty() || last.starts_with("episode")) return {};
+  const auto fail = [&] {
+    return std::runtime_error(fmt::format(
+        "{}:{}: expected a row starting with the episode and env_steps integers, found '{}'",
+        path.string(), last_line, last));
+  };
+  TrainingProgress progress;
+  const char* const stop = last.data() + last.size();
+  auto r = std::from_chars(last.data(), stop, progress.episodes);
+  if (r.ec != std::errc{} || r.ptr == stop || *r.ptr != ',') throw fail();
+  r = std::from_chars(r.ptr + 1, stop, progress.env_steps);
+  if (r.ec != std::errc{} || (r.ptr != stop && *r.ptr != ',')) throw fail();
+  return progress;
+}
+
+namespace {
+
+// The training progress of an experiment, one bar for every run, shared by the workers.
+class TrainingBoard {
+ public:
+  TrainingBoard(int total_runs, int pending_runs, bool plain)
+      : total_(total_runs),
+        finished_(total_runs - pending_runs),
+        progress_("training runs (permille)", 1000L * pending_runs, plain) {}
+
+  void started(const std::string& name) {
+    std::lock_guard lock(mutex_);
+    active_.push_back({name, 0.0});
+  }
+  void update(const std::string& name, double fraction) {
+    std::lock_guard lock(mutex_);
+    for (Active& a : active_) {
+      if (a.name == name) a.fraction = fraction;
+    }
+    redraw();
+  }
+  void ended(const std::string& name, bool finished) {
+    std::lock_guard lock(mutex_);
+    std::erase_if(active_, [&](const Active& a) { return a.name == name; });
+    if (finished) {
+      ++finished_;
+      completed_units_ += 1000.0;
+    }
+    redraw();
+  }
+  void finish(const std::string& message) {
+    std::lock_guard lock(mutex_);
+    progress_.finish(message);
+  }
+  int finished() const { return finished_; }
+
+ private:
+  struct Active {
+    std::string name;
+    double fraction;
+  };
+  void redraw() {
+    std::string status;
+    double active_units = 0.0;
+    for (const Active& a : active_) {
+      active_units += 1000.0 * a.fraction;
+      status += fmt::format(" | {} {:.0f}%", a.name, 100.0 * a.fraction);
+    }
+    progress_.update(static_cast<std::int64_t>(completed_units_ + active_units),
+                     fmt::format("{}/{} runs done{}", finished_, total_, status));
+  }
+
+  std::mutex mutex_;
+  int total_;
+  int finished_;
+  double completed_units_ = 0.0;
+  std::vector<Active> active_;
+  ProgressReporter progress_;
+};
+
+}  // namespace
+
+bool train_runs(const std::vector<ExperimentRun>& runs, const ExperimentPlan& plan,
+                const fs::path& dir, const TrainingOptions& options) {
+  const std::vector<ExperimentRun> pending = runs_to_train(runs);
+  if (pending.empty()) return true;
+  const auto stop_requested = [&] { return options.stop_requested && options.stop_requested(); };
+  int learning_runs = 0;
+  for (const ExperimentRun& run : runs) learning_runs += run.learns() ? 1 : 0;
+  fs::create_directories(dir / "logs");
+  TrainingBoard board(learning_runs, static_cast<int>(pending.size()), options.plain_progress);
+  JobRunner runner(options.jobs);
+  const auto train_one = [&](int k) {
+    const ExperimentRun& run = pending[static_cast<std::size_t>(k)];
+    // A directory without a checkpoint holds nothing worth keeping (killed before its first
+    // checkpoint): that run starts over.
+    if (!fs::exists(run.dir / "checkpoint.pt")) fs::remove_all(run.dir);
+    std::vector<std::string> argv = training_arguments(run, dir);
+    argv.insert(argv.begin(), options.executable.string());
+    {
+      std::ofstream(log_path(dir, run), std::ios::app)
+          << fmt::format("# {} {}\n", utc_now(), fmt::join(argv, " "));
+    }
+    const auto started = std::chrono::steady_clock::now();
+    ChildProcess child = ChildProcess::start(argv, log_path(dir, run));
+    board.started(run.name);
+    bool signalled = false;
+    std::optional<int> code;
+    while (!(code = child.poll())) {
+      if (!signalled && (stop_requested() || runner.cancelled())) {
+        // A terminal's Ctrl-C reaches the children too; a SIGTERM to this process alone (or
+        // another run's failure) must be passed on so that they checkpoint.
+        child.signal(SIGTERM);
+        signalled = true;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      double fraction = 0.0;
+      try {
+        const TrainingProgress p = read_training_progress(run.dir);
+        const double done = plan.counts_steps() ? static_cast<double>(p.env_steps) : p.episodes;
+        fraction = std::min(1.0, done / plan.run_length(run.algorithm));
+      } catch (const std::runtime_error&) {
+        // Shown as 0% here; the report reads the file again and names what is wrong.
+      }
+      board.update(run.name, fraction);
+    }
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    // A run that was told to stop exits like a finished one (0, after its checkpoint), or
+    // nonzero when the signal came before its handler: either way a rerun resumes it.
+    const bool stopped = signalled || stop_requested();
+    if (*code != 0 && !stopped) {
+      board.ended(run.name, false);
+      throw std::runtime_error(fmt::format("training {} failed (exit status {}); see {}", run.name,
+                                           *code, log_path(dir, run).string()));
+    }
+    if (!stopped) {
+      const TrainingProgress p = read_training_progress(run.dir);
+      const nlohmann::json marker = {
+          {"env_steps", p.env_steps}, {"episodes", p.episodes}, {"wall_s_last_session", wall}};
+      write_file_atomically(run.dir / "trained.json", marker.dump() + "\n");
+    }
+    board.ended(run.name, !stopped);
+  };
+  runner.run(static_cast<int>(pending.size()), train_one, stop_requested);
+  if (stop_requested()) {
+    board.finish(
+        "interrupted: the running trainings saved checkpoints; rerun the same "
+        "command to resume");
+    return false;
+  }
+  board.finish(fmt::format("training done: {}/{} runs", board.finished(), learning_runs));
+  return true;
+}
+
+void evaluate_runs(const std::vector<ExperimentRun>& runs, const Scenario& scenario,
+                   const ExperimentPlan& plan, const EvaluationOptions& options) {
+  const std::vector<ExperimentRun> pending = runs_to_evaluate(runs);
+  if (pending.empty()) return;
+  std::mutex progress_mutex;
+  std::int64_t done_episodes = 0;
+  ProgressReporter progress("evaluation episodes",
+                            static_cast<std::int64_t>(pending.size()) * plan.eval_episodes,
+                            options.plain_progress);
+  const EpisodeProgress count_episode = [&](int) {
+    std::lock_guard lock(progress_mutex);
+    progress.update(++done_episodes, fmt::format("{} policies", pending.size()));
+  };
+  const auto evaluate_one = [&](int k) {
+    const ExperimentRun& run = pending[static_cast<std::size_t>(k)];
+    try {
+      LoadedPolicy loaded;
+      if (run.learns()) {
+        if (!options.load_learned_policy) {
+          throw std::runtime_error("this auvtrack was built without LibTorch");
+        }
+        loaded = options.load_learned_policy(run.dir);
+      } else {
+        loaded = {make_builtin_policy(run.algorithm, scenario), scenario, run.algorithm};
+      }
+      fs::create_directories(run.dir);
+      AtomicOutputFile trajectory(run.dir / "trajectory.csv");
+      write_trajectory_header(trajectory.stream());
+      const EvaluationResult result =
+          evaluate_policy(loaded.scenario, *loaded.policy, plan.eval_episodes, plan.eval_seed,
+                          &trajectory.stream(), 0, count_episode);
+      trajectory.commit();
+      AtomicOutputFile csv(run.dir / "eval.csv");
+      write_episode_csv(csv.stream(), result);
+      csv.commit();
+    } catch (const std::exception& e) {
+      throw std::runtime_error(fmt::format("evaluating {}: {}", run.dir.string(), e.what()));
+    }
+  };
+  JobRunner(kEvaluationThreads).run(static_cast<int>(pending.size()), evaluate_one);
+  progress.finish(
+      fmt::format("evaluated {} policies × {} episodes", pending.size(), plan.eval_episodes));
+}
+
+nlohmann::json experiment_report_json(const ExperimentPlan& plan, const fs::path& dir,
+                                      const std::vector<ExperimentRun>& runs,
+                                      const Scenario& scenario, const ReportContext& context) {
+  nlohmann::json algorithms = nlohmann::json::array();
+  nlohmann::json runs_json = nlohmann::json::array();
+  for (const std::string& algorithm : plan.algorithms) {
+    AlgorithmEvaluation evaluation{algorithm, {}};
+    for (const ExperimentRun& run : runs) {
+      if (run.algorithm != algorithm) continue;
+      evaluation.seeds.push_back(
+          {run.seed,
+           read_episode_csv(run.dir / "eval.csv", plan.eval_episodes, scenario.num_auvs())});
+      nlohmann::json entry = {{"algorithm", algorithm},
+                              {"seed", run.seed},
+                              {"dir", fs::relative(run.dir, dir).string()}};
+      if (fs::exists(run.dir / "trained.json")) {
+        nlohmann::json training = read_json_file(run.dir / "trained.json", "a training marker");
+        if (!training.is_object() || !training.contains("wall_s_last_session") ||
+            !training["wall_s_last_session"].is_number()) {
+          throw std::runtime_error(
+              fmt::format("{}: not a training marker (no number wall_s_last_session)",
+                          (run.dir / "trained.json").string()));
+        }
+        const TrainingProgress progress = read_training_progress(run.dir);
+        training["env_steps"] = progress.env_steps;
+        training["episodes"] = progress.episodes;
+        entry["training"] = training;
+      }
+      runs_json.push_back(entry);
+    }
+    algorithms.push_back(algorithm_report_json(evaluation));
+  }
+  nlohmann::json report = plan.to_json();
+  report["scenario_name"] = scenario.name;
+  report["command"] = context.command;
+  report["date"] = context.date;
+  report["machine"] = context.machine;
+  report["statistics"] =
+      "mean over seeds x episodes with a 95% two-level bootstrap CI (2000 resamples, each "
+      "redrawing the training seeds, then the episodes within each drawn seed); iqm = "
+      "interquartile mean of the per-seed means";
+  report["algorithms"] = algorithms;
+  report["runs"] = runs_json;
+  report["figure3_policy"] = choose_figure3_run(report, runs).label;
+  return report;
+}
+
+Figure3Choice choose_figure3_run(const nlohmann::json& report,
+                                 const std::vector<ExperimentRun>& runs) {
+  const nlohmann::json& algorithms = report.at("algorithms");
+  std::size_t shown = 0;
+  for (std::size_t k = 0; k < algorithms.size(); ++k) {
+    if (is_learning_algorithm(algorithms[k].at("name").get<std::string>())) {
+      shown = k;
+      break;
+    }
+  }
+  const std::string name = algorithms.at(shown).at("name").get<std::string>();
+  std::vector<const ExperimentRun*> seeds;
+  for (const ExperimentRun& run : runs) {
+    if (run.algorithm == name) seeds.push_back(&run);
+  }
+  Figure3Choice choice;
+  double best_score = -1.0;
+  for (std::size_t s = 0; s < seeds.size(); ++s) {
+    double score = 0.0;
+    for (const nlohmann::json& auv : algorithms[shown].at("per_auv_success")) {
+      const nlohmann::json& value = auv.at("per_seed").at(s);
+      score += value.is_number() ? value.get<double>() : 0.0;
+    }
+    if (score > best_score) {
+      best_score = score;
+      choice.trajectory_csv = seeds[s]->dir / "trajectory.csv";
+      choice.label = seeds[s]->seed == 0 ? name : fmt::format("{} seed {}", name, seeds[s]->seed);
+    }
+  }
+  return choice;
+}
+
+std::string experiment_report_markdown(const nlohmann::json& report, const ExperimentPlan& plan) {
+  std::string budget_line;
+  if (plan.total_steps > 0) {
+    budget_line = fmt::format("{} env decisions per run", plan.total_steps);
+  } else if (plan.budget == "quick") {
+    budget_line =
+        fmt::format("env decisions per run: MASAC {}, MADDPG {}, MAPPO {}",
+                    quick_budget_steps(Algorithm::kMasac), quick_budget_steps(Algorithm::kMaddpg),
+                    quick_budget_steps(Algorithm::kMappo));
+  } else {
+    budget_line = fmt::format("{} episodes per run", kPaperEpisodes);
+  }
+  std::string md = fmt::format(
+      "# auvtrack reproduce: {}\n\n"
+      "- command: `{}`\n- date: {}\n- machine: {}\n- budget: {} ({}), training config `{}`, "
+      "seeds 1..{}, {} evaluation episodes per policy (evaluation seed {}, disjoint from "
+      "training)\n\n"
+      "Mean over seeds × episodes with its 95% bootstrap CI over both levels (each resample "
+      "redraws the training seeds, then the episodes within each drawn seed, so the interval "
+      "shows the spread between seeds; a fixed controller has one seed). Success rates per "
+      "NOTES §6.\n\n{}\n",
+      report.at("scenario_name").get<std::string>(), report.at("command").get<std::string>(),
+      report.at("date").get<std::string>(), report.at("machine").get<std::string>(), plan.budget,
+      budget_line, plan.config, plan.seeds, plan.eval_episodes, plan.eval_seed,
+      results_markdown_table(report.at("algorithms")));
+  md +=
+      "\n## Training runs\n\n| run | env decisions at its last finished episode | episodes | "
+      "wall time (last session) |\n"
+      "|---|---|---|---|\n";
+  for (const nlohmann::json& run : report.at("runs")) {
+    if (!run.contains("training")) continue;
+    const nlohmann::json& t = run["training"];
+    md += fmt::format("| {} | {} | {} | {} |\n", run["dir"].get<std::string>(),
+                      t["env_steps"].get<std::int64_t>(), t["episodes"].get<int>(),
+                      ProgressReporter::format_duration(t["wall_s_last_session"].get<double>()));
+  }
+  return md;
+}
+
+std::string draw_experiment_figures(const fs::path& dir, const Scenario& scenario,
+                                    const Figure3Choice& figure3, bool any_learning) {
+  const fs::path figures = dir / "figures";
+  fs::create_directories(figures);
+  report::draw_field_figure(scenario, 0.0, report::kDefaultFieldGrid, figures / "fig2_field.png");
+  if (!figure3.trajectory_csv.empty()) {
+    report::draw_trajectory_figure(scenario, figure3.trajectory_csv,
+                                   figures / "fig3_trajectory.png");
+  }
+  if (any_learning) report::draw_training_curves(dir, "return", figures / "fig4_curves.png");
+  report::draw_success_bars(dir / "report.json", figures / "fig5_success.png");
+  return fmt::format(
+      "\n## Figures\n\n![Fig. 2 current field](figures/fig2_field.png)\n\n"
+      "![Fig. 3 trajectories ({})](figures/fig3_trajectory.png)\n\n{}"
+      "![Fig. 5 success rates](figures/fig5_success.png)\n",
+      figure3.label, any_learning ? "![Fig. 4 training curves](figures/fig4_curves.png)\n\n" : "");
+}
+
+std::string reproduce_command_line(const ReproduceRequest& r) {
+  return fmt::format(
+      "auvtrack reproduce --scenario {} --algos {} --seeds {} --budget {} "
+      "--eval-episodes {} --eval-seed {} --config {} --jobs {} --out {}",
+      r.scenario, r.algorithms, r.seeds, r.budget, r.eval_episodes, r.eval_seed, r.config, r.jobs,
+      r.out);
+}
+
+ReproduceOutcome run_reproduce(const ReproduceRequest& request, const ExperimentHooks& hooks) {
+  ExperimentPlan plan;
+  plan.scenario = resolved_scenario_argument(request.scenario);
+  plan.algorithms = parse_algorithm_list(request.algorithms);
+  plan.seeds = request.seeds;
+  plan.budget = request.budget;
+  plan.eval_episodes = request.eval_episodes;
+  plan.eval_seed = request.eval_seed;
+  plan.config = request.config;
+  plan.total_steps = request.total_steps;
+  if (plan.any_learning() && !hooks.load_learned_policy) {
+    throw std::runtime_error(
+        "this auvtrack was built without LibTorch: only --algos lgvf can run; install "
+        "libtorch-dev (scripts/install-deps.sh) and rebuild");
+  }
+  // Everything that can be refused is refused before hours of training.
+  const Scenario scenario = load_scenario(request.scenario);
+  const TrainConfig base_config = load_train_config(request.config);
+  if (request.figures) report::find_gnuplot();
+  const fs::path dir = request.out;
+  check_or_write_plan(dir, plan);
+  // Two commands on one experiment would train the same runs twice over.
+  const DirectoryLock lock(dir, "`auvtrack reproduce`");
+  write_experiment_inputs(dir, plan, scenario, base_config);
+  const std::vector<ExperimentRun> runs = plan_runs(plan, dir);
+
+  const TrainingOptions training{request.jobs, request.plain_progress, hooks.stop_requested,
+                                 plan.any_learning() ? current_executable() : fs::path()};
+  if (!train_runs(runs, plan, dir, training)) return {};
+  evaluate_runs(runs, scenario, plan, {request.plain_progress, hooks.load_learned_policy});
+
+  const nlohmann::json report =
+      experiment_report_json(plan, dir, runs, scenario,
+                             {reproduce_command_line(request), utc_now(), machine_description()});
+  write_file_atomically(dir / "report.json", report.dump(2) + "\n");
+  std::string md = experiment_report_markdown(report, plan);
+  if (request.figures) {
+    md += draw_experiment_figures(dir, scenario, choose_figure3_run(report, runs),
+                                  plan.any_learning());
+  }
+  write_file_atomically(dir / "report.md", md);
+  return {true, results_markdown_table(report["algorithms"])};
+}
+
+}  // namespace auvtrack

@@ -1,0 +1,201 @@
+// `auvtrack reproduce` as library calls: the paper's whole experiment, resumable. A plan
+// (algorithms × training seeds, a budget, the evaluation episodes) becomes a list of runs;
+// every learning run is trained in its own `auvtrack train` child process (LibTorch keeps
+// global state; a process per run keeps runs independent and resumable), every run's policy
+// is evaluated on the same evaluation episodes, and the report is built from the per-episode
+// files alone. Planning, running and reporting are separate steps so that other launchers
+// (many scenarios, several machines) can plan their own lists and run them the same way.
+//
+// DIR/plan.json            what was asked (a rerun must ask the same)
+// DIR/scenario.toml        the resolved scenario every run trains and is evaluated on
+// DIR/configs/<algo>.toml  the resolved training config of each algorithm
+// DIR/runs/<algo>-seed<K>/ the run directories (config.toml, metrics.csv, checkpoints,
+//                          policy.pt), plus trained.json once training finished,
+//                          eval.csv (per-episode metrics) and trajectory.csv (episode 0)
+// DIR/runs/lgvf/           eval.csv and trajectory.csv of the guidance-law baseline
+// DIR/logs/<run>.log       each training process's output
+// DIR/figures/             Fig. 2–5 (PNG, SVG, the gnuplot scripts and their data)
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "config/scenario.h"
+#include "config/train_config.h"
+#include "eval/evaluate.h"
+
+namespace auvtrack {
+
+// The classical controller evaluated beside the learners (a built-in policy, control/policy.h).
+inline constexpr std::string_view kBaselineAlgorithm = "lgvf";
+// Training episodes of a run under the paper budget (N of Table I).
+inline constexpr int kPaperEpisodes = 500;
+// Policies evaluated at a time (each on its own thread; results do not depend on it).
+inline constexpr int kEvaluationThreads = 2;
+
+// What --algos accepts: the learners (kAlgorithmNames), then the baseline.
+std::vector<std::string> experiment_algorithm_names();
+bool is_learning_algorithm(std::string_view name);
+// A comma-separated list of experiment_algorithm_names(), each at most once; throws
+// std::invalid_argument("--algos: ...") naming an empty, unknown or repeated entry.
+std::vector<std::string> parse_algorithm_list(const std::string& list);
+
+// The quick budget: env decisions per training run. MASAC gets what fits the 15-minute goal
+// (200k decisions with the agent-centred critic, whose updates cost twice the joint one's;
+// docs/reproduce.md has the measured times); MADDPG, which does not converge anyway, 60k;
+// MAPPO, whose updates are cheap, 200k.
+std::int64_t quick_budget_steps(Algorithm algorithm);
+
+struct ExperimentPlan {
+  std::string scenario;  // a preset name, or the absolute path of a scenario file
+  std::vector<std::string> algorithms;
+  int seeds = 5;                 // training seeds 1..seeds per learning algorithm
+  std::string budget = "quick";  // or "paper"
+  int eval_episodes = 100;
+  std::uint64_t eval_seed = 2026;
+  std::string config = "tuned";
+  std::int64_t total_steps = 0;  // overrides the budget's length when > 0
+
+  // Env decisions (quick, or an override) or episodes (paper) a run of `algorithm` trains for.
+  double run_length(const std::string& algorithm) const;
+  bool counts_steps() const { return total_steps > 0 || budget == "quick"; }
+  bool any_learning() const;
+  nlohmann::json to_json() const;
+};
+
+// The preset name as given, a file argument (config_detail::looks_like_path) made absolute,
+// so that a rerun from another folder asks the same.
+std::string resolved_scenario_argument(const std::string& argument);
+
+// Writes DIR/plan.json (creating DIR, which must be absent or empty), or checks that the one
+// there asks the same: throws std::invalid_argument naming the first differing key, or a
+// DIR that holds other files, and std::runtime_error for a plan.json that is not JSON.
+void check_or_write_plan(const std::filesystem::path& dir, const ExperimentPlan& plan);
+
+// One policy of the experiment: a training run of a learner, or the baseline.
+struct ExperimentRun {
+  std::string algorithm;
+  std::uint64_t seed = 0;     // training seed; 0 for the baseline
+  std::string name;           // "masac-seed1", "lgvf"
+  std::filesystem::path dir;  // DIR/runs/<name>
+  bool learns() const { return is_learning_algorithm(algorithm); }
+};
+
+// Every run of the plan in report order: the plan's algorithms in turn, seeds 1..N of each
+// learner, the baseline's one run.
+std::vector<ExperimentRun> plan_runs(const ExperimentPlan& plan, const std::filesystem::path& dir);
+// The learning runs without DIR/runs/<name>/trained.json, in plan order.
+std::vector<ExperimentRun> runs_to_train(const std::vector<ExperimentRun>& runs);
+// The runs without eval.csv, in plan order.
+std::vector<ExperimentRun> runs_to_evaluate(const std::vector<ExperimentRun>& runs);
+
+// The config every run of `algorithm` trains with: `base` with the algorithm, one thread
+// (runs share the machine) and the plan's length.
+TrainConfig run_train_config(const ExperimentPlan& plan, const TrainConfig& base,
+                             Algorithm algorithm);
+// Writes DIR/scenario.toml and DIR/configs/<algo>.toml for every learner of the plan.
+void write_experiment_inputs(const std::filesystem::path& dir, const ExperimentPlan& plan,
+                             const Scenario& scenario, const TrainConfig& base);
+// The arguments after the executable that train `run`: a resume when it has a checkpoint,
+// else a new run from DIR's scenario.toml and configs/<algo>.toml.
+std::vector<std::string> training_arguments(const ExperimentRun& run,
+                                            const std::filesystem::path& dir);
+
+// Env decisions and episodes a run has logged (the last complete row of metrics.csv).
+struct TrainingProgress {
+  std::int64_t env_steps = 0;
+  int episodes = 0;
+};
+// No metrics.csv or no row yet: zeros. A row that does not start with two integers:
+// std::runtime_error naming the file and line.
+TrainingProgress read_training_progress(const std::filesystem::path& run_dir);
+
+struct TrainingOptions {
+  int jobs = 2;                          // child processes at a time
+  bool plain_progress = false;           // log lines instead of a progress bar
+  std::function<bool()> stop_requested;  // SIGINT/SIGTERM arrived: stop and checkpoint
+  std::filesystem::path executable;      // the `auvtrack` that trains (current_executable())
+};
+// Trains `runs` (runs_to_train), `jobs` child processes at a time, logging to
+// DIR/logs/<name>.log and marking each finished run with trained.json. Returns false when
+// stopped: the running trainings are sent SIGTERM, checkpoint, and a rerun resumes them.
+// Throws std::runtime_error naming the run and its log when a training fails.
+bool train_runs(const std::vector<ExperimentRun>& runs, const ExperimentPlan& plan,
+                const std::filesystem::path& dir, const TrainingOptions& options);
+
+struct EvaluationOptions {
+  bool plain_progress = false;
+  LearnedPolicyLoader load_learned_policy;  // needed when a run learns
+};
+// Evaluates `runs` (runs_to_evaluate) on the plan's evaluation episodes, kEvaluationThreads
+// at a time: writes eval.csv (write_episode_csv) and trajectory.csv (episode 0) in each run
+// directory. A learned policy acts in its run's scenario (the experiment's, plus the
+// observation elements its training config added: same physics, same episodes).
+void evaluate_runs(const std::vector<ExperimentRun>& runs, const Scenario& scenario,
+                   const ExperimentPlan& plan, const EvaluationOptions& options);
+
+// The fields of a report that describe its making rather than its results.
+struct ReportContext {
+  std::string command;
+  std::string date;
+  std::string machine;
+};
+// report.json from the runs' eval.csv, trained.json and metrics.csv: the plan, the context,
+// "algorithms" (algorithm_report_json per algorithm of the plan), "runs", "scenario_name",
+// "statistics" and "figure3_policy". Errors name the file at fault.
+nlohmann::json experiment_report_json(const ExperimentPlan& plan, const std::filesystem::path& dir,
+                                      const std::vector<ExperimentRun>& runs,
+                                      const Scenario& scenario, const ReportContext& context);
+
+// Fig. 3 shows the first learning algorithm of the plan (the first algorithm when none learns)
+// from its seed with the best mean per-AUV success (the first such seed on a tie).
+struct Figure3Choice {
+  std::filesystem::path trajectory_csv;
+  std::string label;  // "masac seed 2", "lgvf"
+};
+Figure3Choice choose_figure3_run(const nlohmann::json& report,
+                                 const std::vector<ExperimentRun>& runs);
+
+// report.md without its figures section.
+std::string experiment_report_markdown(const nlohmann::json& report, const ExperimentPlan& plan);
+// Draws Fig. 2–5 into DIR/figures (gnuplot) and returns report.md's section showing them.
+std::string draw_experiment_figures(const std::filesystem::path& dir, const Scenario& scenario,
+                                    const Figure3Choice& figure3, bool any_learning);
+
+// What `auvtrack reproduce` was asked, as given on its command line.
+struct ReproduceRequest {
+  std::string scenario = "paper";
+  std::string algorithms = "masac,maddpg,mappo,lgvf";
+  int seeds = 5;
+  std::string budget = "quick";
+  int eval_episodes = 100;
+  std::uint64_t eval_seed = 2026;
+  std::string config = "tuned";
+  int jobs = 2;
+  std::string out;
+  bool plain_progress = false;
+  bool figures = true;
+  std::int64_t total_steps = 0;
+};
+// "auvtrack reproduce --scenario ... --out DIR" as report.json records it.
+std::string reproduce_command_line(const ReproduceRequest& request);
+
+struct ExperimentHooks {
+  LearnedPolicyLoader load_learned_policy;  // empty: built without LibTorch
+  std::function<bool()> stop_requested;     // empty: never
+};
+struct ReproduceOutcome {
+  bool finished = false;      // false: interrupted, a rerun resumes
+  std::string results_table;  // results_markdown_table of the report
+};
+// The whole experiment: refuses whatever can be refused (plan, scenario, config, gnuplot,
+// no learning code, a DIR another plan or process holds) before any work, then trains,
+// evaluates and writes DIR/report.json, DIR/report.md and the figures.
+ReproduceOutcome run_reproduce(const ReproduceRequest& request, const ExperimentHooks& hooks);
+
+}  // namespace auvtrack
