@@ -1,5 +1,5 @@
 // `auvtrack train` and `auvtrack eval`.
-#include <fmt/core.h>
+#include <fmt/format.h>
 
 #include <iostream>
 #include <limits>
@@ -7,39 +7,18 @@
 #include <optional>
 #include <stdexcept>
 
+#include "cli/cli_support.h"
 #include "cli/commands.h"
 #include "config/scenario_loader.h"
 #include "config/train_config_loader.h"
 #include "control/policy.h"
-#include "core/atomic_file.h"
 #include "eval/evaluate.h"
 
 #if AUVTRACK_HAVE_TORCH
-#include "rl/learned_policy.h"
-#include "rl/torch_threads.h"
 #include "rl/trainer.h"
 #endif
 
 namespace auvtrack::cli {
-
-namespace {
-
-void check_seed(std::uint64_t seed) {
-  if (seed > kMaxRunSeed) {
-    throw std::invalid_argument(
-        fmt::format("--seed must be at most {} (got {})", kMaxRunSeed, seed));
-  }
-}
-
-#if !AUVTRACK_HAVE_TORCH
-[[noreturn]] void no_torch() {
-  throw std::runtime_error(
-      "this auvtrack was built without LibTorch (AUVTRACK_WITH_TORCH=OFF); install libtorch-dev "
-      "(scripts/install-deps.sh) and rebuild");
-}
-#endif
-
-}  // namespace
 
 void register_learning_commands(CLI::App& app) {
   struct TrainArgs {
@@ -55,19 +34,21 @@ void register_learning_commands(CLI::App& app) {
   };
   auto t = std::make_shared<TrainArgs>();
   CLI::App* train = app.add_subcommand("train", "Train a multi-agent policy");
-  train->add_option("--algo", t->algo, "masac | maddpg | mappo")
+  train
+      ->add_option("--algo", t->algo,
+                   fmt::format("{}", fmt::join(learner_algorithm_names(), " | ")))
       ->check(CLI::IsMember(learner_algorithm_names()))
       ->capture_default_str();
   train->add_option("--scenario", t->scenario, "Preset name or TOML file")->capture_default_str();
   train->add_option("--config", t->config,
                     "Training config: preset (tuned, paper) or TOML file [default: tuned]");
-  train->add_option("--seed", t->seed, "Training seed");
-  train->add_option("--out", t->out, "Run directory to create");
+  add_seed_option(train, "--seed", t->seed, "Training seed");
+  train->add_option("--out", t->out, "Run directory to create (an existing one is refused)");
   train->add_option("--resume", t->resume, "Run directory to continue from its checkpoint");
-  train->add_option("--episodes", t->episodes, "Stop after this many episodes")
-      ->check(CLI::PositiveNumber);
-  train->add_option("--total-steps", t->total_steps, "Stop after this many env decisions")
-      ->check(CLI::PositiveNumber);
+  add_integer_option(train, "--episodes", t->episodes, "Stop after this many episodes", 1,
+                     std::numeric_limits<int>::max());
+  add_integer_option(train, "--total-steps", t->total_steps, "Stop after this many env decisions",
+                     1, std::numeric_limits<std::int64_t>::max());
   train->add_flag("--plain-progress", t->plain, "Log lines instead of a progress bar");
   train->callback([t, train] {
 #if AUVTRACK_HAVE_TORCH
@@ -85,7 +66,6 @@ void register_learning_commands(CLI::App& app) {
     } else {
       if (t->out.empty()) throw std::invalid_argument("--out DIR is required (or --resume DIR)");
       if (train->count("--seed") == 0) throw std::invalid_argument("--seed is required");
-      check_seed(t->seed);
       RunConfig run;
       run.scenario = load_scenario(t->scenario);
       run.train = load_train_config(t->config.empty() ? "tuned" : t->config);
@@ -99,7 +79,7 @@ void register_learning_commands(CLI::App& app) {
       fmt::print(stderr, "training interrupted by signal; resume with --resume\n");
 #else
     (void)train;
-    no_torch();
+    throw std::runtime_error(no_torch_message());
 #endif
   });
 
@@ -110,18 +90,21 @@ void register_learning_commands(CLI::App& app) {
     int episodes = 100;
     std::uint64_t seed = 1000;
     std::string trajectory;
+    bool force = false;
   };
   auto e = std::make_shared<EvalArgs>();
   CLI::App* eval = app.add_subcommand("eval", "Evaluate a trained run or a built-in policy");
   eval->add_option("--run", e->run, "Run directory (trained policy, deterministic mean action)");
-  eval->add_option("--policy", e->policy, "Built-in policy instead of --run");
+  eval->add_option("--policy", e->policy, "Built-in policy instead of --run")
+      ->check(CLI::IsMember(builtin_policy_names()));
   eval->add_option("--scenario", e->scenario, "Scenario for --policy")->capture_default_str();
-  eval->add_option("--episodes", e->episodes, "Evaluation episodes")
-      ->check(CLI::PositiveNumber)
+  add_integer_option(eval, "--episodes", e->episodes, "Evaluation episodes", 1,
+                     std::numeric_limits<int>::max())
       ->capture_default_str();
-  eval->add_option("--seed", e->seed, "Evaluation seed (episodes use their own seed domain)")
+  add_seed_option(eval, "--seed", e->seed, "Evaluation seed (episodes use their own seed domain)")
       ->capture_default_str();
   eval->add_option("--trajectory", e->trajectory, "Write the first episode's trajectory CSV");
+  add_force_flag(eval, e->force);
   eval->callback([e, eval] {
     if (e->run.empty() == e->policy.empty()) {
       throw std::invalid_argument("give exactly one of --run DIR or --policy NAME");
@@ -129,36 +112,16 @@ void register_learning_commands(CLI::App& app) {
     if (!e->run.empty() && eval->count("--scenario") > 0) {
       throw std::invalid_argument("--scenario applies to --policy; a run uses its own scenario");
     }
-    check_seed(e->seed);
-    std::unique_ptr<Policy> policy;
-    Scenario scenario;
-    std::string label;
-    if (!e->run.empty()) {
-#if AUVTRACK_HAVE_TORCH
-      rl::configure_single_threaded_math();
-      auto learned = rl::LearnedPolicy::load(e->run);
-      scenario = learned->run().scenario;
-      label = algorithm_name(learned->run().train.algorithm);
-      policy = std::move(learned);
-#else
-      no_torch();
-#endif
-    } else {
-      scenario = load_scenario(e->scenario);
-      policy = make_builtin_policy(e->policy, scenario);
-      label = e->policy;
-    }
-    std::unique_ptr<AtomicOutputFile> trajectory;
-    if (!e->trajectory.empty()) {
-      trajectory = std::make_unique<AtomicOutputFile>(e->trajectory);
-      write_trajectory_header(trajectory->stream());
-    }
-    const EvaluationResult result = evaluate_policy(scenario, *policy, e->episodes, e->seed,
-                                                    trajectory ? &trajectory->stream() : nullptr);
+    check_output_path("--trajectory", e->trajectory, e->force);
+    const LoadedPolicy loaded = load_run_or_builtin(e->run, e->policy, e->scenario);
+    const std::unique_ptr<AtomicOutputFile> trajectory = open_trajectory_csv(e->trajectory);
+    const EvaluationResult result =
+        evaluate_policy(loaded.scenario, *loaded.policy, e->episodes, e->seed,
+                        trajectory ? &trajectory->stream() : nullptr);
     if (trajectory) trajectory->commit();
     nlohmann::json out = evaluation_summary_json(result);
-    out["policy"] = label;
-    out["scenario"] = scenario.name;
+    out["policy"] = loaded.label;
+    out["scenario"] = loaded.scenario.name;
     out["seed"] = e->seed;
     if (!e->run.empty()) out["run"] = e->run;
     std::cout << out.dump() << "\n";

@@ -9,7 +9,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"auvtrack: multi-AUV target tracking with reinforcement learning"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "auvtrack 0.1.0");
+  app.set_version_flag("--version", "auvtrack " AUVTRACK_VERSION);
   auvtrack::cli::register_scenarios(app);
   auvtrack::cli::register_field(app);
   auvtrack::cli::register_simulate(app);

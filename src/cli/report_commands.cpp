@@ -7,29 +7,40 @@
 #include <memory>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 
+#include "cli/cli_support.h"
 #include "cli/commands.h"
 #include "config/scenario_loader.h"
-#include "config/train_config_loader.h"
 #include "control/policy.h"
 #include "eval/evaluate.h"
+#include "eval/field_table.h"
 #include "report/figures.h"
 #include "report/gnuplot.h"
-
-#if AUVTRACK_HAVE_TORCH
-#include "rl/learned_policy.h"
-#include "rl/torch_threads.h"
-#endif
 
 namespace auvtrack::cli {
 
 namespace {
 
-void require_extension(const std::string& out, std::string_view extension) {
-  if (std::filesystem::path(out).extension() != extension) {
-    throw std::invalid_argument(fmt::format("--out must end in {} (got '{}')", extension, out));
+// A figure's --out: F<extension>, replaced only with --force (its script and data beside it
+// are replaced with it).
+struct FigureOutput {
+  std::string path;
+  bool force = false;
+
+  void add_options(CLI::App* cmd, const std::string& description) {
+    cmd->add_option("--out", path, description)->required();
+    add_force_flag(cmd, force);
   }
-}
+  void check(std::string_view extension) const {
+    if (std::filesystem::path(path).extension() != extension) {
+      throw std::invalid_argument(fmt::format("--out must end in {} (got '{}')", extension, path));
+    }
+    check_output_path("--out", path, force);
+  }
+};
+
+constexpr const char* kFigureOut = "Output F.png (also F.svg, F.gp, F.*.dat)";
 
 // Where the episode of `plot trajectory` and `render` comes from: exactly one of a trajectory
 // CSV, a trained run or a built-in policy.
@@ -48,8 +59,7 @@ struct EpisodeSource {
         ->check(CLI::IsMember(builtin_policy_names()));
     cmd->add_option("--scenario", scenario, "Scenario for --trajectory and --policy")
         ->capture_default_str();
-    cmd->add_option("--seed", seed, "Evaluation seed of the episode (as eval --episodes 1)")
-        ->check(CLI::Range(std::uint64_t{0}, kMaxRunSeed))
+    add_seed_option(cmd, "--seed", seed, "Evaluation seed of the episode (as eval --episodes 1)")
         ->capture_default_str();
   }
 
@@ -74,27 +84,11 @@ struct EpisodeSource {
     if (!trajectory.empty()) {
       return {load_scenario(scenario), report::read_trajectory_csv(trajectory)};
     }
-    std::unique_ptr<Policy> actor;
-    Scenario episode_scenario;
-    if (!run.empty()) {
-#if AUVTRACK_HAVE_TORCH
-      rl::configure_single_threaded_math();
-      auto learned = rl::LearnedPolicy::load(run);
-      episode_scenario = learned->run().scenario;
-      actor = std::move(learned);
-#else
-      throw std::runtime_error(
-          "--run needs the learning code, and this auvtrack was built without LibTorch "
-          "(AUVTRACK_WITH_TORCH=OFF); install libtorch-dev (scripts/install-deps.sh) and rebuild");
-#endif
-    } else {
-      episode_scenario = load_scenario(scenario);
-      actor = make_builtin_policy(policy, episode_scenario);
-    }
+    const LoadedPolicy loaded = load_run_or_builtin(run, policy, scenario);
     std::stringstream csv;
     write_trajectory_header(csv);
-    evaluate_policy(episode_scenario, *actor, 1, seed, &csv);
-    return {episode_scenario, report::parse_trajectory_csv(csv, "episode")};
+    evaluate_policy(loaded.scenario, *loaded.policy, 1, seed, &csv);
+    return {loaded.scenario, report::parse_trajectory_csv(csv, "episode")};
   }
 };
 
@@ -103,44 +97,39 @@ void register_plot_field(CLI::App* plot) {
     std::string scenario = "paper";
     double time_s = 0.0;
     int grid = report::kDefaultFieldGrid;
-    std::string out;
+    FigureOutput out;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = plot->add_subcommand("field", "Fig. 2: the current field of a scenario");
   cmd->add_option("--scenario", opt->scenario, "Preset name or TOML file")->capture_default_str();
-  cmd->add_option("--time", opt->time_s, "Time [s] of the field, >= 0")->capture_default_str();
-  cmd->add_option("--grid", opt->grid, "Heatmap points per side, >= 2")->capture_default_str();
-  cmd->add_option("--out", opt->out, "Output F.png (also F.svg, F.gp, F.*.dat)")->required();
+  add_time_option(cmd, opt->time_s, "Time [s] of the field, >= 0");
+  add_integer_option(cmd, "--grid", opt->grid, "Heatmap points per side", kMinFieldGrid,
+                     kMaxFieldGrid)
+      ->capture_default_str();
+  opt->out.add_options(cmd, kFigureOut);
   cmd->callback([opt] {
-    require_extension(opt->out, ".png");
-    if (opt->grid < 2) {
-      throw std::invalid_argument(fmt::format("--grid must be >= 2 (got {})", opt->grid));
-    }
-    if (!std::isfinite(opt->time_s) || opt->time_s < 0.0) {
-      throw std::invalid_argument(
-          fmt::format("--time must be finite and >= 0 (got {})", opt->time_s));
-    }
+    opt->out.check(".png");
     report::find_gnuplot();
-    report::draw_field_figure(load_scenario(opt->scenario), opt->time_s, opt->grid, opt->out);
+    report::draw_field_figure(load_scenario(opt->scenario), opt->time_s, opt->grid, opt->out.path);
   });
 }
 
 void register_plot_trajectory(CLI::App* plot) {
   struct Options {
     EpisodeSource source;
-    std::string out;
+    FigureOutput out;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd =
       plot->add_subcommand("trajectory", "Fig. 3: target and AUV trajectories of one episode");
   opt->source.add_options(cmd);
-  cmd->add_option("--out", opt->out, "Output F.png (also F.svg, F.gp, F.*.dat)")->required();
+  opt->out.add_options(cmd, kFigureOut);
   cmd->callback([opt, cmd] {
-    require_extension(opt->out, ".png");
+    opt->out.check(".png");
     opt->source.validate(cmd);
     report::find_gnuplot();
     const auto [scenario, trajectory] = opt->source.load();
-    report::draw_trajectory_figure(scenario, trajectory, opt->out);
+    report::draw_trajectory_figure(scenario, trajectory, opt->out.path);
   });
 }
 
@@ -149,7 +138,7 @@ void register_plot_curves(CLI::App* plot) {
     std::string from;
     std::string metric = "return";
     int window = report::kDefaultSmoothingWindow;
-    std::string out;
+    FigureOutput out;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = plot->add_subcommand(
@@ -157,33 +146,31 @@ void register_plot_curves(CLI::App* plot) {
   cmd->add_option("--from", opt->from, "Reproduce directory (holds runs/)")->required();
   cmd->add_option("--metric", opt->metric, "metrics.csv column (return, system_success, ...)")
       ->capture_default_str();
-  cmd->add_option("--window", opt->window, "Moving-average window [episodes], >= 1")
+  add_integer_option(cmd, "--window", opt->window, "Moving-average window [episodes]", 1,
+                     std::numeric_limits<int>::max())
       ->capture_default_str();
-  cmd->add_option("--out", opt->out, "Output F.png (also F.svg, F.gp, F.*.dat)")->required();
+  opt->out.add_options(cmd, kFigureOut);
   cmd->callback([opt] {
-    require_extension(opt->out, ".png");
-    if (opt->window < 1) {
-      throw std::invalid_argument(fmt::format("--window must be >= 1 (got {})", opt->window));
-    }
+    opt->out.check(".png");
     report::find_gnuplot();
-    report::draw_training_curves(opt->from, opt->metric, opt->out, opt->window);
+    report::draw_training_curves(opt->from, opt->metric, opt->out.path, opt->window);
   });
 }
 
 void register_plot_success(CLI::App* plot) {
   struct Options {
     std::string report;
-    std::string out;
+    FigureOutput out;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = plot->add_subcommand(
       "success", "Fig. 5: per-AUV and system success per algorithm from a report.json");
   cmd->add_option("--report", opt->report, "report.json of `auvtrack reproduce`")->required();
-  cmd->add_option("--out", opt->out, "Output F.png (also F.svg, F.gp, F.*.dat)")->required();
+  opt->out.add_options(cmd, kFigureOut);
   cmd->callback([opt] {
-    require_extension(opt->out, ".png");
+    opt->out.check(".png");
     report::find_gnuplot();
-    report::draw_success_bars(opt->report, opt->out);
+    report::draw_success_bars(opt->report, opt->out.path);
   });
 }
 
@@ -191,22 +178,23 @@ void register_render(CLI::App& app) {
   struct Options {
     EpisodeSource source;
     int frame_every = 0;
-    std::string out;
+    FigureOutput out;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand("render", "Animated GIF replay of one episode (gnuplot)");
   opt->source.add_options(cmd);
-  cmd->add_option("--frame-every", opt->frame_every,
-                  fmt::format("Decisions per frame (0: at most {} frames)", report::kMaxGifFrames))
-      ->check(CLI::NonNegativeNumber)
+  add_integer_option(
+      cmd, "--frame-every", opt->frame_every,
+      fmt::format("Decisions per frame (0: at most {} frames)", report::kMaxGifFrames), 0,
+      std::numeric_limits<int>::max())
       ->capture_default_str();
-  cmd->add_option("--out", opt->out, "Output F.gif (also F.gp, F.*.dat)")->required();
+  opt->out.add_options(cmd, "Output F.gif (also F.gp, F.*.dat)");
   cmd->callback([opt, cmd] {
-    require_extension(opt->out, ".gif");
+    opt->out.check(".gif");
     opt->source.validate(cmd);
     report::find_gnuplot();
     const auto [scenario, trajectory] = opt->source.load();
-    report::render_episode_gif(scenario, trajectory, opt->out, opt->frame_every);
+    report::render_episode_gif(scenario, trajectory, opt->out.path, opt->frame_every);
   });
 }
 

@@ -75,6 +75,13 @@ rm "$dir/x/runs/masac-seed2/eval.csv"
 "$bin" reproduce "${common[@]}" --total-steps 120 --out "$dir/x" --no-figures >/dev/null 2>&1 ||
   fail "re-evaluation exit"
 [ "$before" = "$(md5)" ] || fail "re-evaluation differs"
+# A damaged file of a run is named with what is wrong with it.
+marker="$dir/x/runs/masac-seed1/trained.json"
+cp "$marker" "$dir/trained.json.bak"
+printf '{"env_steps": ' >"$marker"
+expect_error "corrupt trained.json" "$marker: not a training marker" \
+  "$bin" reproduce "${common[@]}" --total-steps 120 --out "$dir/x" --no-figures
+cp "$dir/trained.json.bak" "$marker"
 
 # Refusals, each before any work and without leaving a directory behind.
 expect_error "other plan" "seeds = 2, not 3" "$bin" reproduce "${base[@]}" --algos masac,mappo,lgvf \
@@ -116,5 +123,33 @@ grep -q -- "--resume" "$dir/s/logs/masac-seed1.log" || fail "the rerun did not r
 grep -q "finished after .* 4000 env steps" "$dir/s/logs/masac-seed1.log" ||
   fail "resumed run did not reach its budget: $(tail -2 "$dir/s/logs/masac-seed1.log")"
 [ -s "$dir/s/report.json" ] || fail "resumed experiment has no report"
+
+# SIGKILL: the command runs no cleanup, yet its trainings end with it (they are never left
+# training a run folder that a rerun would train again).
+"$bin" reproduce "${base[@]}" --algos masac --seeds 1 --total-steps 100000 --no-figures \
+  --out "$dir/k" >/dev/null 2>&1 &
+pid=$!
+children=""
+for _ in $(seq 1 100); do
+  children=$(pgrep -P "$pid")
+  [ -n "$children" ] && break
+  sleep 0.1
+done
+[ -n "$children" ] || fail "reproduce started no training"
+kill -KILL "$pid"
+wait "$pid" 2>/dev/null
+running() { local s; s=$(ps -o stat= -p "$1" 2>/dev/null); [ -n "$s" ] && [ "${s:0:1}" != Z ]; }
+left="$children"
+for _ in $(seq 1 100); do  # a correctness wait: at most 10 s
+  left=""
+  for c in $children; do running "$c" && left="$left $c"; done
+  [ -z "$left" ] && break
+  sleep 0.1
+done
+if [ -n "$left" ]; then
+  fail "training outlived its SIGKILLed reproduce:$left"
+  # shellcheck disable=SC2086
+  kill -KILL $left
+fi
 
 finish "reproduce CLI"

@@ -1,0 +1,100 @@
+#include "cli/cli_support.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdlib>
+
+#include "config/train_config_loader.h"
+#include "eval/integer_option.h"
+
+#if AUVTRACK_HAVE_TORCH
+#include "rl/learned_policy.h"
+#include "rl/torch_threads.h"
+#endif
+
+namespace auvtrack::cli {
+
+CLI::Validator integer_in(std::uint64_t min, std::uint64_t max) {
+  return CLI::Validator(
+      [min, max](std::string& text) -> std::string {
+        if (const auto problem = integer_option_problem(text, min, max)) return *problem;
+        text = std::to_string(parse_integer_option("", text, min, max));
+        return {};
+      },
+      fmt::format("INT in [{}, {}]", min, max));
+}
+
+CLI::Option* add_seed_option(CLI::App* cmd, const std::string& name, std::uint64_t& target,
+                             const std::string& description) {
+  return add_integer_option(cmd, name, target, description, 0, kMaxRunSeed);
+}
+
+CLI::Option* add_time_option(CLI::App* cmd, double& target, const std::string& description) {
+  const CLI::Validator finite_non_negative(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double value = std::strtod(text.c_str(), &end);
+        if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value) ||
+            value < 0.0) {
+          return fmt::format("must be a finite number of seconds >= 0 (got '{}')", text);
+        }
+        return {};
+      },
+      "SECONDS >= 0");
+  return cmd->add_option("--time", target, description)
+      ->check(finite_non_negative)
+      ->capture_default_str();
+}
+
+void add_force_flag(CLI::App* cmd, bool& force) {
+  cmd->add_flag("--force", force,
+                "Replace existing output files (without it, an existing output is refused)");
+}
+
+void check_output_path(const std::string& option, const std::filesystem::path& path, bool force) {
+  if (path.empty() || force) return;
+  std::error_code ignored;
+  if (std::filesystem::exists(std::filesystem::symlink_status(path, ignored))) {
+    throw std::invalid_argument(
+        fmt::format("{}: '{}' already exists (pass --force to replace it)", option, path.string()));
+  }
+}
+
+std::unique_ptr<AtomicOutputFile> open_trajectory_csv(const std::string& path) {
+  if (path.empty()) return nullptr;
+  auto file = std::make_unique<AtomicOutputFile>(path);
+  write_trajectory_header(file->stream());
+  return file;
+}
+
+std::string no_torch_message() {
+  return "this auvtrack was built without LibTorch (AUVTRACK_WITH_TORCH=OFF); install "
+         "libtorch-dev (scripts/install-deps.sh) and rebuild";
+}
+
+LearnedPolicyLoader learned_policy_loader() {
+#if AUVTRACK_HAVE_TORCH
+  rl::configure_single_threaded_math();
+  return [](const std::filesystem::path& run_dir) {
+    auto learned = rl::LearnedPolicy::load(run_dir);
+    LoadedPolicy loaded;
+    loaded.scenario = learned->run().scenario;
+    loaded.label = algorithm_name(learned->run().train.algorithm);
+    loaded.policy = std::move(learned);
+    return loaded;
+  };
+#else
+  return {};
+#endif
+}
+
+LoadedPolicy load_run_or_builtin(const std::string& run_dir, const std::string& policy,
+                                 const std::string& scenario) {
+  if (run_dir.empty()) return load_builtin_policy(policy, scenario);
+  const LearnedPolicyLoader load = learned_policy_loader();
+  if (!load) throw std::runtime_error(no_torch_message());
+  return load(run_dir);
+}
+
+}  // namespace auvtrack::cli

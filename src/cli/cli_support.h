@@ -1,0 +1,75 @@
+// What every `auvtrack` subcommand reads and writes the same way: whole-number options,
+// output files and trained policies.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <cstdint>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+
+#include "core/atomic_file.h"
+#include "eval/evaluate.h"
+
+namespace auvtrack::cli {
+
+// Checks a whole-number option (integer_option_problem: decimal digits only, in [min, max])
+// and passes it on in plain decimal (CLI11 would read "010" as octal).
+CLI::Validator integer_in(std::uint64_t min, std::uint64_t max);
+
+namespace detail {
+template <class T>
+struct OptionValue {
+  using type = T;
+};
+template <class T>
+struct OptionValue<std::optional<T>> {
+  using type = T;
+};
+}  // namespace detail
+
+// A whole-number option read into `target` (an unsigned or signed integer, or an optional of
+// one), allowed values [min, max].
+template <class T>
+CLI::Option* add_integer_option(CLI::App* cmd, const std::string& name, T& target,
+                                const std::string& description, std::uint64_t min,
+                                std::uint64_t max) {
+  using Value = typename detail::OptionValue<T>::type;
+  static_assert(std::is_integral_v<Value>);
+  if (max > static_cast<std::uint64_t>(std::numeric_limits<Value>::max())) {
+    throw std::logic_error(name + ": the allowed range exceeds the option's type");
+  }
+  return cmd->add_option(name, target, description)->transform(integer_in(min, max));
+}
+
+// A seed option: [0, kMaxRunSeed] (a run file's TOML integer holds no more).
+CLI::Option* add_seed_option(CLI::App* cmd, const std::string& name, std::uint64_t& target,
+                             const std::string& description);
+
+// "--time": seconds, finite and >= 0.
+CLI::Option* add_time_option(CLI::App* cmd, double& target, const std::string& description);
+
+// The rule for every output file an option names: an existing path is replaced only with
+// --force, otherwise the command refuses before doing any work. add_force_flag adds that
+// flag; check_output_path applies the rule (an empty path means "not asked for").
+void add_force_flag(CLI::App* cmd, bool& force);
+void check_output_path(const std::string& option, const std::filesystem::path& path, bool force);
+
+// A trajectory CSV (write_trajectory_header written) at `path`, or nullptr when it is empty.
+std::unique_ptr<AtomicOutputFile> open_trajectory_csv(const std::string& path);
+
+// "this auvtrack was built without LibTorch ...; install libtorch-dev ... and rebuild"
+std::string no_torch_message();
+// rl::LearnedPolicy::load behind the library's loader type (single-threaded torch math set
+// once here); an empty loader when built without LibTorch.
+LearnedPolicyLoader learned_policy_loader();
+// The trained policy of `run_dir` when it is not empty, else the built-in `policy` on
+// `scenario`; throws no_torch_message() for a run without the learning code.
+LoadedPolicy load_run_or_builtin(const std::string& run_dir, const std::string& policy,
+                                 const std::string& scenario);
+
+}  // namespace auvtrack::cli
