@@ -22,7 +22,7 @@ CLI::Validator integer_in(std::uint64_t min, std::uint64_t max) {
         text = std::to_string(parse_integer_option("", text, min, max));
         return {};
       },
-      fmt::format("INT in [{}, {}]", min, max));
+      fmt::format("in [{}, {}]", min, max));
 }
 
 CLI::Option* add_seed_option(CLI::App* cmd, const std::string& name, std::uint64_t& target,
@@ -41,7 +41,7 @@ CLI::Option* add_time_option(CLI::App* cmd, double& target, const std::string& d
         }
         return {};
       },
-      "SECONDS >= 0");
+      ">= 0");
   return cmd->add_option("--time", target, description)
       ->check(finite_non_negative)
       ->capture_default_str();
