@@ -288,6 +288,23 @@ void Checker::fail(std::string_view key, std::string_view message) const {
                                 full_key, message));
 }
 
+void Checker::fail_at(std::initializer_list<std::string_view> position_keys, std::string_view key,
+                      std::string_view message) const {
+  const std::string full_key = key_prefix_ + std::string(key);
+  std::string position;
+  if (sources_) {
+    position = sources_->prefix(full_key);
+    for (const std::string_view candidate : position_keys) {
+      const std::string full_candidate = key_prefix_ + std::string(candidate);
+      if (sources_->has(full_candidate)) {
+        position = sources_->prefix(full_candidate);
+        break;
+      }
+    }
+  }
+  throw ConfigError(fmt::format("{}{}: {}", position, full_key, message));
+}
+
 void Checker::finite(std::string_view key, double value) const {
   if (!std::isfinite(value)) fail(key, fmt::format("must be finite (got {})", value));
 }
@@ -384,6 +401,12 @@ void append_table(std::string& out, const toml::table& table, const std::string&
 }
 
 }  // namespace
+
+std::string format_value(const toml::node& node) {
+  std::string out;
+  append_value(out, node);
+  return out;
+}
 
 std::string format_toml(const toml::table& table) {
   std::string out;

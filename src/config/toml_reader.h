@@ -16,6 +16,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <initializer_list>
 #include <map>
 #include <span>
 #include <string>
@@ -91,6 +92,8 @@ class SourceMap {
   explicit SourceMap(std::string_view source_name) : source_name_(source_name) {}
 
   void add(std::string key, const toml::source_region& region);
+  // Whether `key` itself has a position (was in the file).
+  bool has(std::string_view key) const { return positions_.find(key) != positions_.end(); }
 
   // "file:line:col: " of `key`, or of the closest enclosing table or element that has a
   // position (a key left at its default has none), or "file: ".
@@ -231,6 +234,10 @@ class Checker {
       : sources_(sources), key_prefix_(std::move(key_prefix)) {}
 
   [[noreturn]] void fail(std::string_view key, std::string_view message) const;
+  // fail(key, message), positioned at the first of `position_keys` that is in the file (for a
+  // relation between keys: the key the file wrote), else as fail(key, ...).
+  [[noreturn]] void fail_at(std::initializer_list<std::string_view> position_keys,
+                            std::string_view key, std::string_view message) const;
   void finite(std::string_view key, double value) const;
   void finite(std::string_view key, Vec2 value) const;
   // Finite and > 0.
@@ -255,6 +262,9 @@ class Checker {
 
 // Shortest text that reads back to the same double; TOML floats need a '.' or an exponent.
 std::string format_double(double value);
+
+// One value as TOML text (strings quoted with escapes, doubles as format_double).
+std::string format_value(const toml::node& node);
 
 // `table` as TOML text: in each table its values first (keys in the table's order, which for
 // toml::table is sorted), then its [sub.tables] and [[arrays.of.tables]]; doubles as by
