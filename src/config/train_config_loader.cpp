@@ -9,6 +9,7 @@
 #include <span>
 #include <system_error>
 
+#include "config/field_list.h"
 #include "config/toml_reader.h"
 
 namespace auvtrack {
@@ -157,58 +158,136 @@ std::string preset_source_name(std::string_view name) {
 // ---------------------------------------------------------------------------------------------
 // Reading
 
-// The [train] schema, in one place (train_config_to_table below writes the same keys).
+// ---------------------------------------------------------------------------------------------
+// The [train] schema: every key once (TrainConfig's member initialisers are the defaults). The
+// limits keep each value where its maths is defined and float32 (the learners' tensors) holds
+// it and what is computed from it; counts stay far from integer overflow.
+
+using config_detail::above_up_to;
+using config_detail::closed;
+using config_detail::enum_member;
+using config_detail::open;
+using Field = config_detail::Field<TrainConfig>;
+using T = TrainConfig;
+
+// Largest replay buffer and MAPPO rollout (rows): what fits the memory of one machine.
+constexpr double kMaxSamples = 1e8;
+// Bound of the 64-bit step counts: exact in a double, so progress fractions stay exact.
+constexpr double kMaxSteps = 1e15;
+
+const std::array kTrainFields{
+    Field{"algorithm", enum_member<&T::algorithm, kAlgorithms>(), "", {}, "the learner"},
+    Field{"hidden_sizes", &T::hidden_sizes, "units", closed(1, 4096),
+          "hidden layer widths of actors and critics", false, "must list at least one layer width"},
+    Field{"shared_actor",
+          &T::shared_actor,
+          "",
+          {},
+          "one actor for all AUVs (false: one actor per AUV)"},
+    Field{"actor_agent_index",
+          &T::actor_agent_index,
+          "",
+          {},
+          "with shared_actor: the actor also reads a one-hot agent index"},
+    Field{"critic_view",
+          enum_member<&T::critic_view, kCriticViews>(),
+          "",
+          {},
+          "what a centralised critic reads: every agent in fixed order (joint) or one critic "
+          "shared by the agents, input ordered from each (agent-centred)"},
+    Field{"episodes", &T::episodes, "episodes", closed(1, 1e9),
+          "stop after this many finished episodes (N of Table I)"},
+    Field{"total_steps", &T::total_steps, "decisions", closed(0, kMaxSteps),
+          "also stop after this many env decisions (0 = no limit)"},
+    Field{"num_envs", &T::num_envs, "envs", closed(1, 4096), "vectorized env copies"},
+    Field{"threads", &T::threads, "threads", closed(1, 2),
+          "learner threads (results do not depend on it)"},
+    Field{"gamma", &T::gamma, "-", open(0, 1), "discount factor (β of Algorithm 1)"},
+    Field{"reward_scale", &T::reward_scale, "-", above_up_to(0, 1e3),
+          "rewards are multiplied by this before learning"},
+    Field{"collision_penalty_multiplier", &T::collision_penalty_multiplier, "-", closed(1, 1e3),
+          "the collision term R3 counts this many times in the learning reward"},
+    Field{"standoff_penalty_per_m", &T::standoff_penalty_per_m, "1/m", closed(0, 1e3),
+          "learning reward −= k·|d_i − r0| per AUV and decision (0 = off)"},
+    Field{"separation_penalty", &T::separation_penalty, "-", closed(0, 1e3),
+          "learning reward −= k·(1 − d/D) per AUV while its nearest AUV is closer than D "
+          "(0 = off)"},
+    Field{"separation_distance_m", &T::separation_distance_m, "m", above_up_to(0, 1e3),
+          "D of the separation penalty"},
+    Field{"band_bonus", &T::band_bonus, "-", closed(0, 1e3),
+          "learning reward += b per AUV and decision inside the success band (0 = off)"},
+    Field{"termination_penalty", &T::termination_penalty, "-", closed(0, 1e6),
+          "learning reward −= P per AUV when the episode ends by termination (0 = off)"},
+    Field{"reward_decomposition",
+          enum_member<&T::reward_decomposition, kDecompositions>(),
+          "",
+          {},
+          "what the learner optimises: the scenario's reward or each agent's share of Eq. 15"},
+    Field{"guidance_observation",
+          enum_member<&T::guidance_observation, kGuidanceChoices>(),
+          "",
+          {},
+          "observation.guidance for this run (scenario = keep the scenario's)"},
+    Field{"arena_observation",
+          enum_member<&T::arena_observation, kArenaChoices>(),
+          "",
+          {},
+          "observation.arena_edge for this run (scenario = keep the scenario's)"},
+    Field{"bootstrap_on_arena_exit",
+          &T::bootstrap_on_arena_exit,
+          "",
+          {},
+          "leaving the arena ends the episode but the learner still bootstraps from the last "
+          "state"},
+    Field{"grad_clip_norm", &T::grad_clip_norm, "-", closed(0, 1e6),
+          "max global gradient norm per network (0 = off)"},
+    Field{"checkpoint_every", &T::checkpoint_every, "episodes", closed(1, 1e9),
+          "episodes between checkpoints"},
+
+    Field{"tau", &T::tau, "-", above_up_to(0, 1), "Polyak rate of the target networks (τ)"},
+    Field{"actor_lr", &T::actor_lr, "-", above_up_to(0, 1), "actor learning rate (Adam)"},
+    Field{"critic_lr", &T::critic_lr, "-", above_up_to(0, 1), "critic learning rate (Adam)"},
+    Field{"buffer_size", &T::buffer_size, "decisions", closed(1, kMaxSamples),
+          "replay buffer capacity (S1 of Table I), >= batch_size"},
+    Field{"batch_size", &T::batch_size, "decisions", closed(1, kMaxSamples),
+          "minibatch size of an off-policy update (S2 of Table I)"},
+    Field{"warmup_steps", &T::warmup_steps, "decisions", closed(0, 1e9),
+          "env decisions with uniform random actions first"},
+    Field{"updates_per_step", &T::updates_per_step, "-", above_up_to(0, 64),
+          "gradient updates per env decision (update-to-data ratio)"},
+
+    Field{"auto_alpha", &T::auto_alpha, "", {}, "MASAC: tune α toward the target entropy"},
+    Field{"alpha", &T::alpha, "-", above_up_to(0, 100), "MASAC: initial (auto) or fixed α"},
+    Field{"alpha_lr", &T::alpha_lr, "-", above_up_to(0, 1), "MASAC: learning rate of log α"},
+    Field{"target_entropy", &T::target_entropy, "nats", closed(-1e3, 1e3),
+          "MASAC: target entropy per agent (−|A_i| = −1 for the yaw rate)"},
+
+    Field{"noise_start", &T::noise_start, "-", closed(0, 100),
+          "MADDPG: Gaussian exploration σ at the start, >= noise_end"},
+    Field{"noise_end", &T::noise_end, "-", closed(0, 100),
+          "MADDPG: σ after noise_decay_steps (linear decay)"},
+    Field{"noise_decay_steps", &T::noise_decay_steps, "decisions", closed(1, kMaxSteps),
+          "MADDPG: decisions over which σ decays"},
+
+    Field{"rollout_steps", &T::rollout_steps, "decisions", closed(1, 1e6),
+          "MAPPO: decisions per env copy between updates"},
+    Field{"ppo_epochs", &T::ppo_epochs, "epochs", closed(1, 1e4),
+          "MAPPO: passes over each rollout"},
+    Field{"minibatches", &T::minibatches, "-", closed(1, kMaxSamples),
+          "MAPPO: minibatches per epoch, <= rollout_steps * num_envs"},
+    Field{"gae_lambda", &T::gae_lambda, "-", closed(0, 1), "MAPPO: λ of GAE"},
+    Field{"clip_ratio", &T::clip_ratio, "-", above_up_to(0, 10), "MAPPO: policy clip ε"},
+    Field{"value_clip", &T::value_clip, "-", closed(0, 1e3),
+          "MAPPO: value clip range (0 = no value clipping)"},
+    Field{"entropy_coef", &T::entropy_coef, "-", closed(0, 100), "MAPPO: entropy bonus weight"},
+    Field{"value_coef", &T::value_coef, "-", above_up_to(0, 1e3), "MAPPO: value loss weight"},
+    Field{"ppo_lr", &T::ppo_lr, "-", above_up_to(0, 1), "MAPPO: learning rate (Adam)"},
+};
+
+const config_detail::Schema<TrainConfig> kTrainSchema{kTrainFields};
+
 void read_train_fields(TableReader& t, TrainConfig& c) {
-  t.read("algorithm", c.algorithm, kAlgorithms);
-  t.read("hidden_sizes", c.hidden_sizes);
-  t.read("shared_actor", c.shared_actor);
-  t.read("actor_agent_index", c.actor_agent_index);
-  t.read("critic_view", c.critic_view, kCriticViews);
-  t.read("episodes", c.episodes);
-  t.read("total_steps", c.total_steps);
-  t.read("num_envs", c.num_envs);
-  t.read("threads", c.threads);
-  t.read("gamma", c.gamma);
-  t.read("reward_scale", c.reward_scale);
-  t.read("collision_penalty_multiplier", c.collision_penalty_multiplier);
-  t.read("standoff_penalty_per_m", c.standoff_penalty_per_m);
-  t.read("separation_penalty", c.separation_penalty);
-  t.read("separation_distance_m", c.separation_distance_m);
-  t.read("band_bonus", c.band_bonus);
-  t.read("termination_penalty", c.termination_penalty);
-  t.read("reward_decomposition", c.reward_decomposition, kDecompositions);
-  t.read("guidance_observation", c.guidance_observation, kGuidanceChoices);
-  t.read("arena_observation", c.arena_observation, kArenaChoices);
-  t.read("bootstrap_on_arena_exit", c.bootstrap_on_arena_exit);
-  t.read("grad_clip_norm", c.grad_clip_norm);
-  t.read("checkpoint_every", c.checkpoint_every);
-
-  t.read("tau", c.tau);
-  t.read("actor_lr", c.actor_lr);
-  t.read("critic_lr", c.critic_lr);
-  t.read("buffer_size", c.buffer_size);
-  t.read("batch_size", c.batch_size);
-  t.read("warmup_steps", c.warmup_steps);
-  t.read("updates_per_step", c.updates_per_step);
-
-  t.read("auto_alpha", c.auto_alpha);
-  t.read("alpha", c.alpha);
-  t.read("alpha_lr", c.alpha_lr);
-  t.read("target_entropy", c.target_entropy);
-
-  t.read("noise_start", c.noise_start);
-  t.read("noise_end", c.noise_end);
-  t.read("noise_decay_steps", c.noise_decay_steps);
-
-  t.read("rollout_steps", c.rollout_steps);
-  t.read("ppo_epochs", c.ppo_epochs);
-  t.read("minibatches", c.minibatches);
-  t.read("gae_lambda", c.gae_lambda);
-  t.read("clip_ratio", c.clip_ratio);
-  t.read("value_clip", c.value_clip);
-  t.read("entropy_coef", c.entropy_coef);
-  t.read("value_coef", c.value_coef);
-  t.read("ppo_lr", c.ppo_lr);
+  config_detail::read_schema(t, kTrainSchema, c);
 }
 
 // `preset` is the loader's, not the user's: a train file chooses it with the top-level `base`.
@@ -227,86 +306,36 @@ void reject_preset_key(const TableReader& t) {
 // ---------------------------------------------------------------------------------------------
 // Validation
 
+// The per-field checks, then the relations between keys.
 void check_train(const TrainConfig& c, const Checker& check) {
   if (std::find(kPresetNames.begin(), kPresetNames.end(), c.preset) == kPresetNames.end()) {
     check.fail("train.preset", fmt::format("unknown preset \"{}\" (allowed: {})", c.preset,
                                            quoted_list(kPresetNames)));
   }
-  if (name_of(kAlgorithms, c.algorithm) == "invalid") {
-    check.fail("train.algorithm", fmt::format("invalid value {}", static_cast<int>(c.algorithm)));
-  }
-  if (c.hidden_sizes.empty())
-    check.fail("train.hidden_sizes", "must list at least one layer width");
-  for (std::size_t i = 0; i < c.hidden_sizes.size(); ++i) {
-    check.in_range(fmt::format("train.hidden_sizes[{}]", i), c.hidden_sizes[i], 1, 4096);
-  }
-  check.at_least("train.episodes", c.episodes, 1);
-  check.at_least("train.total_steps", c.total_steps, 0);
-  check.in_range("train.num_envs", c.num_envs, 1, 4096);
-  if (c.threads != 1 && c.threads != 2) {
-    check.fail("train.threads", fmt::format("must be 1 or 2 (got {})", c.threads));
-  }
-  check.finite("train.gamma", c.gamma);
-  if (!(c.gamma > 0.0 && c.gamma < 1.0)) {
-    check.fail("train.gamma", fmt::format("must be in (0, 1) (got {})", c.gamma));
-  }
-  check.positive("train.reward_scale", c.reward_scale);
-  check.finite("train.collision_penalty_multiplier", c.collision_penalty_multiplier);
-  if (c.collision_penalty_multiplier < 1.0) {
-    check.fail("train.collision_penalty_multiplier",
-               fmt::format("must be >= 1 (got {})", c.collision_penalty_multiplier));
-  }
-  check.non_negative("train.standoff_penalty_per_m", c.standoff_penalty_per_m);
-  check.non_negative("train.separation_penalty", c.separation_penalty);
-  check.positive("train.separation_distance_m", c.separation_distance_m);
-  check.non_negative("train.band_bonus", c.band_bonus);
-  check.non_negative("train.termination_penalty", c.termination_penalty);
-  check.non_negative("train.grad_clip_norm", c.grad_clip_norm);
-  check.at_least("train.checkpoint_every", c.checkpoint_every, 1);
+  config_detail::check_schema(check, "train", kTrainSchema, c);
 
-  check.finite("train.tau", c.tau);
-  if (!(c.tau > 0.0 && c.tau <= 1.0)) {
-    check.fail("train.tau", fmt::format("must be in (0, 1] (got {})", c.tau));
-  }
-  check.positive("train.actor_lr", c.actor_lr);
-  check.positive("train.critic_lr", c.critic_lr);
-  check.at_least("train.batch_size", c.batch_size, 1);
   if (c.buffer_size < c.batch_size) {
-    check.fail("train.buffer_size", fmt::format("must be >= train.batch_size (got {} < {})",
-                                                c.buffer_size, c.batch_size));
+    check.fail_at(
+        {"train.buffer_size", "train.batch_size"}, "train.buffer_size",
+        fmt::format("must be >= train.batch_size (got {} < {})", c.buffer_size, c.batch_size));
   }
-  check.at_least("train.warmup_steps", c.warmup_steps, 0);
-  check.positive("train.updates_per_step", c.updates_per_step);
-  if (c.updates_per_step > 64.0) {
-    check.fail("train.updates_per_step", fmt::format("must be <= 64 (got {})", c.updates_per_step));
+  if (c.noise_end > c.noise_start) {
+    check.fail_at(
+        {"train.noise_end", "train.noise_start"}, "train.noise_end",
+        fmt::format("must be <= train.noise_start (got {} > {})", c.noise_end, c.noise_start));
   }
-
-  check.positive("train.alpha", c.alpha);
-  check.positive("train.alpha_lr", c.alpha_lr);
-  check.finite("train.target_entropy", c.target_entropy);
-
-  check.non_negative("train.noise_end", c.noise_end);
-  check.not_above("train.noise_end", c.noise_end, "train.noise_start", c.noise_start);
-  check.at_least("train.noise_decay_steps", c.noise_decay_steps, 1);
-
-  check.at_least("train.rollout_steps", c.rollout_steps, 1);
-  check.at_least("train.ppo_epochs", c.ppo_epochs, 1);
-  check.at_least("train.minibatches", c.minibatches, 1);
   const std::int64_t samples = std::int64_t{c.rollout_steps} * c.num_envs;
+  if (static_cast<double>(samples) > kMaxSamples) {
+    check.fail_at({"train.rollout_steps", "train.num_envs"}, "train.rollout_steps",
+                  fmt::format("must be <= {} / train.num_envs = {} (got {})", kMaxSamples,
+                              std::floor(kMaxSamples / c.num_envs), c.rollout_steps));
+  }
   if (c.minibatches > samples) {
-    check.fail("train.minibatches",
-               fmt::format("must be <= train.rollout_steps * train.num_envs = {} (got {})", samples,
-                           c.minibatches));
+    check.fail_at({"train.minibatches", "train.rollout_steps", "train.num_envs"},
+                  "train.minibatches",
+                  fmt::format("must be <= train.rollout_steps * train.num_envs = {} (got {})",
+                              samples, c.minibatches));
   }
-  check.finite("train.gae_lambda", c.gae_lambda);
-  if (!(c.gae_lambda >= 0.0 && c.gae_lambda <= 1.0)) {
-    check.fail("train.gae_lambda", fmt::format("must be in [0, 1] (got {})", c.gae_lambda));
-  }
-  check.positive("train.clip_ratio", c.clip_ratio);
-  check.non_negative("train.value_clip", c.value_clip);
-  check.non_negative("train.entropy_coef", c.entropy_coef);
-  check.positive("train.value_coef", c.value_coef);
-  check.positive("train.ppo_lr", c.ppo_lr);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -456,57 +485,9 @@ TrainConfig load_train_config(const std::string& preset_name_or_path) {
 void validate_train_config(const TrainConfig& config) { check_train(config, Checker(nullptr)); }
 
 toml::table train_config_to_table(const TrainConfig& c) {
-  toml::array hidden_sizes;
-  for (const int width : c.hidden_sizes) hidden_sizes.push_back(width);
-  return toml::table{
-      {"preset", c.preset},
-      {"algorithm", name_of(kAlgorithms, c.algorithm)},
-      {"hidden_sizes", std::move(hidden_sizes)},
-      {"shared_actor", c.shared_actor},
-      {"actor_agent_index", c.actor_agent_index},
-      {"critic_view", name_of(kCriticViews, c.critic_view)},
-      {"episodes", c.episodes},
-      {"total_steps", c.total_steps},
-      {"num_envs", c.num_envs},
-      {"threads", c.threads},
-      {"gamma", c.gamma},
-      {"reward_scale", c.reward_scale},
-      {"collision_penalty_multiplier", c.collision_penalty_multiplier},
-      {"standoff_penalty_per_m", c.standoff_penalty_per_m},
-      {"separation_penalty", c.separation_penalty},
-      {"separation_distance_m", c.separation_distance_m},
-      {"band_bonus", c.band_bonus},
-      {"termination_penalty", c.termination_penalty},
-      {"reward_decomposition", name_of(kDecompositions, c.reward_decomposition)},
-      {"guidance_observation", name_of(kGuidanceChoices, c.guidance_observation)},
-      {"arena_observation", name_of(kArenaChoices, c.arena_observation)},
-      {"bootstrap_on_arena_exit", c.bootstrap_on_arena_exit},
-      {"grad_clip_norm", c.grad_clip_norm},
-      {"checkpoint_every", c.checkpoint_every},
-      {"tau", c.tau},
-      {"actor_lr", c.actor_lr},
-      {"critic_lr", c.critic_lr},
-      {"buffer_size", c.buffer_size},
-      {"batch_size", c.batch_size},
-      {"warmup_steps", c.warmup_steps},
-      {"updates_per_step", c.updates_per_step},
-      {"auto_alpha", c.auto_alpha},
-      {"alpha", c.alpha},
-      {"alpha_lr", c.alpha_lr},
-      {"target_entropy", c.target_entropy},
-      {"noise_start", c.noise_start},
-      {"noise_end", c.noise_end},
-      {"noise_decay_steps", c.noise_decay_steps},
-      {"rollout_steps", c.rollout_steps},
-      {"ppo_epochs", c.ppo_epochs},
-      {"minibatches", c.minibatches},
-      {"gae_lambda", c.gae_lambda},
-      {"clip_ratio", c.clip_ratio},
-      {"value_clip", c.value_clip},
-      {"entropy_coef", c.entropy_coef},
-      {"value_coef", c.value_coef},
-      {"ppo_lr", c.ppo_lr},
-  };
+  toml::table table = config_detail::write_schema(kTrainSchema, c);
+  table.insert_or_assign("preset", c.preset);
+  return table;
 }
 
 std::string train_config_to_toml(const TrainConfig& config) {

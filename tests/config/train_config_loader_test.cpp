@@ -151,14 +151,14 @@ TrainConfig UnusualTrainConfig() {
   c.tau = 1.0;
   c.actor_lr = 2.0 / 3.0 * 1e-4;
   c.critic_lr = 1.2345678901234567e-5;
-  c.buffer_size = 5000000000;
+  c.buffer_size = 100000000;  // the limit
   c.batch_size = 1000001;
   c.warmup_steps = 0;
   c.updates_per_step = 0.1;
   c.auto_alpha = false;
   c.alpha = std::numeric_limits<double>::denorm_min();
   c.alpha_lr = 0.7;
-  c.target_entropy = -std::numeric_limits<double>::max();
+  c.target_entropy = std::nextafter(-1e3, 0.0);
   c.noise_start = 0.9;
   c.noise_end = 1e-17;
   c.noise_decay_steps = 1;
@@ -314,7 +314,7 @@ TEST(TrainConfigRoundTrip, TableHasEveryFieldAndThePreset) {
   EXPECT_EQ(table["preset"].value<std::string>(), "paper");
   EXPECT_EQ(table["algorithm"].value<std::string>(), "mappo");
   EXPECT_EQ(table["total_steps"].value<std::int64_t>(), 9000000000123);
-  EXPECT_EQ(table["buffer_size"].value<std::int64_t>(), 5000000000);
+  EXPECT_EQ(table["buffer_size"].value<std::int64_t>(), 100000000);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -506,9 +506,9 @@ constexpr ErrorCase kErrorCases[] = {
     {"HiddenWidthTooLarge", "[train]\nhidden_sizes = [4097]\n",
      "cfg.toml:2:", "train.hidden_sizes[0]", "must be in [1, 4096] (got 4097)"},
     {"EpisodesZero", "[train]\nepisodes = 0\n", "cfg.toml:2:", "train.episodes",
-     "must be >= 1 (got 0)"},
+     "must be in [1, 1000000000] (got 0)"},
     {"TotalStepsNegative", "[train]\ntotal_steps = -1\n", "cfg.toml:2:", "train.total_steps",
-     "must be >= 0 (got -1)"},
+     "must be in [0, 1000000000000000] (got -1)"},
     {"NumEnvsZero", "[train]\nnum_envs = 0\n", "cfg.toml:2:", "train.num_envs",
      "must be in [1, 4096] (got 0)"},
     {"NumEnvsTooMany", "[train]\nnum_envs = 4097\n", "cfg.toml:2:", "train.num_envs",
@@ -533,54 +533,56 @@ constexpr ErrorCase kErrorCases[] = {
     {"UnknownArenaObservation", "[train]\narena_observation = \"yes\"\n",
      "cfg.toml:2:", "train.arena_observation", "\"scenario\", \"off\", \"on\""},
     {"TerminationPenaltyNegative", "[train]\ntermination_penalty = -2\n",
-     "cfg.toml:2:", "train.termination_penalty", ">= 0"},
-    {"BandBonusNegative", "[train]\nband_bonus = -1\n", "cfg.toml:2:", "train.band_bonus", ">= 0"},
+     "cfg.toml:2:", "train.termination_penalty", "must be in [0, 1000000] (got -2)"},
+    {"BandBonusNegative", "[train]\nband_bonus = -1\n", "cfg.toml:2:", "train.band_bonus",
+     "must be in [0, 1000] (got -1)"},
     {"SeparationPenaltyNegative", "[train]\nseparation_penalty = -0.5\n",
-     "cfg.toml:2:", "train.separation_penalty", ">= 0"},
+     "cfg.toml:2:", "train.separation_penalty", "must be in [0, 1000] (got -0.5)"},
     {"SeparationDistanceZero", "[train]\nseparation_distance_m = 0.0\n",
-     "cfg.toml:2:", "train.separation_distance_m", "> 0"},
+     "cfg.toml:2:", "train.separation_distance_m", "must be in (0, 1000] (got 0)"},
     {"StandoffPenaltyNegative", "[train]\nstandoff_penalty_per_m = -1.0\n",
-     "cfg.toml:2:", "train.standoff_penalty_per_m", ">= 0"},
+     "cfg.toml:2:", "train.standoff_penalty_per_m", "must be in [0, 1000] (got -1)"},
     {"CollisionMultiplierBelowOne", "[train]\ncollision_penalty_multiplier = 0.5\n",
-     "cfg.toml:2:", "train.collision_penalty_multiplier", ">= 1"},
+     "cfg.toml:2:", "train.collision_penalty_multiplier", "must be in [1, 1000] (got 0.5)"},
     {"RewardScaleZero", "[train]\nreward_scale = 0\n", "cfg.toml:2:", "train.reward_scale",
-     "must be > 0 (got 0)"},
+     "must be in (0, 1000] (got 0)"},
     {"GradClipNegative", "[train]\ngrad_clip_norm = -1.0\n", "cfg.toml:2:", "train.grad_clip_norm",
-     "must be >= 0 (got -1)"},
+     "must be in [0, 1000000] (got -1)"},
     {"CheckpointEveryZero", "[train]\ncheckpoint_every = 0\n",
-     "cfg.toml:2:", "train.checkpoint_every", "must be >= 1 (got 0)"},
+     "cfg.toml:2:", "train.checkpoint_every", "must be in [1, 1000000000] (got 0)"},
     {"TauZero", "[train]\ntau = 0.0\n", "cfg.toml:2:", "train.tau", "must be in (0, 1] (got 0)"},
     {"TauAboveOne", "[train]\ntau = 1.5\n", "cfg.toml:2:", "train.tau",
      "must be in (0, 1] (got 1.5)"},
     {"ActorLrZero", "[train]\nactor_lr = 0.0\n", "cfg.toml:2:", "train.actor_lr",
-     "must be > 0 (got 0)"},
+     "must be in (0, 1] (got 0)"},
     {"CriticLrNegative", "[train]\ncritic_lr = -3e-4\n", "cfg.toml:2:", "train.critic_lr",
-     "must be > 0 (got -0.0003)"},
+     "must be in (0, 1] (got -0.0003)"},
     {"BatchSizeZero", "[train]\nbatch_size = 0\n", "cfg.toml:2:", "train.batch_size",
-     "must be >= 1 (got 0)"},
+     "must be in [1, 100000000] (got 0)"},
     {"BufferSmallerThanBatch", "[train]\nbatch_size = 256\nbuffer_size = 255\n",
      "cfg.toml:3:", "train.buffer_size", "must be >= train.batch_size (got 255 < 256)"},
     {"WarmupNegative", "[train]\nwarmup_steps = -1\n", "cfg.toml:2:", "train.warmup_steps",
-     "must be >= 0 (got -1)"},
+     "must be in [0, 1000000000] (got -1)"},
     {"UpdatesPerStepZero", "[train]\nupdates_per_step = 0\n",
-     "cfg.toml:2:", "train.updates_per_step", "must be > 0 (got 0)"},
+     "cfg.toml:2:", "train.updates_per_step", "must be in (0, 64] (got 0)"},
     {"UpdatesPerStepAbove64", "[train]\nupdates_per_step = 64.5\n",
-     "cfg.toml:2:", "train.updates_per_step", "must be <= 64 (got 64.5)"},
-    {"AlphaZero", "[train]\nalpha = 0\n", "cfg.toml:2:", "train.alpha", "must be > 0 (got 0)"},
+     "cfg.toml:2:", "train.updates_per_step", "must be in (0, 64] (got 64.5)"},
+    {"AlphaZero", "[train]\nalpha = 0\n", "cfg.toml:2:", "train.alpha",
+     "must be in (0, 100] (got 0)"},
     {"AlphaLrNegative", "[train]\nalpha_lr = -1\n", "cfg.toml:2:", "train.alpha_lr",
-     "must be > 0 (got -1)"},
+     "must be in (0, 1] (got -1)"},
     {"NoiseEndNegative", "[train]\nnoise_end = -0.1\n", "cfg.toml:2:", "train.noise_end",
-     "must be >= 0 (got -0.1)"},
+     "must be in [0, 100] (got -0.1)"},
     {"NoiseEndAboveStart", "[train]\nnoise_start = 0.1\nnoise_end = 0.2\n",
      "cfg.toml:3:", "train.noise_end", "must be <= train.noise_start (got 0.2 > 0.1)"},
     {"NoiseDecayZero", "[train]\nnoise_decay_steps = 0\n", "cfg.toml:2:", "train.noise_decay_steps",
-     "must be >= 1 (got 0)"},
+     "must be in [1, 1000000000000000] (got 0)"},
     {"RolloutStepsZero", "[train]\nrollout_steps = 0\n", "cfg.toml:2:", "train.rollout_steps",
-     "must be >= 1 (got 0)"},
+     "must be in [1, 1000000] (got 0)"},
     {"PpoEpochsZero", "[train]\nppo_epochs = 0\n", "cfg.toml:2:", "train.ppo_epochs",
-     "must be >= 1 (got 0)"},
+     "must be in [1, 10000] (got 0)"},
     {"MinibatchesZero", "[train]\nminibatches = 0\n", "cfg.toml:2:", "train.minibatches",
-     "must be >= 1 (got 0)"},
+     "must be in [1, 100000000] (got 0)"},
     {"MinibatchesAboveSamples", "[train]\nrollout_steps = 4\nnum_envs = 2\nminibatches = 9\n",
      "cfg.toml:4:", "train.minibatches",
      "must be <= train.rollout_steps * train.num_envs = 8 (got 9)"},
@@ -589,17 +591,18 @@ constexpr ErrorCase kErrorCases[] = {
     {"GaeLambdaAboveOne", "[train]\ngae_lambda = 1.01\n", "cfg.toml:2:", "train.gae_lambda",
      "must be in [0, 1] (got 1.01)"},
     {"ClipRatioZero", "[train]\nclip_ratio = 0\n", "cfg.toml:2:", "train.clip_ratio",
-     "must be > 0 (got 0)"},
+     "must be in (0, 10] (got 0)"},
     {"ValueClipNegative", "[train]\nvalue_clip = -0.2\n", "cfg.toml:2:", "train.value_clip",
-     "must be >= 0 (got -0.2)"},
+     "must be in [0, 1000] (got -0.2)"},
     {"EntropyCoefNegative", "[train]\nentropy_coef = -0.01\n", "cfg.toml:2:", "train.entropy_coef",
-     "must be >= 0 (got -0.01)"},
+     "must be in [0, 100] (got -0.01)"},
     {"ValueCoefZero", "[train]\nvalue_coef = 0.0\n", "cfg.toml:2:", "train.value_coef",
-     "must be > 0 (got 0)"},
-    {"PpoLrZero", "[train]\nppo_lr = 0\n", "cfg.toml:2:", "train.ppo_lr", "must be > 0 (got 0)"},
+     "must be in (0, 1000] (got 0)"},
+    {"PpoLrZero", "[train]\nppo_lr = 0\n", "cfg.toml:2:", "train.ppo_lr",
+     "must be in (0, 1] (got 0)"},
     // The base's values take part in the checks.
     {"BatchAbovePaperBuffer", "base = \"paper\"\n[train]\nbatch_size = 2000000\n",
-     "cfg.toml:2:1:", "train.buffer_size", "must be >= train.batch_size (got 1000000 < 2000000)"},
+     "cfg.toml:3:", "train.buffer_size", "must be >= train.batch_size (got 1000000 < 2000000)"},
 };
 
 void PrintTo(const ErrorCase& c, std::ostream* os) { *os << c.name; }
@@ -882,7 +885,8 @@ TEST_F(TrainConfigFile, ErrorsNameThePath) {
     load_train_config(path);
     ADD_FAILURE() << "no error";
   } catch (const ConfigError& error) {
-    EXPECT_EQ(std::string(error.what()), path + ":3:12: train.episodes: must be >= 1 (got 0)");
+    EXPECT_EQ(std::string(error.what()),
+              path + ":3:12: train.episodes: must be in [1, 1000000000] (got 0)");
   }
 }
 
