@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 
+#include "config/field_list.h"
 #include "config/presets.h"
 #include "config/toml_reader.h"
 
@@ -53,7 +54,8 @@ constexpr std::array<EnumName<GuidanceObservation>, 5> kGuidanceObservations{{
     {"reversing-avoiding", GuidanceObservation::kReversingAvoiding},
 }};
 
-// A vehicle must start inside the arena and clear of every obstacle (NOTES §4 contact rule).
+// A vehicle must start inside the arena and clear of every obstacle (the contact rule of
+// docs/model.md, vehicles).
 void check_start(const Scenario& s, const Checker& check, std::string_view key, Vec2 position,
                  double safety_radius) {
   const double half_width = s.arena_half_width_m;
@@ -73,8 +75,6 @@ void check_start(const Scenario& s, const Checker& check, std::string_view key, 
     }
   }
 }
-
-toml::array array_of(Vec2 v) { return toml::array{v.x, v.y}; }
 
 // ---------------------------------------------------------------------------------------------
 // Presets
@@ -110,172 +110,256 @@ const std::vector<Scenario>& preset_scenarios() {
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
-// The schema (config_detail: also read by the run file loader, train_config_loader.cpp)
+// The schema: every key once, one field list per struct (the structs' member initialisers are the
+// defaults). The limits keep each value where the physics is defined and float32 (the learners'
+// observations and rewards) holds it and what is computed from it: lengths within 1e6 m, speeds
+// within 100 m/s, counts far from integer overflow.
+
+namespace {
+
+using config_detail::above_up_to;
+using config_detail::closed;
+using config_detail::enum_member;
+using config_detail::Field;
+using config_detail::open;
+using config_detail::Schema;
+using config_detail::SubTable;
+
+constexpr double kMaxLengthM = 1e6;
+constexpr double kMaxSpeedMps = 100.0;
+constexpr double kMaxAngleRad = 1e3;
+constexpr double kMaxRateRadps = 100.0;
+constexpr double kMaxReward = 1e6;      // a reward constant per step
+constexpr double kMaxRewardGain = 1e3;  // a factor of a reward term
+
+constexpr config_detail::Bounds kPosition = closed(-kMaxLengthM, kMaxLengthM);
+constexpr config_detail::Bounds kLength = above_up_to(0, kMaxLengthM);
+
+const std::array kTimeFields{
+    Field<TimeConfig>{"physics_dt_s", &TimeConfig::physics_dt_s, "s", above_up_to(0, 10),
+                      "ΔT, the physics integration step"},
+    Field<TimeConfig>{"substeps_per_decision", &TimeConfig::substeps_per_decision, "steps",
+                      closed(1, 1e4), "physics steps an action is held"},
+    Field<TimeConfig>{"max_decisions", &TimeConfig::max_decisions, "decisions", closed(1, 1e8),
+                      "episode length in decisions (truncation)"},
+};
+const Schema<TimeConfig> kTimeSchema{kTimeFields};
+
+const std::array kArenaFields{
+    Field<Scenario>{"half_width_m", &Scenario::arena_half_width_m, "m", kLength,
+                    "the arena is the square |x|, |y| <= half width"},
+};
+const Schema<Scenario> kArenaSchema{kArenaFields};
+
+const std::array kDragFields{
+    Field<DragCouplingConfig>{"water_density_kgpm3", &DragCouplingConfig::water_density_kgpm3,
+                              "kg/m³", above_up_to(0, 1e4), "ρ of Eq. 6"},
+    Field<DragCouplingConfig>{"drag_coefficient", &DragCouplingConfig::drag_coefficient, "-",
+                              above_up_to(0, 10), "C_d of Eq. 6"},
+    Field<DragCouplingConfig>{"reference_radius_m", &DragCouplingConfig::reference_radius_m, "m",
+                              above_up_to(0, 10), "A = π·radius² of Eq. 6"},
+    Field<DragCouplingConfig>{"gain_mps_per_n", &DragCouplingConfig::gain_mps_per_n, "(m/s)/N",
+                              above_up_to(0, 100), "σ0 of Eq. 7"},
+};
+const Schema<DragCouplingConfig> kDragSchema{kDragFields};
+
+const std::array kVortexFields{
+    Field<Vortex>{"centre_m", &Vortex::centre_m, "m", kPosition, "q_v at t = 0 (Eq. 3)", true},
+    Field<Vortex>{"core_radius_m", &Vortex::core_radius_m, "m", kLength, "r_v at t = 0 (Eq. 3)",
+                  true},
+    Field<Vortex>{"strength_m2ps", &Vortex::strength_m2ps, "m²/s", closed(-1e4, 1e4),
+                  "Ω_v, circulation, positive = counter-clockwise (Eq. 3)", true},
+    Field<Vortex>{"drift_mps", &Vortex::drift_mps, "m/s", closed(-kMaxSpeedMps, kMaxSpeedMps),
+                  "velocity of the centre: q_v(t) = q_v + drift·t"},
+    Field<Vortex>{"viscosity_m2ps", &Vortex::viscosity_m2ps, "m²/s", closed(0, 1e3),
+                  "ν: r_v(t)² = r_v² + 4νt with Ω conserved"},
+};
+const Schema<Vortex> kVortexSchema{kVortexFields};
+
+const std::array kCurrentFields{
+    Field<CurrentConfig>{"coupling",
+                         enum_member<&CurrentConfig::coupling, kCouplings>(),
+                         "",
+                         {},
+                         "how the current moves a vehicle: advection, or the quadratic drag of "
+                         "Eq. 6–8"},
+    Field<CurrentConfig>{"background_mps", &CurrentConfig::background_mps, "m/s",
+                         closed(-kMaxSpeedMps, kMaxSpeedMps),
+                         "uniform current added to the vortices"},
+};
+const std::array kCurrentTables{
+    config_detail::table_of<&CurrentConfig::drag, kDragSchema>("drag"),
+    config_detail::array_of<&CurrentConfig::vortices, kVortexSchema>("vortex"),
+};
+const Schema<CurrentConfig> kCurrentSchema{kCurrentFields, kCurrentTables};
+
+const std::array kTargetFields{
+    Field<TargetConfig>{"start_m", &TargetConfig::start_m, "m", kPosition, "initial position"},
+    Field<TargetConfig>{"speed_mps", &TargetConfig::speed_mps, "m/s", closed(0, kMaxSpeedMps),
+                        "constant water speed"},
+    Field<TargetConfig>{"heading_rad", &TargetConfig::heading_rad, "rad",
+                        closed(-kMaxAngleRad, kMaxAngleRad),
+                        "initial heading, from +x counter-clockwise"},
+    Field<TargetConfig>{"motion",
+                        enum_member<&TargetConfig::motion, kTargetMotions>(),
+                        "",
+                        {},
+                        "constant heading, random turns, or turning away from close AUVs"},
+    Field<TargetConfig>{"max_turn_rate_radps", &TargetConfig::max_turn_rate_radps, "rad/s",
+                        closed(0, kMaxRateRadps), "|yaw rate| bound of random-turn and evasive"},
+    Field<TargetConfig>{"turn_interval_s", &TargetConfig::turn_interval_s, "s", above_up_to(0, 1e6),
+                        "random-turn: time between new yaw rates"},
+    Field<TargetConfig>{"evasive_range_m", &TargetConfig::evasive_range_m, "m", kLength,
+                        "evasive: reacts to AUVs closer than this"},
+    Field<TargetConfig>{"safety_radius_m", &TargetConfig::safety_radius_m, "m", above_up_to(0, 1e3),
+                        "collision radius"},
+};
+const Schema<TargetConfig> kTargetSchema{kTargetFields};
+
+const std::array kAuvFields{
+    Field<AuvConfig>{"starts_m", &AuvConfig::starts_m, "m", kPosition,
+                     "one initial position per AUV: L = the number of starts", true,
+                     "must list at least one [x, y] position"},
+    Field<AuvConfig>{"speed_mps", &AuvConfig::speed_mps, "m/s", above_up_to(0, kMaxSpeedMps),
+                     "constant water speed v"},
+    Field<AuvConfig>{"yaw_rate_min_radps", &AuvConfig::yaw_rate_min_radps, "rad/s",
+                     closed(-kMaxRateRadps, kMaxRateRadps), "ω_min, <= yaw_rate_max_radps"},
+    Field<AuvConfig>{"yaw_rate_max_radps", &AuvConfig::yaw_rate_max_radps, "rad/s",
+                     closed(-kMaxRateRadps, kMaxRateRadps), "ω_max"},
+    Field<AuvConfig>{"heading_min_rad", &AuvConfig::heading_min_rad, "rad",
+                     closed(-kMaxAngleRad, kMaxAngleRad),
+                     "initial headings are uniform in [heading_min_rad, heading_max_rad]"},
+    Field<AuvConfig>{"heading_max_rad", &AuvConfig::heading_max_rad, "rad",
+                     closed(-kMaxAngleRad, kMaxAngleRad), ">= heading_min_rad"},
+    Field<AuvConfig>{"safety_radius_m", &AuvConfig::safety_radius_m, "m", above_up_to(0, 1e3),
+                     "r, the collision radius"},
+};
+const Schema<AuvConfig> kAuvSchema{kAuvFields};
+
+const std::array kObstacleFields{
+    Field<Obstacle>{"centre_m", &Obstacle::centre_m, "m", kPosition, "q_b, inside the arena", true},
+    Field<Obstacle>{"radius_m", &Obstacle::radius_m, "m", kLength, "r_b", true},
+};
+const Schema<Obstacle> kObstacleSchema{kObstacleFields};
+
+constexpr config_detail::Bounds kRewardConstant = closed(-kMaxReward, kMaxReward);
+constexpr config_detail::Bounds kRewardGain = closed(-kMaxRewardGain, kMaxRewardGain);
+
+const std::array kRewardFields{
+    Field<RewardConfig>{"mode",
+                        enum_member<&RewardConfig::mode, kRewardModes>(),
+                        "",
+                        {},
+                        "every agent gets Eq. 15 (team), or its own share (individual)"},
+    Field<RewardConfig>{"standoff_radius_m", &RewardConfig::standoff_radius_m, "m", kLength,
+                        "r0, the radius of the tracking circle"},
+    Field<RewardConfig>{"follow_a", &RewardConfig::follow_a, "1/m²", kRewardGain,
+                        "a of Eq. 12 (sign: docs/model.md, rewards)"},
+    Field<RewardConfig>{"follow_c", &RewardConfig::follow_c, "-", kRewardGain, "c of Eq. 12"},
+    Field<RewardConfig>{"collision_auv", &RewardConfig::collision_auv, "-", kRewardConstant,
+                        "R_a of Eq. 13, per step in contact with another AUV"},
+    Field<RewardConfig>{"collision_obstacle", &RewardConfig::collision_obstacle, "-",
+                        kRewardConstant, "R_b of Eq. 13, per step in contact with an obstacle"},
+    Field<RewardConfig>{"collision_target", &RewardConfig::collision_target, "-", kRewardConstant,
+                        "per step in contact with the target"},
+    Field<RewardConfig>{"formation_mu", &RewardConfig::formation_mu, "1/m", kRewardGain,
+                        "μ of Eq. 14"},
+    Field<RewardConfig>{"formation_distance_m", &RewardConfig::formation_distance_m, "m",
+                        closed(0, kMaxLengthM), "d0 of Eq. 14; 0 = 2·r0·sin(π/L)"},
+    Field<RewardConfig>{"weight_approach", &RewardConfig::weight_approach, "-", kRewardGain,
+                        "weight of R1 in Eq. 15"},
+    Field<RewardConfig>{"weight_follow", &RewardConfig::weight_follow, "-", kRewardGain,
+                        "weight of R2 in Eq. 15"},
+    Field<RewardConfig>{"weight_collision", &RewardConfig::weight_collision, "-", kRewardGain,
+                        "weight of R3 in Eq. 15"},
+    Field<RewardConfig>{"weight_formation", &RewardConfig::weight_formation, "-", kRewardGain,
+                        "weight of R4 in Eq. 15"},
+};
+const Schema<RewardConfig> kRewardSchema{kRewardFields};
+
+const std::array kSuccessFields{
+    Field<SuccessConfig>{"band_inner_m", &SuccessConfig::band_inner_m, "m", closed(0, kMaxLengthM),
+                         "success: d_i in the open band (inner, outer)"},
+    Field<SuccessConfig>{"band_outer_m", &SuccessConfig::band_outer_m, "m", closed(0, kMaxLengthM),
+                         "> band_inner_m"},
+};
+const Schema<SuccessConfig> kSuccessSchema{kSuccessFields};
+
+const std::array kObservationFields{
+    Field<ObservationConfig>{"frame",
+                             enum_member<&ObservationConfig::frame, kObservationFrames>(),
+                             "",
+                             {},
+                             "relative vectors in the AUV's heading frame, or world axes"},
+    Field<ObservationConfig>{"position_scale_m", &ObservationConfig::position_scale_m, "m",
+                             closed(1e-3, kMaxLengthM), "relative positions are divided by this"},
+    Field<ObservationConfig>{"guidance",
+                             enum_member<&ObservationConfig::guidance, kGuidanceObservations>(),
+                             "",
+                             {},
+                             "the guidance-field direction as 2 extra elements"},
+    Field<ObservationConfig>{"arena_edge",
+                             &ObservationConfig::arena_edge,
+                             "",
+                             {},
+                             "the nearest arena edge (outward normal, clearance) as 3 extra "
+                             "elements"},
+};
+const Schema<ObservationConfig> kObservationSchema{kObservationFields};
+
+const std::array kScenarioFields{
+    Field<Scenario>{"name", &Scenario::name, "", {}, "the scenario's name"},
+    Field<Scenario>{"description", &Scenario::description, "", {}, "one line about it"},
+    Field<Scenario>{"terminate_on_collision",
+                    &Scenario::terminate_on_collision,
+                    "",
+                    {},
+                    "a collision ends the episode (false: penalised every step)"},
+};
+const std::array kScenarioTables{
+    config_detail::table_of<&Scenario::time, kTimeSchema>("time"),
+    config_detail::self_table<Scenario, kArenaSchema>("arena"),
+    config_detail::table_of<&Scenario::current, kCurrentSchema>("current"),
+    config_detail::table_of<&Scenario::target, kTargetSchema>("target"),
+    config_detail::table_of<&Scenario::auv, kAuvSchema>("auv"),
+    config_detail::array_of<&Scenario::obstacles, kObstacleSchema>("obstacle"),
+    config_detail::table_of<&Scenario::reward, kRewardSchema>("reward"),
+    config_detail::table_of<&Scenario::success, kSuccessSchema>("success"),
+    config_detail::table_of<&Scenario::observation, kObservationSchema>("observation"),
+};
+const Schema<Scenario> kScenarioSchema{kScenarioFields, kScenarioTables};
+
+}  // namespace
 
 namespace config_detail {
 
-// The file schema, in one place (scenario_to_table below writes the same keys).
 Scenario read_scenario_table(TableReader& root) {
   Scenario s;
-  root.read("name", s.name);
-  root.read("description", s.description);
-  root.read("terminate_on_collision", s.terminate_on_collision);
-  root.table("time", [&](TableReader& t) {
-    t.read("physics_dt_s", s.time.physics_dt_s);
-    t.read("substeps_per_decision", s.time.substeps_per_decision);
-    t.read("max_decisions", s.time.max_decisions);
-  });
-  root.table("arena", [&](TableReader& t) { t.read("half_width_m", s.arena_half_width_m); });
-  root.table("current", [&](TableReader& t) {
-    t.read("coupling", s.current.coupling, kCouplings);
-    t.read("background_mps", s.current.background_mps);
-    t.table("drag", [&](TableReader& d) {
-      DragCouplingConfig& drag = s.current.drag;
-      d.read("water_density_kgpm3", drag.water_density_kgpm3);
-      d.read("drag_coefficient", drag.drag_coefficient);
-      d.read("reference_radius_m", drag.reference_radius_m);
-      d.read("gain_mps_per_n", drag.gain_mps_per_n);
-    });
-    t.table_array("vortex", [&](TableReader& v) {
-      Vortex& vortex = s.current.vortices.emplace_back();
-      v.require("centre_m");
-      v.require("core_radius_m");
-      v.require("strength_m2ps");
-      v.read("centre_m", vortex.centre_m);
-      v.read("core_radius_m", vortex.core_radius_m);
-      v.read("strength_m2ps", vortex.strength_m2ps);
-      v.read("drift_mps", vortex.drift_mps);
-      v.read("viscosity_m2ps", vortex.viscosity_m2ps);
-    });
-  });
-  root.table("target", [&](TableReader& t) {
-    TargetConfig& target = s.target;
-    t.read("start_m", target.start_m);
-    t.read("speed_mps", target.speed_mps);
-    t.read("heading_rad", target.heading_rad);
-    t.read("motion", target.motion, kTargetMotions);
-    t.read("max_turn_rate_radps", target.max_turn_rate_radps);
-    t.read("turn_interval_s", target.turn_interval_s);
-    t.read("evasive_range_m", target.evasive_range_m);
-    t.read("safety_radius_m", target.safety_radius_m);
-  });
-  root.table("auv", [&](TableReader& t) {
-    AuvConfig& auv = s.auv;
-    t.require("starts_m");
-    t.read("starts_m", auv.starts_m);
-    t.read("speed_mps", auv.speed_mps);
-    t.read("yaw_rate_min_radps", auv.yaw_rate_min_radps);
-    t.read("yaw_rate_max_radps", auv.yaw_rate_max_radps);
-    t.read("heading_min_rad", auv.heading_min_rad);
-    t.read("heading_max_rad", auv.heading_max_rad);
-    t.read("safety_radius_m", auv.safety_radius_m);
-  });
-  root.table_array("obstacle", [&](TableReader& o) {
-    Obstacle& obstacle = s.obstacles.emplace_back();
-    o.require("centre_m");
-    o.require("radius_m");
-    o.read("centre_m", obstacle.centre_m);
-    o.read("radius_m", obstacle.radius_m);
-  });
-  root.table("reward", [&](TableReader& t) {
-    RewardConfig& reward = s.reward;
-    t.read("mode", reward.mode, kRewardModes);
-    t.read("standoff_radius_m", reward.standoff_radius_m);
-    t.read("follow_a", reward.follow_a);
-    t.read("follow_c", reward.follow_c);
-    t.read("collision_auv", reward.collision_auv);
-    t.read("collision_obstacle", reward.collision_obstacle);
-    t.read("collision_target", reward.collision_target);
-    t.read("formation_mu", reward.formation_mu);
-    t.read("formation_distance_m", reward.formation_distance_m);
-    t.read("weight_approach", reward.weight_approach);
-    t.read("weight_follow", reward.weight_follow);
-    t.read("weight_collision", reward.weight_collision);
-    t.read("weight_formation", reward.weight_formation);
-  });
-  root.table("success", [&](TableReader& t) {
-    t.read("band_inner_m", s.success.band_inner_m);
-    t.read("band_outer_m", s.success.band_outer_m);
-  });
-  root.table("observation", [&](TableReader& t) {
-    t.read("frame", s.observation.frame, kObservationFrames);
-    t.read("position_scale_m", s.observation.position_scale_m);
-    t.read("guidance", s.observation.guidance, kGuidanceObservations);
-    t.read("arena_edge", s.observation.arena_edge);
-  });
+  read_schema(root, kScenarioSchema, s);
   return s;
 }
 
+// The per-field checks, then the relations between keys and the geometry of the start.
 void check_scenario(const Scenario& s, const Checker& check) {
-  check.positive("time.physics_dt_s", s.time.physics_dt_s);
-  check.at_least("time.substeps_per_decision", s.time.substeps_per_decision, 1);
-  check.at_least("time.max_decisions", s.time.max_decisions, 1);
-  check.positive("arena.half_width_m", s.arena_half_width_m);
-
-  const CurrentConfig& current = s.current;
-  check.finite("current.background_mps", current.background_mps);
-  check.positive("current.drag.water_density_kgpm3", current.drag.water_density_kgpm3);
-  check.positive("current.drag.drag_coefficient", current.drag.drag_coefficient);
-  check.positive("current.drag.reference_radius_m", current.drag.reference_radius_m);
-  check.positive("current.drag.gain_mps_per_n", current.drag.gain_mps_per_n);
-  for (std::size_t i = 0; i < current.vortices.size(); ++i) {
-    const Vortex& vortex = current.vortices[i];
-    const std::string key = fmt::format("current.vortex[{}]", i);
-    check.finite(key + ".centre_m", vortex.centre_m);
-    check.positive(key + ".core_radius_m", vortex.core_radius_m);
-    check.finite(key + ".strength_m2ps", vortex.strength_m2ps);
-    check.finite(key + ".drift_mps", vortex.drift_mps);
-    check.non_negative(key + ".viscosity_m2ps", vortex.viscosity_m2ps);
-  }
-
-  const TargetConfig& target = s.target;
-  check.finite("target.start_m", target.start_m);
-  check.non_negative("target.speed_mps", target.speed_mps);
-  check.finite("target.heading_rad", target.heading_rad);
-  check.non_negative("target.max_turn_rate_radps", target.max_turn_rate_radps);
-  check.positive("target.turn_interval_s", target.turn_interval_s);
-  check.positive("target.evasive_range_m", target.evasive_range_m);
-  check.positive("target.safety_radius_m", target.safety_radius_m);
+  check_schema(check, "", kScenarioSchema, s);
 
   const AuvConfig& auv = s.auv;
-  if (auv.starts_m.empty()) check.fail("auv.starts_m", "must list at least one [x, y] position");
-  for (std::size_t i = 0; i < auv.starts_m.size(); ++i) {
-    check.finite(fmt::format("auv.starts_m[{}]", i), auv.starts_m[i]);
+  if (auv.yaw_rate_min_radps > auv.yaw_rate_max_radps) {
+    check.fail_at({"auv.yaw_rate_min_radps", "auv.yaw_rate_max_radps"}, "auv.yaw_rate_min_radps",
+                  fmt::format("must be <= auv.yaw_rate_max_radps (got {} > {})",
+                              auv.yaw_rate_min_radps, auv.yaw_rate_max_radps));
   }
-  check.positive("auv.speed_mps", auv.speed_mps);
-  check.not_above("auv.yaw_rate_min_radps", auv.yaw_rate_min_radps, "auv.yaw_rate_max_radps",
-                  auv.yaw_rate_max_radps);
-  check.not_above("auv.heading_min_rad", auv.heading_min_rad, "auv.heading_max_rad",
-                  auv.heading_max_rad);
-  check.positive("auv.safety_radius_m", auv.safety_radius_m);
-
-  for (std::size_t i = 0; i < s.obstacles.size(); ++i) {
-    const std::string key = fmt::format("obstacle[{}]", i);
-    check.finite(key + ".centre_m", s.obstacles[i].centre_m);
-    check.positive(key + ".radius_m", s.obstacles[i].radius_m);
+  if (auv.heading_min_rad > auv.heading_max_rad) {
+    check.fail_at({"auv.heading_min_rad", "auv.heading_max_rad"}, "auv.heading_min_rad",
+                  fmt::format("must be <= auv.heading_max_rad (got {} > {})", auv.heading_min_rad,
+                              auv.heading_max_rad));
   }
-
-  const RewardConfig& reward = s.reward;
-  check.positive("reward.standoff_radius_m", reward.standoff_radius_m);
-  check.finite("reward.follow_a", reward.follow_a);
-  check.finite("reward.follow_c", reward.follow_c);
-  check.finite("reward.collision_auv", reward.collision_auv);
-  check.finite("reward.collision_obstacle", reward.collision_obstacle);
-  check.finite("reward.collision_target", reward.collision_target);
-  check.finite("reward.formation_mu", reward.formation_mu);
-  check.non_negative("reward.formation_distance_m", reward.formation_distance_m);
-  check.finite("reward.weight_approach", reward.weight_approach);
-  check.finite("reward.weight_follow", reward.weight_follow);
-  check.finite("reward.weight_collision", reward.weight_collision);
-  check.finite("reward.weight_formation", reward.weight_formation);
-
-  check.non_negative("success.band_inner_m", s.success.band_inner_m);
-  check.finite("success.band_outer_m", s.success.band_outer_m);
   if (!(s.success.band_inner_m < s.success.band_outer_m)) {
-    check.fail("success.band_inner_m", fmt::format("must be < success.band_outer_m (got {} >= {})",
-                                                   s.success.band_inner_m, s.success.band_outer_m));
+    check.fail_at({"success.band_inner_m", "success.band_outer_m"}, "success.band_inner_m",
+                  fmt::format("must be < success.band_outer_m (got {} >= {})",
+                              s.success.band_inner_m, s.success.band_outer_m));
   }
-  check.positive("observation.position_scale_m", s.observation.position_scale_m);
+  const TargetConfig& target = s.target;
 
   // Geometry of the start, now that every number is known to be sane.
   const double half_width = s.arena_half_width_m;
@@ -350,81 +434,7 @@ const std::vector<PresetInfo>& scenario_presets() {
 }
 
 toml::table scenario_to_table(const Scenario& s) {
-  toml::array vortices;
-  for (const Vortex& v : s.current.vortices) {
-    vortices.push_back(toml::table{
-        {"centre_m", array_of(v.centre_m)},
-        {"core_radius_m", v.core_radius_m},
-        {"strength_m2ps", v.strength_m2ps},
-        {"drift_mps", array_of(v.drift_mps)},
-        {"viscosity_m2ps", v.viscosity_m2ps},
-    });
-  }
-  toml::array starts;
-  for (const Vec2 start : s.auv.starts_m) starts.push_back(array_of(start));
-  toml::array obstacles;
-  for (const Obstacle& o : s.obstacles) {
-    obstacles.push_back(toml::table{{"centre_m", array_of(o.centre_m)}, {"radius_m", o.radius_m}});
-  }
-  const DragCouplingConfig& drag = s.current.drag;
-  const TargetConfig& target = s.target;
-  const AuvConfig& auv = s.auv;
-  const RewardConfig& reward = s.reward;
-  return toml::table{
-      {"name", s.name},
-      {"description", s.description},
-      {"terminate_on_collision", s.terminate_on_collision},
-      {"time", toml::table{{"physics_dt_s", s.time.physics_dt_s},
-                           {"substeps_per_decision", s.time.substeps_per_decision},
-                           {"max_decisions", s.time.max_decisions}}},
-      {"arena", toml::table{{"half_width_m", s.arena_half_width_m}}},
-      {"current", toml::table{{"coupling", name_of(kCouplings, s.current.coupling)},
-                              {"background_mps", array_of(s.current.background_mps)},
-                              {"drag",
-                               toml::table{
-                                   {"water_density_kgpm3", drag.water_density_kgpm3},
-                                   {"drag_coefficient", drag.drag_coefficient},
-                                   {"reference_radius_m", drag.reference_radius_m},
-                                   {"gain_mps_per_n", drag.gain_mps_per_n},
-                               }},
-                              {"vortex", std::move(vortices)}}},
-      {"target", toml::table{{"start_m", array_of(target.start_m)},
-                             {"speed_mps", target.speed_mps},
-                             {"heading_rad", target.heading_rad},
-                             {"motion", name_of(kTargetMotions, target.motion)},
-                             {"max_turn_rate_radps", target.max_turn_rate_radps},
-                             {"turn_interval_s", target.turn_interval_s},
-                             {"evasive_range_m", target.evasive_range_m},
-                             {"safety_radius_m", target.safety_radius_m}}},
-      {"auv", toml::table{{"starts_m", std::move(starts)},
-                          {"speed_mps", auv.speed_mps},
-                          {"yaw_rate_min_radps", auv.yaw_rate_min_radps},
-                          {"yaw_rate_max_radps", auv.yaw_rate_max_radps},
-                          {"heading_min_rad", auv.heading_min_rad},
-                          {"heading_max_rad", auv.heading_max_rad},
-                          {"safety_radius_m", auv.safety_radius_m}}},
-      {"obstacle", std::move(obstacles)},
-      {"reward", toml::table{{"mode", name_of(kRewardModes, reward.mode)},
-                             {"standoff_radius_m", reward.standoff_radius_m},
-                             {"follow_a", reward.follow_a},
-                             {"follow_c", reward.follow_c},
-                             {"collision_auv", reward.collision_auv},
-                             {"collision_obstacle", reward.collision_obstacle},
-                             {"collision_target", reward.collision_target},
-                             {"formation_mu", reward.formation_mu},
-                             {"formation_distance_m", reward.formation_distance_m},
-                             {"weight_approach", reward.weight_approach},
-                             {"weight_follow", reward.weight_follow},
-                             {"weight_collision", reward.weight_collision},
-                             {"weight_formation", reward.weight_formation}}},
-      {"success", toml::table{{"band_inner_m", s.success.band_inner_m},
-                              {"band_outer_m", s.success.band_outer_m}}},
-      {"observation",
-       toml::table{{"frame", name_of(kObservationFrames, s.observation.frame)},
-                   {"position_scale_m", s.observation.position_scale_m},
-                   {"guidance", name_of(kGuidanceObservations, s.observation.guidance)},
-                   {"arena_edge", s.observation.arena_edge}}},
-  };
+  return config_detail::write_schema(kScenarioSchema, s);
 }
 
 std::string scenario_to_toml(const Scenario& scenario) {

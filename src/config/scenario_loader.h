@@ -3,7 +3,7 @@
 // A scenario file starts from the default-constructed Scenario: every key is optional except
 // auv.starts_m. Unknown keys, wrong types, non-finite numbers and out-of-range values are errors
 // whose message names the file, line, column and key, e.g.
-//   my.toml:12:15: auv.speed_mps: must be > 0 (got -1)
+//   my.toml:12:15: auv.speed_mps: must be in (0, 100] (got -1)
 // scenario_to_toml writes every field, so that parse_scenario(scenario_to_toml(s)) == s exactly.
 #pragma once
 
@@ -36,7 +36,7 @@ Scenario scenario_from_table(const toml::table& table, std::string_view source_n
 Scenario load_scenario(const std::string& preset_name_or_path);
 
 // Semantic checks of a Scenario however it was built: ranges, finiteness and start geometry.
-// Throws ConfigError("key: message"), e.g. "auv.speed_mps: must be > 0 (got -1)".
+// Throws ConfigError("key: message"), e.g. "auv.speed_mps: must be in (0, 100] (got -1)".
 void validate_scenario(const Scenario& scenario);
 
 // The full resolved configuration in the file schema (keys sorted within each table).

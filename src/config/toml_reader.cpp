@@ -315,34 +315,8 @@ void Checker::finite(std::string_view key, Vec2 value) const {
   }
 }
 
-void Checker::positive(std::string_view key, double value) const {
-  finite(key, value);
-  if (!(value > 0.0)) fail(key, fmt::format("must be > 0 (got {})", value));
-}
-
-void Checker::non_negative(std::string_view key, double value) const {
-  finite(key, value);
-  if (value < 0.0) fail(key, fmt::format("must be >= 0 (got {})", value));
-}
-
 void Checker::at_least(std::string_view key, std::int64_t value, std::int64_t minimum) const {
   if (value < minimum) fail(key, fmt::format("must be >= {} (got {})", minimum, value));
-}
-
-void Checker::in_range(std::string_view key, std::int64_t value, std::int64_t minimum,
-                       std::int64_t maximum) const {
-  if (value < minimum || value > maximum) {
-    fail(key, fmt::format("must be in [{}, {}] (got {})", minimum, maximum, value));
-  }
-}
-
-void Checker::not_above(std::string_view key, double value, std::string_view limit_key,
-                        double limit) const {
-  finite(key, value);
-  finite(limit_key, limit);
-  if (value > limit) {
-    fail(key, fmt::format("must be <= {}{} (got {} > {})", key_prefix_, limit_key, value, limit));
-  }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -240,17 +240,7 @@ class Checker {
                             std::string_view key, std::string_view message) const;
   void finite(std::string_view key, double value) const;
   void finite(std::string_view key, Vec2 value) const;
-  // Finite and > 0.
-  void positive(std::string_view key, double value) const;
-  // Finite and >= 0.
-  void non_negative(std::string_view key, double value) const;
   void at_least(std::string_view key, std::int64_t value, std::int64_t minimum) const;
-  // minimum <= value <= maximum.
-  void in_range(std::string_view key, std::int64_t value, std::int64_t minimum,
-                std::int64_t maximum) const;
-  // Both finite and value <= limit.
-  void not_above(std::string_view key, double value, std::string_view limit_key,
-                 double limit) const;
 
  private:
   const SourceMap* sources_;

@@ -624,47 +624,47 @@ weight_formation = inf
 starts_m = [[16.0, 16.0]]
 speed_mps = -1
 )",
-     "cfg.toml:3:13:", "auv.speed_mps", "must be > 0 (got -1)"},
+     "cfg.toml:3:13:", "auv.speed_mps", "must be in (0, 100] (got -1)"},
     {"AuvSpeedZero", R"([auv]
 starts_m = [[16.0, 16.0]]
 speed_mps = 0.0
 )",
-     "cfg.toml:3:", "auv.speed_mps", "must be > 0 (got 0)"},
+     "cfg.toml:3:", "auv.speed_mps", "must be in (0, 100] (got 0)"},
     {"AuvSafetyRadiusZero", R"([auv]
 starts_m = [[16.0, 16.0]]
 safety_radius_m = 0
 )",
-     "cfg.toml:3:", "auv.safety_radius_m", "must be > 0"},
+     "cfg.toml:3:", "auv.safety_radius_m", "must be in (0, 1000] (got 0)"},
     {"TargetSpeedNegative", R"([auv]
 starts_m = [[16.0, 16.0]]
 [target]
 speed_mps = -0.01
 )",
-     "cfg.toml:4:", "target.speed_mps", "must be >= 0 (got -0.01)"},
+     "cfg.toml:4:", "target.speed_mps", "must be in [0, 100] (got -0.01)"},
     {"TargetSafetyRadiusNegative", R"([auv]
 starts_m = [[16.0, 16.0]]
 [target]
 safety_radius_m = -0.05
 )",
-     "cfg.toml:4:", "target.safety_radius_m", "must be > 0"},
+     "cfg.toml:4:", "target.safety_radius_m", "must be in (0, 1000] (got -0.05)"},
     {"TargetTurnRateNegative", R"([auv]
 starts_m = [[16.0, 16.0]]
 [target]
 max_turn_rate_radps = -0.1
 )",
-     "cfg.toml:4:", "target.max_turn_rate_radps", "must be >= 0"},
+     "cfg.toml:4:", "target.max_turn_rate_radps", "must be in [0, 100] (got -0.1)"},
     {"TurnIntervalZero", R"([auv]
 starts_m = [[16.0, 16.0]]
 [target]
 turn_interval_s = 0
 )",
-     "cfg.toml:4:", "target.turn_interval_s", "must be > 0"},
+     "cfg.toml:4:", "target.turn_interval_s", "must be in (0, 1000000] (got 0)"},
     {"EvasiveRangeNegative", R"([auv]
 starts_m = [[16.0, 16.0]]
 [target]
 evasive_range_m = -5
 )",
-     "cfg.toml:4:", "target.evasive_range_m", "must be > 0"},
+     "cfg.toml:4:", "target.evasive_range_m", "must be in (0, 1000000] (got -5)"},
     {"VortexCoreRadiusZero", R"([auv]
 starts_m = [[16.0, 16.0]]
 [[current.vortex]]
@@ -672,7 +672,7 @@ centre_m = [1.0, 1.0]
 core_radius_m = 0.0
 strength_m2ps = 0.1
 )",
-     "cfg.toml:5:", "current.vortex[0].core_radius_m", "must be > 0 (got 0)"},
+     "cfg.toml:5:", "current.vortex[0].core_radius_m", "must be in (0, 1000000] (got 0)"},
     {"SecondVortexViscosityNegative", R"([auv]
 starts_m = [[16.0, 16.0]]
 [[current.vortex]]
@@ -685,14 +685,14 @@ core_radius_m = 1.0
 strength_m2ps = 0.1
 viscosity_m2ps = -0.1
 )",
-     "cfg.toml:11:", "current.vortex[1].viscosity_m2ps", "must be >= 0 (got -0.1)"},
+     "cfg.toml:11:", "current.vortex[1].viscosity_m2ps", "must be in [0, 1000] (got -0.1)"},
     {"ObstacleRadiusNegative", R"([auv]
 starts_m = [[16.0, 16.0]]
 [[obstacle]]
 centre_m = [-7.0, 8.0]
 radius_m = -1.0
 )",
-     "cfg.toml:5:", "obstacle[0].radius_m", "must be > 0 (got -1)"},
+     "cfg.toml:5:", "obstacle[0].radius_m", "must be in (0, 1000000] (got -1)"},
     {"YawRatesReversed", R"([auv]
 starts_m = [[16.0, 16.0]]
 yaw_rate_min_radps = 1.0
@@ -715,37 +715,37 @@ starts_m = [[16.0, 16.0]]
 [time]
 physics_dt_s = 0.0
 )",
-     "cfg.toml:4:", "time.physics_dt_s", "must be > 0 (got 0)"},
+     "cfg.toml:4:", "time.physics_dt_s", "must be in (0, 10] (got 0)"},
     {"PhysicsStepNegative", R"([auv]
 starts_m = [[16.0, 16.0]]
 [time]
 physics_dt_s = -0.1
 )",
-     "cfg.toml:4:", "time.physics_dt_s", "must be > 0 (got -0.1)"},
+     "cfg.toml:4:", "time.physics_dt_s", "must be in (0, 10] (got -0.1)"},
     {"SubstepsZero", R"([auv]
 starts_m = [[16.0, 16.0]]
 [time]
 substeps_per_decision = 0
 )",
-     "cfg.toml:4:", "time.substeps_per_decision", "must be >= 1 (got 0)"},
+     "cfg.toml:4:", "time.substeps_per_decision", "must be in [1, 10000] (got 0)"},
     {"MaxDecisionsNegative", R"([auv]
 starts_m = [[16.0, 16.0]]
 [time]
 max_decisions = -3
 )",
-     "cfg.toml:4:", "time.max_decisions", "must be >= 1 (got -3)"},
+     "cfg.toml:4:", "time.max_decisions", "must be in [1, 100000000] (got -3)"},
     {"ArenaHalfWidthZero", R"([auv]
 starts_m = [[16.0, 16.0]]
 [arena]
 half_width_m = 0.0
 )",
-     "cfg.toml:4:", "arena.half_width_m", "must be > 0 (got 0)"},
+     "cfg.toml:4:", "arena.half_width_m", "must be in (0, 1000000] (got 0)"},
     {"PositionScaleZero", R"([auv]
 starts_m = [[16.0, 16.0]]
 [observation]
 position_scale_m = 0
 )",
-     "cfg.toml:4:", "observation.position_scale_m", "must be > 0"},
+     "cfg.toml:4:", "observation.position_scale_m", "must be in [0.001, 1000000] (got 0)"},
     {"BandInnerAboveOuter", R"([auv]
 starts_m = [[16.0, 16.0]]
 [success]
@@ -764,43 +764,43 @@ starts_m = [[16.0, 16.0]]
 [success]
 band_inner_m = -0.1
 )",
-     "cfg.toml:4:", "success.band_inner_m", "must be >= 0 (got -0.1)"},
+     "cfg.toml:4:", "success.band_inner_m", "must be in [0, 1000000] (got -0.1)"},
     {"StandoffRadiusZero", R"([auv]
 starts_m = [[16.0, 16.0]]
 [reward]
 standoff_radius_m = 0
 )",
-     "cfg.toml:4:", "reward.standoff_radius_m", "must be > 0"},
+     "cfg.toml:4:", "reward.standoff_radius_m", "must be in (0, 1000000] (got 0)"},
     {"FormationDistanceNegative", R"([auv]
 starts_m = [[16.0, 16.0]]
 [reward]
 formation_distance_m = -1.0
 )",
-     "cfg.toml:4:", "reward.formation_distance_m", "must be >= 0 (got -1)"},
+     "cfg.toml:4:", "reward.formation_distance_m", "must be in [0, 1000000] (got -1)"},
     {"WaterDensityZero", R"([auv]
 starts_m = [[16.0, 16.0]]
 [current.drag]
 water_density_kgpm3 = 0
 )",
-     "cfg.toml:4:", "current.drag.water_density_kgpm3", "must be > 0"},
+     "cfg.toml:4:", "current.drag.water_density_kgpm3", "must be in (0, 10000] (got 0)"},
     {"DragCoefficientNegative", R"([auv]
 starts_m = [[16.0, 16.0]]
 [current.drag]
 drag_coefficient = -1
 )",
-     "cfg.toml:4:", "current.drag.drag_coefficient", "must be > 0"},
+     "cfg.toml:4:", "current.drag.drag_coefficient", "must be in (0, 10] (got -1)"},
     {"ReferenceRadiusZero", R"([auv]
 starts_m = [[16.0, 16.0]]
 [current.drag]
 reference_radius_m = 0.0
 )",
-     "cfg.toml:4:", "current.drag.reference_radius_m", "must be > 0"},
+     "cfg.toml:4:", "current.drag.reference_radius_m", "must be in (0, 10] (got 0)"},
     {"DragGainZero", R"([auv]
 starts_m = [[16.0, 16.0]]
 [current.drag]
 gain_mps_per_n = 0.0
 )",
-     "cfg.toml:4:", "current.drag.gain_mps_per_n", "must be > 0"},
+     "cfg.toml:4:", "current.drag.gain_mps_per_n", "must be in (0, 100] (got 0)"},
     // Unknown enum strings list the allowed ones.
     {"UnknownCoupling", R"([auv]
 starts_m = [[16.0, 16.0]]
@@ -911,7 +911,7 @@ TEST(ScenarioErrors, MessageHasTheDocumentedForm) {
 starts_m = [[16.0, 16.0]]
 speed_mps = -1
 )"),
-            "cfg.toml:3:13: auv.speed_mps: must be > 0 (got -1)");
+            "cfg.toml:3:13: auv.speed_mps: must be in (0, 100] (got -1)");
   EXPECT_EQ(ParseError(R"([auv]
 starts_m = [[16.0, 16.0]]
 sped_mps = 0.1
@@ -929,7 +929,7 @@ max_decisions = 10
 TEST(ScenarioErrors, ValidateNamesTheKeyWithoutAPosition) {
   Scenario s = load_scenario("paper");
   s.auv.speed_mps = -1.0;
-  EXPECT_EQ(ValidateError(s), "auv.speed_mps: must be > 0 (got -1)");
+  EXPECT_EQ(ValidateError(s), "auv.speed_mps: must be in (0, 100] (got -1)");
 
   s = load_scenario("paper");
   s.current.vortices[1].core_radius_m = std::nan("");
@@ -999,7 +999,7 @@ max_decisions = 0
     ADD_FAILURE() << "no error";
   } catch (const ConfigError& error) {
     EXPECT_THAT(error.what(), StartsWith(path + ":4:"));
-    EXPECT_THAT(error.what(), HasSubstr("time.max_decisions: must be >= 1 (got 0)"));
+    EXPECT_THAT(error.what(), HasSubstr("time.max_decisions: must be in [1, 100000000] (got 0)"));
   }
 }
 

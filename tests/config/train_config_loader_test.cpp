@@ -805,7 +805,7 @@ constexpr ErrorCase kRunErrorCases[] = {
      "run.toml:2:1:", "unknown key 'sede'", "did you mean 'seed'?"},
     {"ScenarioValueOutOfRange",
      "seed = 1\n[scenario.auv]\nstarts_m = [[16.0, 16.0]]\nspeed_mps = -1\n[train]\n",
-     "run.toml:4:13:", "scenario.auv.speed_mps", "must be > 0 (got -1)"},
+     "run.toml:4:13:", "scenario.auv.speed_mps", "must be in (0, 100] (got -1)"},
     {"ScenarioUnknownKey",
      "seed = 1\n[scenario.auv]\nstarts_m = [[16.0, 16.0]]\nsped_mps = 1\n[train]\n",
      "run.toml:4:1:", "unknown key 'scenario.auv.sped_mps'",
