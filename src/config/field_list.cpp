@@ -75,14 +75,13 @@ std::string code(std::string_view text) {
 
 }  // namespace
 
-std::string keys_markdown(std::span<const KeyInfo> keys, std::string_view default_heading,
-                          std::string_view key_prefix) {
+std::string keys_markdown(std::span<const DefaultColumn> defaults, std::string_view table_prefix) {
   std::string out;
-  std::string table = "\x01";  // no table yet
-  for (const KeyInfo& key : keys) {
-    if (key.table != table) {
-      table = key.table;
-      const std::string name = fmt::format("{}{}", key_prefix, table);
+  const std::span<const KeyInfo> keys = defaults.front().keys;
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const KeyInfo& key = keys[i];
+    if (i == 0 || key.table != keys[i - 1].table) {
+      const std::string name = fmt::format("{}{}", table_prefix, key.table);
       if (name.empty()) {
         out += "\n## Top level\n\n";
       } else if (key.in_array) {
@@ -90,13 +89,19 @@ std::string keys_markdown(std::span<const KeyInfo> keys, std::string_view defaul
       } else {
         out += fmt::format("\n## [{}]\n\n", name);
       }
-      out += fmt::format("| key | type | {} | unit | allowed | meaning |\n", default_heading);
-      out += "|---|---|---|---|---|---|\n";
+      out += "| key | type |";
+      for (const DefaultColumn& column : defaults) out += fmt::format(" {} |", column.heading);
+      out += " unit | allowed | meaning |\n|---|---|";
+      for (std::size_t c = 0; c < defaults.size(); ++c) out += "---|";
+      out += "---|---|---|\n";
     }
-    // The type is written with `\|` between enum names already.
-    out += fmt::format("| `{}` | {} | {} | {} | {} | {} |\n", key.key, key.type,
-                       key.default_text == "required" ? "required" : code(cell(key.default_text)),
-                       cell(key.unit), code(key.range), cell(key.meaning));
+    // The type has `\|` between enum names already.
+    out += fmt::format("| `{}` | {} |", key.key, key.type);
+    for (const DefaultColumn& column : defaults) {
+      const std::string& value = column.keys[i].default_text;
+      out += fmt::format(" {} |", value == "required" ? value : code(cell(value)));
+    }
+    out += fmt::format(" {} | {} | {} |\n", cell(key.unit), code(key.range), cell(key.meaning));
   }
   return out;
 }

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "config/toml_reader.h"
+#include "config/train_config.h"
 #include "core/vec2.h"
 
 namespace auvtrack::config_detail {
@@ -181,9 +182,17 @@ void check_number(const Checker& check, const std::string& key, double value, Bo
 void check_integer(const Checker& check, const std::string& key, std::int64_t value, Bounds bounds);
 void check_vector(const Checker& check, const std::string& key, Vec2 value, Bounds bounds);
 toml::array toml_vector(Vec2 value);
-// Markdown tables, one per TOML table, of `keys` (`heading` names the default column).
-std::string keys_markdown(std::span<const KeyInfo> keys, std::string_view default_heading,
-                          std::string_view key_prefix);
+// The values of one default column of the key reference: `keys` describe the same schema (in
+// the same order) with the values of one configuration.
+struct DefaultColumn {
+  std::string_view heading;
+  std::span<const KeyInfo> keys;
+};
+
+// Markdown tables, one per TOML table (headed "## [table]", "## [[array]]", "## Top level"):
+// key, type, one column per entry of `defaults`, unit, allowed range, meaning. `table_prefix`
+// is put in front of the table names.
+std::string keys_markdown(std::span<const DefaultColumn> defaults, std::string_view table_prefix);
 
 namespace field_ops {
 
@@ -413,5 +422,14 @@ void describe_schema(std::vector<KeyInfo>& out, const std::string& path, bool in
   }
   for (const SubTable<S>& sub : schema.tables) sub.describe(out, path, sub.key, s);
 }
+
+// ---------------------------------------------------------------------------------------------
+// the schemas' key references (defined in the loaders), with `values` as the default column
+
+std::vector<KeyInfo> train_keys(const TrainConfig& values);  // train_config_loader.cpp
+std::vector<KeyInfo> scenario_keys(const Scenario& values);  // scenario_loader.cpp
+
+// The TOML text of the built-in train preset `name` (empty for an unknown name).
+std::string_view train_preset_toml(std::string_view name);
 
 }  // namespace auvtrack::config_detail

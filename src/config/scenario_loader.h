@@ -45,6 +45,10 @@ toml::table scenario_to_table(const Scenario& scenario);
 // the same bits (toml++'s own printer uses 17 significant digits: 0.10000000000000001).
 std::string scenario_to_toml(const Scenario& scenario);
 
+// The reference of the scenario keys as Markdown (docs/reference/scenario-keys.md is this text):
+// per key its type, value in the `paper` preset, unit, allowed range and meaning.
+std::string scenario_keys_markdown();
+
 struct PresetInfo {
   std::string name;
   std::string description;

@@ -64,6 +64,10 @@ toml::table train_config_to_table(const TrainConfig& config);
 // in the shortest form that reads back to the same bits.
 std::string train_config_to_toml(const TrainConfig& config);
 
+// The reference of the [train] keys as Markdown (docs/reference/train-keys.md is this text):
+// per key its type, tuned default, `paper` value, unit, allowed range and meaning.
+std::string train_keys_markdown();
+
 struct TrainPresetInfo {
   std::string name;
   std::string description;

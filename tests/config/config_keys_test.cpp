@@ -1,0 +1,745 @@
+// The field lists: the key references generated from them, the range of every numeric key, the
+// presets' output and the paper preset's pinned keys.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "config/field_list.h"
+#include "config/scenario_loader.h"
+#include "config/train_config_loader.h"
+
+namespace auvtrack {
+namespace {
+
+using config_detail::KeyInfo;
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+using ::testing::StartsWith;
+
+// ---------------------------------------------------------------------------------------------
+// The key references in docs/reference/ are generated from the field lists.
+
+// `relative` (a path in the repository) found above the working directory or the test
+// executable, or nothing (a build outside the source tree).
+std::optional<std::filesystem::path> FindInRepository(const std::filesystem::path& relative) {
+  std::error_code error;
+  std::vector<std::filesystem::path> starts = {std::filesystem::current_path(error)};
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (!error) starts.push_back(exe.parent_path());
+  for (std::filesystem::path dir : starts) {
+    for (; !dir.empty(); dir = dir.parent_path()) {
+      if (std::filesystem::exists(dir / relative, error) &&
+          std::filesystem::exists(dir / "src/config/field_list.h", error)) {
+        return dir / relative;
+      }
+      if (dir == dir.root_path()) break;
+    }
+  }
+  return std::nullopt;
+}
+
+std::string ReadFile(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+// The first line where `a` and `b` differ, for the failure message.
+std::string FirstDifference(const std::string& a, const std::string& b) {
+  std::istringstream as(a), bs(b);
+  std::string la, lb;
+  for (int line = 1;; ++line) {
+    const bool more_a = static_cast<bool>(std::getline(as, la));
+    const bool more_b = static_cast<bool>(std::getline(bs, lb));
+    if (!more_a && !more_b) return "(no line differs; line endings?)";
+    if (!more_a || !more_b || la != lb) {
+      return "line " + std::to_string(line) + ":\n  committed: " + (more_a ? la : "(end)") +
+             "\n  generated: " + (more_b ? lb : "(end)");
+    }
+  }
+}
+
+// Compares docs/reference/<name> with `generated`; with AUVTRACK_UPDATE_DOCS=DIR set, writes
+// `generated` to DIR/<name> instead.
+void ExpectCommittedReference(const std::string& name, const std::string& generated) {
+  if (const char* update = std::getenv("AUVTRACK_UPDATE_DOCS"); update && *update) {
+    const std::filesystem::path path = std::filesystem::path(update) / name;
+    std::ofstream out(path, std::ios::binary);
+    out << generated;
+    out.close();
+    ASSERT_TRUE(out) << "cannot write " << path;
+    std::cout << "wrote " << path << "\n";
+    return;
+  }
+  const std::optional<std::filesystem::path> path =
+      FindInRepository(std::filesystem::path("docs/reference") / name);
+  if (!path) {
+    GTEST_SKIP() << "docs/reference/" << name << " not found above the build directory";
+  }
+  const std::string committed = ReadFile(*path);
+  EXPECT_TRUE(committed == generated)
+      << "docs/reference/" << name
+      << " is not what the field lists generate. Regenerate it from the repository root with\n"
+         "  AUVTRACK_UPDATE_DOCS=docs/reference build/auvtrack_tests "
+         "--gtest_filter='ConfigKeyDocs.*'\nFirst difference at "
+      << FirstDifference(committed, generated);
+}
+
+TEST(ConfigKeyDocs, TrainKeysAreTheCommittedReference) {
+  ExpectCommittedReference("train-keys.md", train_keys_markdown());
+}
+
+TEST(ConfigKeyDocs, ScenarioKeysAreTheCommittedReference) {
+  ExpectCommittedReference("scenario-keys.md", scenario_keys_markdown());
+}
+
+TEST(ConfigKeyDocs, EveryKeyHasARowWithItsRangeAndMeaning) {
+  const std::string train = train_keys_markdown();
+  for (const KeyInfo& key : config_detail::train_keys(TrainConfig{})) {
+    SCOPED_TRACE(key.path);
+    EXPECT_FALSE(key.meaning.empty());
+    EXPECT_THAT(train, HasSubstr("| `" + key.key + "` | " + key.type + " |"));
+    if (key.is_number) {
+      EXPECT_THAT(train, HasSubstr("`" + key.range + "`"));
+    }
+  }
+  const std::string scenario = scenario_keys_markdown();
+  for (const KeyInfo& key : config_detail::scenario_keys(load_scenario("paper"))) {
+    SCOPED_TRACE(key.path);
+    EXPECT_FALSE(key.meaning.empty());
+    EXPECT_THAT(scenario, HasSubstr("| `" + key.key + "` | " + key.type + " |"));
+  }
+  EXPECT_THAT(train, HasSubstr("\n## [train]\n"));
+  EXPECT_THAT(train, HasSubstr("| `actor_lr` | float | `0.001` | `0.0003` | - | `(0, 1]` |"));
+  EXPECT_THAT(train,
+              HasSubstr("| `threads` | integer (32-bit) | `2` | `2` | threads | `1 or 2` |"));
+  EXPECT_THAT(train, HasSubstr("| `algorithm` | \"masac\" \\| \"maddpg\" \\| \"mappo\" |"));
+  EXPECT_THAT(scenario, HasSubstr("\n## [[current.vortex]]\n"));
+  EXPECT_THAT(scenario, HasSubstr("\n## [current.drag]\n"));
+  EXPECT_THAT(scenario, HasSubstr("| `centre_m` | [x, y] floats | required | m |"));
+  EXPECT_THAT(scenario, HasSubstr("| `speed_mps` | float | `0.1` | m/s | `(0, 100]` |"));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Every numeric key has finite limits; the value just beyond each is refused, naming the key.
+
+std::vector<KeyInfo> NumericKeys(std::vector<KeyInfo> keys) {
+  std::erase_if(keys, [](const KeyInfo& key) { return !key.is_number; });
+  return keys;
+}
+
+TEST(ConfigLimits, EveryNumericKeyHasFiniteLimits) {
+  std::vector<KeyInfo> keys = NumericKeys(config_detail::train_keys(TrainConfig{}));
+  const std::vector<KeyInfo> scenario = NumericKeys(config_detail::scenario_keys(Scenario{}));
+  keys.insert(keys.end(), scenario.begin(), scenario.end());
+  for (const KeyInfo& key : keys) {
+    SCOPED_TRACE(key.path);
+    EXPECT_TRUE(key.bounds.bounded());
+    EXPECT_LT(key.bounds.min, key.bounds.max);
+    // float32 holds the limits.
+    EXPECT_LE(std::abs(key.bounds.max), 1e15);
+    EXPECT_LE(std::abs(key.bounds.min), 1e15);
+  }
+}
+
+// The value just beyond a limit of `key`: the open limit itself, else the next number out.
+double Beyond(const KeyInfo& key, bool above) {
+  const config_detail::Bounds& b = key.bounds;
+  const double limit = above ? b.max : b.min;
+  const bool open = above ? b.max_open : b.min_open;
+  if (open) return limit;
+  if (key.integer) return limit + (above ? 1.0 : -1.0);
+  return std::nextafter(limit, above ? std::numeric_limits<double>::infinity()
+                                     : -std::numeric_limits<double>::infinity());
+}
+
+// The node that `key` is written as with the value `value`.
+toml::array OneElement(toml::array element) {
+  toml::array out;
+  out.push_back(std::move(element));
+  return out;
+}
+
+void SetValue(toml::table& table, const KeyInfo& key, double value) {
+  // The table the key is in: follow the path; for an array of tables, its first element.
+  toml::table* at = &table;
+  std::string rest = key.table;
+  while (!rest.empty()) {
+    const std::size_t dot = rest.find('.');
+    const std::string part = rest.substr(0, dot);
+    rest = dot == std::string::npos ? "" : rest.substr(dot + 1);
+    toml::node* node = at->get(part);
+    ASSERT_NE(node, nullptr) << part;
+    at = node->is_array() ? (*node->as_array())[0].as_table() : node->as_table();
+    ASSERT_NE(at, nullptr) << part;
+  }
+  const auto number = [&]() -> toml::array {
+    toml::array a;
+    if (key.integer) {
+      a.push_back(static_cast<std::int64_t>(value));
+    } else {
+      a.push_back(value);
+    }
+    return a;
+  };
+  if (key.is_vector && key.is_list) {
+    at->insert_or_assign(key.key, OneElement(toml::array{value, 0.0}));
+  } else if (key.is_vector) {
+    at->insert_or_assign(key.key, toml::array{0.0, value});
+  } else if (key.is_list) {
+    at->insert_or_assign(key.key, number());
+  } else if (key.integer) {
+    at->insert_or_assign(key.key, static_cast<std::int64_t>(value));
+  } else {
+    at->insert_or_assign(key.key, value);
+  }
+}
+
+// "current.vortex[].centre_m" -> "current.vortex[0].centre_m"; lists name their first element.
+std::string ErrorKey(const KeyInfo& key) {
+  std::string path = key.path;
+  if (const std::size_t at = path.find("[]"); at != std::string::npos) path.replace(at, 2, "[0]");
+  if (key.is_list) path += "[0]";
+  return path;
+}
+
+template <class Parse>
+std::string ErrorOf(Parse&& parse) {
+  try {
+    parse();
+  } catch (const ConfigError& error) {
+    return error.what();
+  }
+  return "";
+}
+
+TEST(ConfigLimits, JustBeyondEachTrainLimitIsRefused) {
+  for (const KeyInfo& key : NumericKeys(config_detail::train_keys(TrainConfig{}))) {
+    for (const bool above : {false, true}) {
+      SCOPED_TRACE(key.path + (above ? " above " : " below ") + key.range);
+      toml::table document{{"train", train_config_to_table(TrainConfig{})}};
+      toml::table& train = *document["train"].as_table();
+      train.erase("preset");
+      SetValue(document, key, Beyond(key, above));
+      const std::string error =
+          ErrorOf([&] { train_config_from_table(train, "limits.toml", TrainConfig{}); });
+      EXPECT_THAT(error, AllOf(StartsWith("limits.toml: " + ErrorKey(key) + ": must be "),
+                               HasSubstr(key.range)));
+    }
+  }
+}
+
+TEST(ConfigLimits, JustBeyondEachScenarioLimitIsRefused) {
+  const Scenario paper = load_scenario("paper");
+  for (const KeyInfo& key : NumericKeys(config_detail::scenario_keys(paper))) {
+    for (const bool above : {false, true}) {
+      SCOPED_TRACE(key.path + (above ? " above " : " below ") + key.range);
+      toml::table table = scenario_to_table(paper);
+      SetValue(table, key, Beyond(key, above));
+      const std::string error = ErrorOf([&] { scenario_from_table(table, "limits.toml"); });
+      EXPECT_THAT(error, AllOf(StartsWith("limits.toml: " + ErrorKey(key) + ": must be "),
+                               HasSubstr(key.range)));
+    }
+  }
+}
+
+std::string TrainError(std::string_view text) {
+  return ErrorOf([&] { parse_train_config(text, "cfg.toml"); });
+}
+
+std::string ScenarioError(std::string_view text) {
+  return ErrorOf([&] { parse_scenario(text, "cfg.toml"); });
+}
+
+// Values that passed validation and then failed inside LibTorch or gave NaN.
+TEST(ConfigLimits, ValuesThatOverflowFloat32AreRefused) {
+  EXPECT_EQ(TrainError("[train]\nactor_lr = 1e300\n"),
+            "cfg.toml:2:12: train.actor_lr: must be in (0, 1] (got 1e+300)");
+  EXPECT_EQ(TrainError("[train]\ngrad_clip_norm = 1e300\n"),
+            "cfg.toml:2:18: train.grad_clip_norm: must be in [0, 1000000] (got 1e+300)");
+  EXPECT_EQ(TrainError("[train]\nclip_ratio = 1e300\n"),
+            "cfg.toml:2:14: train.clip_ratio: must be in (0, 10] (got 1e+300)");
+  EXPECT_EQ(TrainError("[train]\nvalue_clip = 1e300\n"),
+            "cfg.toml:2:14: train.value_clip: must be in [0, 1000] (got 1e+300)");
+  EXPECT_EQ(TrainError("[train]\nbuffer_size = 4611686018427387904\n"),
+            "cfg.toml:2:15: train.buffer_size: must be in [1, 100000000] (got "
+            "4611686018427387904)");
+
+  constexpr std::string_view kStarts = "[auv]\nstarts_m = [[16.0, 16.0]]\n";
+  const std::pair<std::string_view, std::string_view> cases[] = {
+      {"[time]\nphysics_dt_s = 1e300\n", "time.physics_dt_s: must be in (0, 10]"},
+      {"[[current.vortex]]\ncentre_m = [1.0, 1.0]\ncore_radius_m = 1.0\nstrength_m2ps = 1e300\n",
+       "current.vortex[0].strength_m2ps: must be in [-10000, 10000]"},
+      {"[auv]\nspeed_mps = 1e300\n", "auv.speed_mps: must be in (0, 100]"},
+      {"[target]\nspeed_mps = 1e300\n", "target.speed_mps: must be in [0, 100]"},
+      {"[reward]\nstandoff_radius_m = 1e300\n",
+       "reward.standoff_radius_m: must be in (0, 1000000]"},
+      {"[reward]\nformation_mu = 1e300\n", "reward.formation_mu: must be in [-1000, 1000]"},
+      {"[reward]\nformation_distance_m = 1e300\n",
+       "reward.formation_distance_m: must be in [0, 1000000]"},
+  };
+  for (const auto& [text, message] : cases) {
+    SCOPED_TRACE(text);
+    // The [auv] case adds its key to the starts' table.
+    const std::string file = text.starts_with("[auv]")
+                                 ? std::string(kStarts) + std::string(text.substr(6))
+                                 : std::string(kStarts) + std::string(text);
+    EXPECT_THAT(ScenarioError(file),
+                AllOf(StartsWith("cfg.toml:"), HasSubstr(std::string(message) + " (got 1e+300)")));
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Relations between keys point at the key the file wrote.
+
+TEST(ConfigRelations, PointAtTheKeyInTheFile) {
+  // noise_end keeps the tuned default (0.05); the file wrote noise_start on line 3.
+  EXPECT_EQ(TrainError("[train]\nepisodes = 3\nnoise_start = 0.01\n"),
+            "cfg.toml:3:15: train.noise_end: must be <= train.noise_start (got 0.05 > 0.01)");
+  EXPECT_EQ(TrainError("[train]\nnoise_end = 0.5\n"),
+            "cfg.toml:2:13: train.noise_end: must be <= train.noise_start (got 0.5 > 0.3)");
+  EXPECT_EQ(TrainError("[train]\nbatch_size = 2000000\n"),
+            "cfg.toml:2:14: train.buffer_size: must be >= train.batch_size (got 1000000 < "
+            "2000000)");
+  EXPECT_EQ(TrainError("[train]\nnum_envs = 4\nrollout_steps = 1\n"),
+            "cfg.toml:3:17: train.minibatches: must be <= train.rollout_steps * train.num_envs = "
+            "4 (got 8)");
+  EXPECT_EQ(TrainError("[train]\nnum_envs = 4096\nrollout_steps = 1000000\n"),
+            "cfg.toml:3:17: train.rollout_steps: must be <= 100000000 / train.num_envs = 24414 "
+            "(got 1000000)");
+  EXPECT_EQ(ScenarioError("[auv]\nstarts_m = [[16.0, 16.0]]\nyaw_rate_max_radps = -2.0\n"),
+            "cfg.toml:3:22: auv.yaw_rate_min_radps: must be <= auv.yaw_rate_max_radps (got "
+            "-1.0471975511965976 > -2)");
+  EXPECT_EQ(ScenarioError("[auv]\nstarts_m = [[16.0, 16.0]]\n[success]\nband_outer_m = 1.0\n"),
+            "cfg.toml:4:16: success.band_inner_m: must be < success.band_outer_m (got 1.8 >= 1)");
+}
+
+// ---------------------------------------------------------------------------------------------
+// The writers' output for the presets.
+
+// scenario_to_toml and train_config_to_toml of the presets as the hand-written schema code
+// wrote them before the field lists: the field lists must write the same bytes.
+constexpr std::pair<std::string_view, std::string_view> kScenarioGolden[] = {
+    {"paper",
+     R"golden(description = "Table I / Section IV with NOTES §1 time scale: decisions every 1 s, 2000 s episodes"
+name = "paper"
+terminate_on_collision = false
+
+[arena]
+half_width_m = 20.0
+
+[auv]
+heading_max_rad = 4.71238898038469
+heading_min_rad = 3.141592653589793
+safety_radius_m = 0.05
+speed_mps = 0.1
+starts_m = [[16.0, 16.0], [16.0, 15.0], [16.0, 14.0]]
+yaw_rate_max_radps = 1.0471975511965976
+yaw_rate_min_radps = -1.0471975511965976
+
+[current]
+background_mps = [0.0, 0.0]
+coupling = "advection"
+
+[current.drag]
+drag_coefficient = 1.0
+gain_mps_per_n = 1.0
+reference_radius_m = 0.05
+water_density_kgpm3 = 1025.0
+
+[[current.vortex]]
+centre_m = [15.7, 1.0]
+core_radius_m = 0.4
+drift_mps = [0.0, 0.0]
+strength_m2ps = 0.02
+viscosity_m2ps = 0.0
+
+[[current.vortex]]
+centre_m = [-5.9, -5.3]
+core_radius_m = 1.0
+drift_mps = [0.0, 0.0]
+strength_m2ps = 0.05
+viscosity_m2ps = 0.0
+
+[[current.vortex]]
+centre_m = [10.0, 5.2]
+core_radius_m = 0.4
+drift_mps = [0.0, 0.0]
+strength_m2ps = 0.02
+viscosity_m2ps = 0.0
+
+[observation]
+arena_edge = false
+frame = "body"
+guidance = "off"
+position_scale_m = 20.0
+
+[[obstacle]]
+centre_m = [7.0, 8.0]
+radius_m = 1.85
+
+[reward]
+collision_auv = -5.0
+collision_obstacle = -9.0
+collision_target = -5.0
+follow_a = 6.0
+follow_c = -25.0
+formation_distance_m = 0.0
+formation_mu = 0.1
+mode = "team"
+standoff_radius_m = 2.0
+weight_approach = 1.0
+weight_collision = 1.0
+weight_follow = 1.0
+weight_formation = 1.0
+
+[success]
+band_inner_m = 1.8
+band_outer_m = 2.2
+
+[target]
+evasive_range_m = 5.0
+heading_rad = 2.827433388230814
+max_turn_rate_radps = 0.05
+motion = "straight"
+safety_radius_m = 0.05
+speed_mps = 0.01
+start_m = [0.0, 0.0]
+turn_interval_s = 50.0
+
+[time]
+max_decisions = 2000
+physics_dt_s = 0.1
+substeps_per_decision = 10
+)golden"},
+    {"paper-literal",
+     R"golden(description = "Table I / Section IV as printed: decision = physics step = 0.1 s, 2000 steps (infeasible, NOTES §1)"
+name = "paper-literal"
+terminate_on_collision = false
+
+[arena]
+half_width_m = 20.0
+
+[auv]
+heading_max_rad = 4.71238898038469
+heading_min_rad = 3.141592653589793
+safety_radius_m = 0.05
+speed_mps = 0.1
+starts_m = [[16.0, 16.0], [16.0, 15.0], [16.0, 14.0]]
+yaw_rate_max_radps = 1.0471975511965976
+yaw_rate_min_radps = -1.0471975511965976
+
+[current]
+background_mps = [0.0, 0.0]
+coupling = "advection"
+
+[current.drag]
+drag_coefficient = 1.0
+gain_mps_per_n = 1.0
+reference_radius_m = 0.05
+water_density_kgpm3 = 1025.0
+
+[[current.vortex]]
+centre_m = [15.7, 1.0]
+core_radius_m = 0.4
+drift_mps = [0.0, 0.0]
+strength_m2ps = 0.02
+viscosity_m2ps = 0.0
+
+[[current.vortex]]
+centre_m = [-5.9, -5.3]
+core_radius_m = 1.0
+drift_mps = [0.0, 0.0]
+strength_m2ps = 0.05
+viscosity_m2ps = 0.0
+
+[[current.vortex]]
+centre_m = [10.0, 5.2]
+core_radius_m = 0.4
+drift_mps = [0.0, 0.0]
+strength_m2ps = 0.02
+viscosity_m2ps = 0.0
+
+[observation]
+arena_edge = false
+frame = "body"
+guidance = "off"
+position_scale_m = 20.0
+
+[[obstacle]]
+centre_m = [7.0, 8.0]
+radius_m = 1.85
+
+[reward]
+collision_auv = -5.0
+collision_obstacle = -9.0
+collision_target = -5.0
+follow_a = 6.0
+follow_c = -25.0
+formation_distance_m = 0.0
+formation_mu = 0.1
+mode = "team"
+standoff_radius_m = 2.0
+weight_approach = 1.0
+weight_collision = 1.0
+weight_follow = 1.0
+weight_formation = 1.0
+
+[success]
+band_inner_m = 1.8
+band_outer_m = 2.2
+
+[target]
+evasive_range_m = 5.0
+heading_rad = 2.827433388230814
+max_turn_rate_radps = 0.05
+motion = "straight"
+safety_radius_m = 0.05
+speed_mps = 0.01
+start_m = [0.0, 0.0]
+turn_interval_s = 50.0
+
+[time]
+max_decisions = 2000
+physics_dt_s = 0.1
+substeps_per_decision = 1
+)golden"},
+    {"strong-currents",
+     R"golden(description = "paper with Fig. 2's vortices (radii 4, 10, 4 m; strengths 8, 20, 8 m²/s; NOTES §3)"
+name = "strong-currents"
+terminate_on_collision = false
+
+[arena]
+half_width_m = 20.0
+
+[auv]
+heading_max_rad = 4.71238898038469
+heading_min_rad = 3.141592653589793
+safety_radius_m = 0.05
+speed_mps = 0.1
+starts_m = [[16.0, 16.0], [16.0, 15.0], [16.0, 14.0]]
+yaw_rate_max_radps = 1.0471975511965976
+yaw_rate_min_radps = -1.0471975511965976
+
+[current]
+background_mps = [0.0, 0.0]
+coupling = "advection"
+
+[current.drag]
+drag_coefficient = 1.0
+gain_mps_per_n = 1.0
+reference_radius_m = 0.05
+water_density_kgpm3 = 1025.0
+
+[[current.vortex]]
+centre_m = [15.7, 1.0]
+core_radius_m = 4.0
+drift_mps = [0.0, 0.0]
+strength_m2ps = 8.0
+viscosity_m2ps = 0.0
+
+[[current.vortex]]
+centre_m = [-5.9, -5.3]
+core_radius_m = 10.0
+drift_mps = [0.0, 0.0]
+strength_m2ps = 20.0
+viscosity_m2ps = 0.0
+
+[[current.vortex]]
+centre_m = [10.0, 5.2]
+core_radius_m = 4.0
+drift_mps = [0.0, 0.0]
+strength_m2ps = 8.0
+viscosity_m2ps = 0.0
+
+[observation]
+arena_edge = false
+frame = "body"
+guidance = "off"
+position_scale_m = 20.0
+
+[[obstacle]]
+centre_m = [7.0, 8.0]
+radius_m = 1.85
+
+[reward]
+collision_auv = -5.0
+collision_obstacle = -9.0
+collision_target = -5.0
+follow_a = 6.0
+follow_c = -25.0
+formation_distance_m = 0.0
+formation_mu = 0.1
+mode = "team"
+standoff_radius_m = 2.0
+weight_approach = 1.0
+weight_collision = 1.0
+weight_follow = 1.0
+weight_formation = 1.0
+
+[success]
+band_inner_m = 1.8
+band_outer_m = 2.2
+
+[target]
+evasive_range_m = 5.0
+heading_rad = 2.827433388230814
+max_turn_rate_radps = 0.05
+motion = "straight"
+safety_radius_m = 0.05
+speed_mps = 0.01
+start_m = [0.0, 0.0]
+turn_interval_s = 50.0
+
+[time]
+max_decisions = 2000
+physics_dt_s = 0.1
+substeps_per_decision = 10
+)golden"},
+};
+
+constexpr std::pair<std::string_view, std::string_view> kTrainGolden[] = {
+    {"tuned",
+     R"golden(base = "tuned"
+
+[train]
+actor_agent_index = false
+actor_lr = 0.001
+algorithm = "masac"
+alpha = 0.2
+alpha_lr = 0.0003
+arena_observation = "on"
+auto_alpha = true
+band_bonus = 2.0
+batch_size = 256
+bootstrap_on_arena_exit = true
+buffer_size = 1000000
+checkpoint_every = 10
+clip_ratio = 0.2
+collision_penalty_multiplier = 20.0
+critic_lr = 0.001
+critic_view = "agent-centred"
+entropy_coef = 0.0
+episodes = 500
+gae_lambda = 0.95
+gamma = 0.95
+grad_clip_norm = 0.0
+guidance_observation = "reversing-avoiding"
+hidden_sizes = [64, 64]
+minibatches = 8
+noise_decay_steps = 100000
+noise_end = 0.05
+noise_start = 0.3
+num_envs = 1
+ppo_epochs = 10
+ppo_lr = 0.0003
+reward_decomposition = "per-agent"
+reward_scale = 0.1
+rollout_steps = 2048
+separation_distance_m = 1.0
+separation_penalty = 10.0
+shared_actor = true
+standoff_penalty_per_m = 1.0
+target_entropy = -1.0
+tau = 0.005
+termination_penalty = 100.0
+threads = 2
+total_steps = 0
+updates_per_step = 1.0
+value_clip = 0.2
+value_coef = 0.5
+warmup_steps = 5000
+)golden"},
+    {"paper",
+     R"golden(base = "paper"
+
+[train]
+actor_agent_index = true
+actor_lr = 0.0003
+algorithm = "masac"
+alpha = 0.2
+alpha_lr = 0.0003
+arena_observation = "scenario"
+auto_alpha = true
+band_bonus = 0.0
+batch_size = 256
+bootstrap_on_arena_exit = false
+buffer_size = 1000000
+checkpoint_every = 10
+clip_ratio = 0.2
+collision_penalty_multiplier = 1.0
+critic_lr = 0.0003
+critic_view = "joint"
+entropy_coef = 0.0
+episodes = 500
+gae_lambda = 0.95
+gamma = 0.99
+grad_clip_norm = 0.0
+guidance_observation = "scenario"
+hidden_sizes = [256, 256]
+minibatches = 8
+noise_decay_steps = 100000
+noise_end = 0.05
+noise_start = 0.3
+num_envs = 1
+ppo_epochs = 10
+ppo_lr = 0.0003
+reward_decomposition = "scenario"
+reward_scale = 1.0
+rollout_steps = 2048
+separation_distance_m = 0.5
+separation_penalty = 0.0
+shared_actor = false
+standoff_penalty_per_m = 0.0
+target_entropy = -1.0
+tau = 0.005
+termination_penalty = 0.0
+threads = 2
+total_steps = 0
+updates_per_step = 1.0
+value_clip = 0.2
+value_coef = 0.5
+warmup_steps = 5000
+)golden"},
+};
+
+TEST(ConfigOutput, PresetsWriteTheSameBytesAsTheHandWrittenSchema) {
+  for (const auto& [name, text] : kScenarioGolden) {
+    SCOPED_TRACE(name);
+    EXPECT_EQ(scenario_to_toml(load_scenario(std::string(name))), text);
+  }
+  for (const auto& [name, text] : kTrainGolden) {
+    SCOPED_TRACE(name);
+    EXPECT_EQ(train_config_to_toml(load_train_config(std::string(name))), text);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The paper preset sets every key, so that it does not move when the tuned defaults do.
+
+TEST(ConfigPresets, PaperPinsEveryTrainKey) {
+  const toml::table paper =
+      toml::parse(config_detail::train_preset_toml("paper"), std::string_view("paper"));
+  const toml::table* train = paper["train"].as_table();
+  ASSERT_NE(train, nullptr);
+  const std::vector<KeyInfo> keys = config_detail::train_keys(TrainConfig{});
+  for (const KeyInfo& key : keys) EXPECT_TRUE(train->contains(key.key)) << key.key;
+  EXPECT_EQ(train->size(), keys.size());
+  EXPECT_TRUE(config_detail::train_preset_toml("tuned").find("[train]") != std::string::npos);
+  EXPECT_EQ(config_detail::train_preset_toml("best"), "");
+}
+
+}  // namespace
+}  // namespace auvtrack
