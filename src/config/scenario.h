@@ -1,6 +1,7 @@
 // The scenario: everything that defines one tracking task, validated once and then
 // treated as immutable (the MuJoCo mjModel of this project). Every field has its
-// default here and its unit in the comment; docs/scenario.md lists the TOML keys.
+// default here and its unit in the comment; docs/reference/scenario-keys.md lists the TOML keys
+// with their ranges (generated from the field lists of scenario_loader.cpp).
 #pragma once
 
 #include <string>
@@ -10,7 +11,7 @@
 
 namespace auvtrack {
 
-// How the current moves a vehicle (NOTES §3).
+// How the current moves a vehicle (docs/model.md, coupling).
 enum class CurrentCoupling {
   kAdvection,  // ground velocity = own velocity + current (default)
   kDrag,       // ground velocity = own velocity + Δu, Δu = σ0·½ρAC_d‖u‖²·û (Eq. 6–8)
@@ -77,15 +78,15 @@ enum class RewardMode {
   kIndividual,  // agent i gets −d_i + R2_i + R3_i + ½Σ_j R4_ij: its share, Σ shares = Eq. 15
 };
 
-// Eq. 11–15 with the NOTES §2 readings.
+// Eq. 11–15 with the readings of docs/model.md (rewards).
 struct RewardConfig {
   RewardMode mode = RewardMode::kTeam;
   double standoff_radius_m = 2.0;     // r0 [m], > 0
-  double follow_a = 6.0;              // a of Eq. 12 [1/m²]; NOTES §2: +6, not Table I's −6
+  double follow_a = 6.0;              // a of Eq. 12 [1/m²]: +6, not Table I's −6 (docs/model.md)
   double follow_c = -25.0;            // c of Eq. 12 [-]
   double collision_auv = -5.0;        // R_a of Eq. 13, per step in contact [-]
   double collision_obstacle = -9.0;   // R_b of Eq. 13 [-]
-  double collision_target = -5.0;     // AUV–target contact (NOTES §4) [-]
+  double collision_target = -5.0;     // AUV–target contact [-] (docs/model.md, vehicles)
   double formation_mu = 0.1;          // μ of Eq. 14 [1/m]
   double formation_distance_m = 0.0;  // d0 [m]; 0 = 2·r0·sin(π/L) (√3·r0 for L = 3)
   // Weights of R1..R4 in the sum (1 = the paper's Eq. 15).
@@ -95,7 +96,7 @@ struct RewardConfig {
   double weight_formation = 1.0;
 };
 
-// Success metric of Section IV / NOTES §6: d_i in the open band (inner, outer).
+// Success metric of Section IV (docs/model.md, metrics): d_i in the open band (inner, outer).
 struct SuccessConfig {
   double band_inner_m = 1.8;
   double band_outer_m = 2.2;
@@ -103,7 +104,7 @@ struct SuccessConfig {
 
 struct TimeConfig {
   double physics_dt_s = 0.1;       // ΔT [s], > 0
-  int substeps_per_decision = 10;  // physics steps an action is held (NOTES §1), ≥ 1
+  int substeps_per_decision = 10;  // physics steps an action is held (docs/model.md, time scale)
   int max_decisions = 2000;        // episode length in decisions (truncation), ≥ 1
 };
 
@@ -117,7 +118,7 @@ enum class ObservationFrame {
 // the AUV, in the observation frame. On the standoff circle it is the orbit tangent; far
 // away it points at the target. It tells a policy which heading the geometry asks for.
 enum class GuidanceObservation {
-  kOff,               // not observed (NOTES §5's default observation)
+  kOff,               // not observed (the paper's observation, docs/model.md)
   kCounterClockwise,  // field of a counter-clockwise orbit
   kClockwise,         // field of a clockwise orbit
   // Starts counter-clockwise; the team's direction flips whenever the orbit heads into the
@@ -135,7 +136,7 @@ struct ObservationConfig {
   ObservationFrame frame = ObservationFrame::kBody;
   double position_scale_m = 20.0;  // relative positions are divided by this [m], > 0
   GuidanceObservation guidance = GuidanceObservation::kOff;  // 2 extra elements when on
-  // The nearest arena edge (leaving ends the episode, NOTES §4): its outward unit normal in
+  // The nearest arena edge (leaving ends the episode, docs/model.md): its outward unit normal in
   // the observation frame and the AUV's clearance to it, 3 extra elements when on.
   bool arena_edge = false;
 };
@@ -151,7 +152,7 @@ struct Scenario {
   std::vector<Obstacle> obstacles;
   RewardConfig reward;
   SuccessConfig success;
-  bool terminate_on_collision = false;  // NOTES §4: collisions are penalised, not terminal
+  bool terminate_on_collision = false;  // collisions are penalised, not terminal (docs/model.md)
   ObservationConfig observation;
 
   int num_auvs() const { return static_cast<int>(auv.starts_m.size()); }

@@ -1,4 +1,5 @@
-// Reading, validating and writing scenarios as TOML (docs/scenario.md lists the keys).
+// Reading, validating and writing scenarios as TOML (docs/reference/scenario-keys.md lists the
+// keys, generated from the field lists of scenario_loader.cpp).
 //
 // A scenario file starts from the default-constructed Scenario: every key is optional except
 // auv.starts_m. Unknown keys, wrong types, non-finite numbers and out-of-range values are errors

@@ -1,6 +1,7 @@
 // Hyperparameters of the learning algorithms, read from the [train] table of a TOML file
-// (docs/training.md lists the keys). Defaults are the tuned configuration; the `paper`
-// preset is Table I as printed. Like Scenario, validated once, then read-only.
+// (docs/reference/train-keys.md lists the keys with their ranges). Defaults are the tuned
+// configuration; the `paper` preset is Table I as printed. Like Scenario, validated once, then
+// read-only.
 #pragma once
 
 #include <cstdint>
@@ -68,7 +69,7 @@ struct TrainConfig {
   // With shared_actor: the shared actor also reads a one-hot agent index. false = one policy
   // for all agents, told apart only by their observations (per-agent actors never read one).
   // false with the agent-centred critic is the tuned choice: every agent's experience then
-  // trains the same actor and critic (docs/training.md, session 5).
+  // trains the same actor and critic (docs/training.md).
   bool actor_agent_index = false;
   CriticView critic_view = CriticView::kAgentCentred;
   int episodes = 500;            // stop after this many finished episodes (N of Table I)
@@ -80,8 +81,8 @@ struct TrainConfig {
   // Learner-side shaping: the collision term R3 counts this many times in the learning
   // reward (1 = the scenario's reward as is). The success metric fails an AUV for the rest
   // of the episode after one contact, which Eq. 13's −5 per step barely reflects. The env's
-  // reported rewards and returns are never changed. Team rewards only. 20 (was 5): with 5,
-  // one of two training seeds kept colliding (docs/training.md).
+  // reported rewards and returns are never changed. Team rewards only. 20 rather than 5: with
+  // 5, one of two training seeds kept colliding (docs/training.md).
   double collision_penalty_multiplier = 20.0;
   // Learner-side shaping: −k·|d_i − r0| per AUV and decision [1/m]. The paper's reward peaks
   // just outside r0 (R2 is −1 at r0 and 0 beyond it, R1's slope is only −1/m), so policies
@@ -96,7 +97,8 @@ struct TrainConfig {
   double separation_penalty = 10.0;
   double separation_distance_m = 1.0;  // D [m], > 0
   // Learner-side shaping: +b per AUV and decision while d_i is inside the success band
-  // (success.band_inner_m, band_outer_m), the quantity the success metric counts (NOTES §6).
+  // (success.band_inner_m, band_outer_m), the quantity the success metric counts (docs/model.md,
+  // metrics).
   // Eq. 11–12 alone have their best value at r0 + 0 and a cliff of 1 just inside r0, so a
   // policy that hedges against the cliff drifts outward and out of the band. 0 = off.
   double band_bonus = 2.0;
@@ -111,10 +113,10 @@ struct TrainConfig {
   // obstacles, edges and close AUVs, docs/training.md).
   GuidanceObservationChoice guidance_observation = GuidanceObservationChoice::kReversingAvoiding;
   // The nearest arena edge as an observation (tuned: on; with it the policies learn to turn
-  // back at the edge within the quick budget, docs/training.md, session 5).
+  // back at the edge within the quick budget, docs/training.md).
   ArenaObservationChoice arena_observation = ArenaObservationChoice::kOn;
-  // Arena exit ends the episode (NOTES §4); true = still bootstrap from the last state
-  // when learning, so that leaving cannot look like an escape from negative rewards.
+  // Arena exit ends the episode (docs/model.md, arena exit); true = still bootstrap from the last
+  // state when learning, so that leaving cannot look like an escape from negative rewards.
   bool bootstrap_on_arena_exit = true;
   double grad_clip_norm = 0.0;  // max global gradient norm per network (0 = off)
   int checkpoint_every = 10;    // episodes between checkpoints

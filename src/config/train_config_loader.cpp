@@ -67,66 +67,62 @@ constexpr std::string_view kTuned =
 [train]
 )toml";
 
-// Every key, so that this preset does not move when the tuned defaults do. This text doubles as
-// the reference for the [train] schema.
+// Every key (tested), so that this preset does not move when the tuned defaults do; the keys'
+// meanings and ranges are in docs/reference/train-keys.md.
 constexpr std::string_view kPaper =
     R"toml(# Table I of the paper as printed; what the paper does not give takes SAC's usual values
-# (NOTES §7: 2 x 256 hidden units, automatically tuned α).
+# (docs/model.md, SAC defaults: 2 x 256 hidden units, automatically tuned α, one actor per AUV).
 [train]
-algorithm = "masac"             # "masac" | "maddpg" | "mappo"
-hidden_sizes = [256, 256]       # hidden layer widths of actors and critics, each in [1, 4096]
-shared_actor = false            # one actor per AUV (NOTES §7), not one shared by all
-actor_agent_index = true        # with shared_actor: it also reads a one-hot agent index (per-agent actors never do)
-critic_view = "joint"           # "joint" (agents in fixed order) | "agent-centred" (one critic shared by the agents, input ordered from each)
-episodes = 500                  # N, Table I: stop after this many finished episodes, >= 1
-total_steps = 0                 # also stop after this many env decisions (0 = no limit), >= 0
-num_envs = 1                    # vectorized env copies, in [1, 4096]
-threads = 2                     # learner threads, 1 or 2 (results do not depend on it)
-gamma = 0.99                    # β, Table I: discount factor, in (0, 1)
-reward_scale = 1.0              # rewards are multiplied by this before learning, > 0
-collision_penalty_multiplier = 1.0 # R3 counts this many times in the learning reward, >= 1
-standoff_penalty_per_m = 0.0    # learning reward −= k·|d_i − r0| per AUV [1/m], >= 0 (0 = off)
-separation_penalty = 0.0        # learning reward −= k·(1 − d/D) when the nearest AUV is closer than D, >= 0
-separation_distance_m = 0.5     # D [m], > 0
-band_bonus = 0.0                # learning reward += b per AUV while d_i is in the success band, >= 0
-termination_penalty = 0.0       # learning reward -= P per AUV when the episode ends by termination, >= 0
-reward_decomposition = "scenario"  # "scenario" (Eq. 15 team reward) | "per-agent" (shares)
-guidance_observation = "scenario"  # observation.guidance for this run: "scenario" (keep) | "off" | "counter-clockwise" | "clockwise" | "reversing" | "reversing-avoiding"
-arena_observation = "scenario"  # observation.arena_edge for this run: "scenario" (keep) | "off" | "on"
+algorithm = "masac"
+hidden_sizes = [256, 256]
+shared_actor = false
+actor_agent_index = true
+critic_view = "joint"
+episodes = 500                  # N, Table I
+total_steps = 0
+num_envs = 1
+threads = 2
+gamma = 0.99                    # β, Table I
+reward_scale = 1.0
+collision_penalty_multiplier = 1.0
+standoff_penalty_per_m = 0.0
+separation_penalty = 0.0
+separation_distance_m = 0.5
+band_bonus = 0.0
+termination_penalty = 0.0
+reward_decomposition = "scenario"
+guidance_observation = "scenario"
+arena_observation = "scenario"
 bootstrap_on_arena_exit = false # SAC's usual: the end of an episode is terminal
-grad_clip_norm = 0.0            # max global gradient norm per network (0 = off), >= 0
-checkpoint_every = 10           # episodes between checkpoints, >= 1
+grad_clip_norm = 0.0
+checkpoint_every = 10
 
-# Off-policy (MASAC, MADDPG).
-tau = 0.005                     # τ, Table I: Polyak rate of the target networks, in (0, 1]
-actor_lr = 3e-4                 # L, Table I, > 0
-critic_lr = 3e-4                # L, Table I, > 0
-buffer_size = 1000000           # S1, Table I, >= batch_size
-batch_size = 256                # S2, Table I, >= 1
-warmup_steps = 5000             # env decisions with uniform random actions first, >= 0
-updates_per_step = 1.0          # gradient updates per env decision, in (0, 64]
+tau = 0.005                     # τ, Table I
+actor_lr = 3e-4                 # L, Table I
+critic_lr = 3e-4                # L, Table I
+buffer_size = 1000000           # S1, Table I
+batch_size = 256                # S2, Table I
+warmup_steps = 5000
+updates_per_step = 1.0
 
-# MASAC entropy.
-auto_alpha = true               # tune α toward the target entropy
-alpha = 0.2                     # initial (auto) or fixed α, > 0
-alpha_lr = 3e-4                 # > 0
-target_entropy = -1.0           # per agent: -|A_i| = -1 for the yaw rate
+auto_alpha = true
+alpha = 0.2
+alpha_lr = 3e-4
+target_entropy = -1.0
 
-# MADDPG exploration: Gaussian noise σ decays linearly from start to end over decay steps.
-noise_start = 0.3               # >= noise_end
-noise_end = 0.05                # >= 0
-noise_decay_steps = 100000      # >= 1
+noise_start = 0.3
+noise_end = 0.05
+noise_decay_steps = 100000
 
-# MAPPO.
-rollout_steps = 2048            # decisions per env copy between updates, >= 1
-ppo_epochs = 10                 # >= 1
-minibatches = 8                 # in [1, rollout_steps * num_envs]
-gae_lambda = 0.95               # in [0, 1]
-clip_ratio = 0.2                # > 0
-value_clip = 0.2                # 0 = no value clipping, >= 0
-entropy_coef = 0.0              # >= 0
-value_coef = 0.5                # > 0
-ppo_lr = 3e-4                   # > 0
+rollout_steps = 2048
+ppo_epochs = 10
+minibatches = 8
+gae_lambda = 0.95
+clip_ratio = 0.2
+value_clip = 0.2
+entropy_coef = 0.0
+value_coef = 0.5
+ppo_lr = 3e-4
 )toml";
 
 struct TrainPresetSource {

@@ -1,8 +1,8 @@
 // Reading, validating and writing training configurations and run files as TOML.
 //
 // A train file holds a [train] table whose keys are TrainConfig's field names (train_config.h;
-// docs/training.md lists them), each optional, and optionally a top-level `base` naming the
-// preset that the file overrides (default "tuned"):
+// docs/reference/train-keys.md lists them), each optional, and optionally a top-level `base` naming
+// the preset that the file overrides (default "tuned"):
 //   base = "paper"
 //   [train]
 //   hidden_sizes = [256, 256]

@@ -222,7 +222,7 @@ TEST(TrainConfigPresets, PaperHasTableOneAndSacsUsualValues) {
   EXPECT_EQ(c.buffer_size, 1000000);
   EXPECT_EQ(c.batch_size, 256);
   EXPECT_EQ(c.episodes, 500);
-  // Not in the paper: SAC's usual values (NOTES §7).
+  // Not in the paper: SAC's usual values (docs/model.md, SAC defaults).
   EXPECT_EQ(c.hidden_sizes, (std::vector<int>{256, 256}));
   EXPECT_FALSE(c.shared_actor);
   EXPECT_EQ(c.reward_scale, 1.0);
