@@ -34,6 +34,8 @@ Scenario scenario_from_table(const toml::table& table, std::string_view source_n
 
 // A preset name (see scenario_presets()) gives that preset; anything else is read as a file path.
 // A preset name wins over a file of the same name (write "./paper" for the file).
+// Only a regular file of at most 16 MiB is read (config_detail::kMaxConfigFileBytes): a FIFO, a
+// device, a directory or a larger file is a ConfigError naming the path and the reason.
 Scenario load_scenario(const std::string& preset_name_or_path);
 
 // Semantic checks of a Scenario however it was built: ranges, finiteness and start geometry.

@@ -1,5 +1,9 @@
 #include "config/toml_reader.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <climits>
 #include <cmath>
@@ -412,23 +416,66 @@ void merge_into(toml::table& base, const toml::table& overlay) {
   }
 }
 
+namespace {
+
+// "a FIFO", "a directory", ... for "is not a regular file" messages.
+std::string_view file_kind(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+}  // namespace
+
 std::string read_text_file(const std::string& path, std::string_view what) {
+  const auto failure = [&](std::string_view reason) {
+    return ConfigError(fmt::format("cannot read {} file '{}': {}", what, path, reason));
+  };
+  const auto system_failure = [&](int code) {
+    return failure(std::error_code(code, std::generic_category()).message());
+  };
+  const auto check = [&](const struct stat& status) {
+    if (!S_ISREG(status.st_mode)) {
+      throw failure(fmt::format("is {}, not a regular file", file_kind(status.st_mode)));
+    }
+    if (static_cast<std::uintmax_t>(status.st_size) > kMaxConfigFileBytes) {
+      throw failure(fmt::format("is {} bytes, more than the {} MiB limit of config files",
+                                status.st_size, kMaxConfigFileBytes >> 20));
+    }
+  };
+  // Checked before opening, so that a FIFO or a device is never opened; and again on the open
+  // file (non-blocking, in case it was replaced in between).
+  struct stat status {};
+  if (::stat(path.c_str(), &status) != 0) throw system_failure(errno);
+  check(status);
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) throw system_failure(errno);
   struct Closer {
-    void operator()(std::FILE* file) const { std::fclose(file); }
-  };
-  const auto error = [&](int code) {
-    return ConfigError(fmt::format("cannot read {} file '{}': {}", what, path,
-                                   std::error_code(code, std::generic_category()).message()));
-  };
-  const std::unique_ptr<std::FILE, Closer> file(std::fopen(path.c_str(), "rb"));
-  if (!file) throw error(errno);
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  if (::fstat(fd, &status) != 0) throw system_failure(errno);
+  check(status);
+  // At most one byte more than the limit, however the file changes while it is read.
   std::string text;
   std::array<char, 1 << 16> buffer;
-  std::size_t count = 0;
-  while ((count = std::fread(buffer.data(), 1, buffer.size(), file.get())) > 0) {
-    text.append(buffer.data(), count);
+  while (text.size() <= kMaxConfigFileBytes) {
+    const std::size_t want = std::min(buffer.size(), kMaxConfigFileBytes + 1 - text.size());
+    const ssize_t count = ::read(fd, buffer.data(), want);
+    if (count < 0) {
+      if (errno == EINTR) continue;
+      throw system_failure(errno);
+    }
+    if (count == 0) break;
+    text.append(buffer.data(), static_cast<std::size_t>(count));
   }
-  if (std::ferror(file.get())) throw error(errno);
+  if (text.size() > kMaxConfigFileBytes) {
+    throw failure(
+        fmt::format("is more than the {} MiB limit of config files", kMaxConfigFileBytes >> 20));
+  }
   return text;
 }
 

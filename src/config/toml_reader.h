@@ -271,7 +271,13 @@ toml::table parse_toml(std::string_view text, std::string_view source_name);
 // Tables are merged key by key; any other value of `overlay` replaces the base's.
 void merge_into(toml::table& base, const toml::table& overlay);
 
-// The whole file, or ConfigError("cannot read {what} file '{path}': {reason}").
+// The largest config file read_text_file reads (scenario, train and run files are a few KiB).
+inline constexpr std::size_t kMaxConfigFileBytes = std::size_t{16} << 20;
+
+// The whole file, or ConfigError("cannot read {what} file '{path}': {reason}"). Only regular
+// files of at most kMaxConfigFileBytes are read (reading at most one byte more): a FIFO, a device
+// or a directory is refused without reading it ("is a FIFO, not a regular file"), and so is a
+// larger file ("is N bytes, more than the 16 MiB limit of config files").
 std::string read_text_file(const std::string& path, std::string_view what);
 
 // The name-versus-path rule of the loaders: a name that is not a preset is read as a file when it

@@ -50,7 +50,8 @@ TrainConfig train_config_from_table(const toml::table& train_table, std::string_
                                     TrainConfig base);
 
 // A preset name (see train_config_presets()) gives that preset; anything else is read as a file
-// path, by the rule of load_scenario (a preset name wins; write "./paper" for the file).
+// path, by the rules of load_scenario (a preset name wins; write "./paper" for the file; only a
+// regular file of at most 16 MiB is read).
 TrainConfig load_train_config(const std::string& preset_name_or_path);
 
 // Semantic checks of a TrainConfig however it was built: ranges and finiteness.
@@ -112,6 +113,7 @@ std::string run_config_to_toml(const RunConfig& run);
 RunConfig parse_run_config(std::string_view toml_text, std::string_view source_name);
 
 // Reads the run file `path`, or `path`/config.toml when `path` is a directory (a run directory).
+// The file is read as by load_scenario (a regular file of at most 16 MiB).
 RunConfig load_run_config(const std::string& path);
 
 }  // namespace auvtrack
