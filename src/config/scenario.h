@@ -20,10 +20,10 @@ enum class CurrentCoupling {
 // A Lamb–Oseen vortex (Eq. 3–5), optionally drifting and diffusing beyond the paper.
 struct Vortex {
   Vec2 centre_m{};              // q_v at t = 0 [m]
-  double core_radius_m = 1.0;   // r_v at t = 0 [m], > 0
+  double core_radius_m = 1.0;   // r_v at t = 0 [m]
   double strength_m2ps = 0.0;   // Ω_v, circulation [m²/s], positive = counter-clockwise
   Vec2 drift_mps{};             // velocity of the centre [m/s]; q_v(t) = q_v + drift·t
-  double viscosity_m2ps = 0.0;  // ν ≥ 0; r_v(t)² = r_v² + 4νt with Ω conserved
+  double viscosity_m2ps = 0.0;  // ν; r_v(t)² = r_v² + 4νt with Ω conserved
 };
 
 // Constants of the Eq. 6–7 quadratic-drag coupling (used only when coupling = kDrag).
@@ -49,28 +49,28 @@ enum class TargetMotion {
 
 struct TargetConfig {
   Vec2 start_m{};                  // initial position [m]
-  double speed_mps = 0.01;         // constant water speed [m/s], ≥ 0
+  double speed_mps = 0.01;         // constant water speed [m/s]
   double heading_rad = 0.9 * kPi;  // initial heading [rad], from +x counter-clockwise
   TargetMotion motion = TargetMotion::kStraight;
   double max_turn_rate_radps = 0.05;  // |yaw rate| bound for random-turn and evasive [rad/s]
-  double turn_interval_s = 50.0;      // random-turn: time between new yaw rates [s], > 0
-  double evasive_range_m = 5.0;       // evasive: reacts to AUVs closer than this [m], > 0
-  double safety_radius_m = 0.05;      // collision radius [m], > 0
+  double turn_interval_s = 50.0;      // random-turn: time between new yaw rates [s]
+  double evasive_range_m = 5.0;       // evasive: reacts to AUVs closer than this [m]
+  double safety_radius_m = 0.05;      // collision radius [m]
 };
 
 struct AuvConfig {
-  std::vector<Vec2> starts_m;              // one initial position per AUV [m]; L = size ≥ 1
-  double speed_mps = 0.1;                  // constant water speed v [m/s], > 0
+  std::vector<Vec2> starts_m;              // one initial position per AUV [m]; L = size
+  double speed_mps = 0.1;                  // constant water speed v [m/s]
   double yaw_rate_min_radps = -kPi / 3.0;  // ω_min [rad/s]
-  double yaw_rate_max_radps = kPi / 3.0;   // ω_max [rad/s], ≥ ω_min
+  double yaw_rate_max_radps = kPi / 3.0;   // ω_max [rad/s]
   double heading_min_rad = kPi;            // initial heading drawn uniform in
   double heading_max_rad = 1.5 * kPi;      //   [heading_min, heading_max] [rad]
-  double safety_radius_m = 0.05;           // r [m], > 0
+  double safety_radius_m = 0.05;           // r [m]
 };
 
 struct Obstacle {
   Vec2 centre_m{};        // q_b [m]
-  double radius_m = 1.0;  // r_b [m], > 0
+  double radius_m = 1.0;  // r_b [m]
 };
 
 enum class RewardMode {
@@ -81,7 +81,7 @@ enum class RewardMode {
 // Eq. 11–15 with the readings of docs/model.md (rewards).
 struct RewardConfig {
   RewardMode mode = RewardMode::kTeam;
-  double standoff_radius_m = 2.0;     // r0 [m], > 0
+  double standoff_radius_m = 2.0;     // r0 [m]
   double follow_a = 6.0;              // a of Eq. 12 [1/m²]: +6, not Table I's −6 (docs/model.md)
   double follow_c = -25.0;            // c of Eq. 12 [-]
   double collision_auv = -5.0;        // R_a of Eq. 13, per step in contact [-]
@@ -103,9 +103,9 @@ struct SuccessConfig {
 };
 
 struct TimeConfig {
-  double physics_dt_s = 0.1;       // ΔT [s], > 0
+  double physics_dt_s = 0.1;       // ΔT [s]
   int substeps_per_decision = 10;  // physics steps an action is held (docs/model.md, time scale)
-  int max_decisions = 2000;        // episode length in decisions (truncation), ≥ 1
+  int max_decisions = 2000;        // episode length in decisions (truncation)
 };
 
 enum class ObservationFrame {
@@ -134,7 +134,7 @@ enum class GuidanceObservation {
 
 struct ObservationConfig {
   ObservationFrame frame = ObservationFrame::kBody;
-  double position_scale_m = 20.0;  // relative positions are divided by this [m], > 0
+  double position_scale_m = 20.0;  // relative positions are divided by this [m]
   GuidanceObservation guidance = GuidanceObservation::kOff;  // 2 extra elements when on
   // The nearest arena edge (leaving ends the episode, docs/model.md): its outward unit normal in
   // the observation frame and the AUV's clearance to it, 3 extra elements when on.

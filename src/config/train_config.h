@@ -95,7 +95,7 @@ struct TrainConfig {
   // only acts on contact, so without it AUVs crowd on the circle and touch, and one contact
   // fails that AUV for the rest of the episode. k = 0: off (measured in docs/training.md).
   double separation_penalty = 10.0;
-  double separation_distance_m = 1.0;  // D [m], > 0
+  double separation_distance_m = 1.0;  // D [m]
   // Learner-side shaping: +b per AUV and decision while d_i is inside the success band
   // (success.band_inner_m, band_outer_m), the quantity the success metric counts (docs/model.md,
   // metrics).

@@ -53,8 +53,10 @@ void ExpectSame(Vec2 expected, Vec2 actual, const std::string& what) {
   ExpectSame(expected.y, actual.y, what + ".y");
 }
 
-// Field by field, doubles bit for bit.
+// Field by field, doubles bit for bit; and every key of the field lists through the writer
+// (whose shortest doubles read back to the same bits, so equal text is equal bits).
 void ExpectSameScenario(const Scenario& e, const Scenario& a) {
+  EXPECT_EQ(scenario_to_toml(e), scenario_to_toml(a));
   EXPECT_EQ(e.name, a.name);
   EXPECT_EQ(e.description, a.description);
   EXPECT_EQ(e.terminate_on_collision, a.terminate_on_collision);

@@ -14,6 +14,8 @@
 #include <sstream>
 #include <string>
 
+#include "config/field_list.h"
+
 namespace auvtrack {
 namespace {
 
@@ -64,8 +66,10 @@ void ExpectSame(double expected, double actual, const std::string& what) {
       << what << ": expected " << expected << ", got " << actual;
 }
 
-// Field by field, doubles bit for bit.
+// Field by field, doubles bit for bit; and every key of the field list through the writer (whose
+// shortest doubles read back to the same bits, so equal text is equal bits).
 void ExpectSameTrain(const TrainConfig& e, const TrainConfig& a) {
+  EXPECT_EQ(train_config_to_toml(e), train_config_to_toml(a));
   EXPECT_EQ(e.preset, a.preset);
   EXPECT_EQ(e.algorithm, a.algorithm);
   EXPECT_EQ(e.hidden_sizes, a.hidden_sizes);
@@ -288,7 +292,8 @@ TEST(TrainConfigRoundTrip, EveryFieldAndAwkwardDoublesReadBackExactly) {
   const std::map<std::string, std::string> unusual = Values(text);
   const std::map<std::string, std::string> defaults = Values(train_config_to_toml(TrainConfig{}));
   ASSERT_EQ(unusual.size(), defaults.size());
-  EXPECT_EQ(unusual.size(), 47u);  // `base` and the 46 keys of [train]
+  // `base` and every key of [train].
+  EXPECT_EQ(unusual.size(), config_detail::train_keys(TrainConfig{}).size() + 1);
   for (const auto& [key, value] : defaults) {
     ASSERT_TRUE(unusual.contains(key)) << key;
     EXPECT_NE(unusual.at(key), value) << key;
@@ -310,7 +315,7 @@ TEST(TrainConfigRoundTrip, WritesBaseThenTheTrainTableWithShortDoubles) {
 
 TEST(TrainConfigRoundTrip, TableHasEveryFieldAndThePreset) {
   const toml::table table = train_config_to_table(UnusualTrainConfig());
-  EXPECT_EQ(table.size(), 47u);
+  EXPECT_EQ(table.size(), config_detail::train_keys(TrainConfig{}).size() + 1);  // + preset
   EXPECT_EQ(table["preset"].value<std::string>(), "paper");
   EXPECT_EQ(table["algorithm"].value<std::string>(), "mappo");
   EXPECT_EQ(table["total_steps"].value<std::int64_t>(), 9000000000123);

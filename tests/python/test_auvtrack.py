@@ -87,7 +87,7 @@ class ScenarioOverrideTest(unittest.TestCase):
         with self.assertRaises(ValueError) as ctx:
             auvtrack.parallel_env("paper", time__max_decisions=0)
         self.assertIsInstance(ctx.exception, auvtrack.ConfigError)
-        self.assertIn("time.max_decisions: must be >= 1 (got 0)", str(ctx.exception))
+        self.assertIn("time.max_decisions: must be in [1, 100000000] (got 0)", str(ctx.exception))
         with self.assertRaises(ValueError) as ctx:
             auvtrack.parallel_env("paper", reward__mode="selfish")
         self.assertIn("reward.mode", str(ctx.exception))
