@@ -1,9 +1,10 @@
-// Reading, validating and writing scenarios as TOML (docs/scenario.md lists the keys).
+// Reading, validating and writing scenarios as TOML (docs/reference/scenario-keys.md lists the
+// keys, generated from the field lists of scenario_loader.cpp).
 //
 // A scenario file starts from the default-constructed Scenario: every key is optional except
 // auv.starts_m. Unknown keys, wrong types, non-finite numbers and out-of-range values are errors
 // whose message names the file, line, column and key, e.g.
-//   my.toml:12:15: auv.speed_mps: must be > 0 (got -1)
+//   my.toml:12:15: auv.speed_mps: must be in (0, 100] (got -1)
 // scenario_to_toml writes every field, so that parse_scenario(scenario_to_toml(s)) == s exactly.
 #pragma once
 
@@ -33,10 +34,12 @@ Scenario scenario_from_table(const toml::table& table, std::string_view source_n
 
 // A preset name (see scenario_presets()) gives that preset; anything else is read as a file path.
 // A preset name wins over a file of the same name (write "./paper" for the file).
+// Only a regular file of at most 16 MiB is read (config_detail::kMaxConfigFileBytes): a FIFO, a
+// device, a directory or a larger file is a ConfigError naming the path and the reason.
 Scenario load_scenario(const std::string& preset_name_or_path);
 
 // Semantic checks of a Scenario however it was built: ranges, finiteness and start geometry.
-// Throws ConfigError("key: message"), e.g. "auv.speed_mps: must be > 0 (got -1)".
+// Throws ConfigError("key: message"), e.g. "auv.speed_mps: must be in (0, 100] (got -1)".
 void validate_scenario(const Scenario& scenario);
 
 // The full resolved configuration in the file schema (keys sorted within each table).
@@ -44,6 +47,10 @@ toml::table scenario_to_table(const Scenario& scenario);
 // scenario_to_table as TOML text; doubles are written in the shortest form that reads back to
 // the same bits (toml++'s own printer uses 17 significant digits: 0.10000000000000001).
 std::string scenario_to_toml(const Scenario& scenario);
+
+// The reference of the scenario keys as Markdown (docs/reference/scenario-keys.md is this text):
+// per key its type, value in the `paper` preset, unit, allowed range and meaning.
+std::string scenario_keys_markdown();
 
 struct PresetInfo {
   std::string name;

@@ -16,6 +16,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <initializer_list>
 #include <map>
 #include <span>
 #include <string>
@@ -91,6 +92,8 @@ class SourceMap {
   explicit SourceMap(std::string_view source_name) : source_name_(source_name) {}
 
   void add(std::string key, const toml::source_region& region);
+  // Whether `key` itself has a position (was in the file).
+  bool has(std::string_view key) const { return positions_.find(key) != positions_.end(); }
 
   // "file:line:col: " of `key`, or of the closest enclosing table or element that has a
   // position (a key left at its default has none), or "file: ".
@@ -231,19 +234,13 @@ class Checker {
       : sources_(sources), key_prefix_(std::move(key_prefix)) {}
 
   [[noreturn]] void fail(std::string_view key, std::string_view message) const;
+  // fail(key, message), positioned at the first of `position_keys` that is in the file (for a
+  // relation between keys: the key the file wrote), else as fail(key, ...).
+  [[noreturn]] void fail_at(std::initializer_list<std::string_view> position_keys,
+                            std::string_view key, std::string_view message) const;
   void finite(std::string_view key, double value) const;
   void finite(std::string_view key, Vec2 value) const;
-  // Finite and > 0.
-  void positive(std::string_view key, double value) const;
-  // Finite and >= 0.
-  void non_negative(std::string_view key, double value) const;
   void at_least(std::string_view key, std::int64_t value, std::int64_t minimum) const;
-  // minimum <= value <= maximum.
-  void in_range(std::string_view key, std::int64_t value, std::int64_t minimum,
-                std::int64_t maximum) const;
-  // Both finite and value <= limit.
-  void not_above(std::string_view key, double value, std::string_view limit_key,
-                 double limit) const;
 
  private:
   const SourceMap* sources_;
@@ -255,6 +252,9 @@ class Checker {
 
 // Shortest text that reads back to the same double; TOML floats need a '.' or an exponent.
 std::string format_double(double value);
+
+// One value as TOML text (strings quoted with escapes, doubles as format_double).
+std::string format_value(const toml::node& node);
 
 // `table` as TOML text: in each table its values first (keys in the table's order, which for
 // toml::table is sorted), then its [sub.tables] and [[arrays.of.tables]]; doubles as by
@@ -271,7 +271,13 @@ toml::table parse_toml(std::string_view text, std::string_view source_name);
 // Tables are merged key by key; any other value of `overlay` replaces the base's.
 void merge_into(toml::table& base, const toml::table& overlay);
 
-// The whole file, or ConfigError("cannot read {what} file '{path}': {reason}").
+// The largest config file read_text_file reads (scenario, train and run files are a few KiB).
+inline constexpr std::size_t kMaxConfigFileBytes = std::size_t{16} << 20;
+
+// The whole file, or ConfigError("cannot read {what} file '{path}': {reason}"). Only regular
+// files of at most kMaxConfigFileBytes are read (reading at most one byte more): a FIFO, a device
+// or a directory is refused without reading it ("is a FIFO, not a regular file"), and so is a
+// larger file ("is N bytes, more than the 16 MiB limit of config files").
 std::string read_text_file(const std::string& path, std::string_view what);
 
 // The name-versus-path rule of the loaders: a name that is not a preset is read as a file when it
