@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "env/metrics.h"
+#include "env/observation_layout.h"
 #include "sim/world.h"
 
 namespace auvtrack {
@@ -23,25 +24,23 @@ struct RewardTerms {
 };
 inline constexpr int kNumRewardTerms = 4;
 
-// static_cast<float>(std::tanh(x)), bit for bit, mostly without the library tanh (the
-// observation's squashed features; see the .cpp for why it is exact).
-float tanh_as_float(double x);
-
 class TrackingEnv {
  public:
   explicit TrackingEnv(Scenario scenario);
 
   int num_agents() const { return num_auvs_; }
-  int observation_size() const { return observation_size_; }  // per agent
-  int state_size() const { return state_size_; }              // global state
+  int observation_size() const { return observation_layout_.size(); }  // per agent
+  int state_size() const { return state_size_; }                       // global state
   static constexpr int kActionSize = 1;
   double action_low() const { return model_.scenario.auv.yaw_rate_min_radps; }
   double action_high() const { return model_.scenario.auv.yaw_rate_max_radps; }
   const Scenario& scenario() const { return model_.scenario; }
   const WorldModel& model() const { return model_; }
   const WorldState& world() const { return world_; }
-  // Names of the observation elements, in order (docs/observation.md explains each).
+  // Names of the observation elements, in order (docs/reference/observation.md explains
+  // each segment).
   std::vector<std::string> observation_labels() const;
+  const ObservationLayout& observation_layout() const { return observation_layout_; }
 
   void reset(std::uint64_t seed);
   // One decision for all agents. Throws std::invalid_argument on a wrong count or a
@@ -79,8 +78,7 @@ class TrackingEnv {
   WorldModel model_;
   WorldState world_;
   int num_auvs_ = 0;
-  int observation_size_ = 0;
-  int own_observation_size_ = 0;             // elements before the other AUVs' blocks
+  ObservationLayout observation_layout_;
   double guidance_direction_ = 0.0;          // s of the guidance observation now; 0 = not observed
   double initial_guidance_direction_ = 0.0;  // s at reset
   bool guidance_reverses_ = false;           // kReversing or kReversingAvoiding

@@ -1,0 +1,99 @@
+// The per-agent observation of TrackingEnv (NOTES §5), declared once: a list of segments, each
+// with its element labels, how often it repeats (once, per other AUV, per obstacle), when it is
+// present (always, with the guidance feature, with the arena edge), its scale and meaning, and
+// the function that writes it. The observation size, the labels, the writer and the reference
+// table docs/reference/observation.md (observation_reference_markdown()) all derive from it.
+#pragma once
+
+#include <array>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "config/scenario.h"
+#include "core/vec2.h"
+#include "sim/world.h"
+
+namespace auvtrack {
+
+// static_cast<float>(std::tanh(x)), bit for bit, mostly without the library tanh (the
+// observation's squashed features; see the .cpp for why it is exact).
+float tanh_as_float(double x);
+
+// What the segment writers read: the env after a reset or step.
+struct ObservationInputs {
+  const Scenario& scenario;
+  const WorldState& world;
+  std::span<const double> distances_to_target;  // d_i
+  std::span<const Vec2> headings;               // (cos φ_i, sin φ_i)
+  double guidance_direction = 0.0;              // s of the guidance field; 0 = not observed
+  bool guidance_avoids = false;                 // GuidanceObservation::kReversingAvoiding
+};
+
+enum class SegmentRepeat {
+  kOnce,
+  kPerOtherAuv,  // k = 1 … L−1: the k-th next AUV, (i + k) mod L
+  kPerObstacle,  // b = 0 … B−1: the scenario's obstacles in order
+};
+
+enum class SegmentPresence {
+  kAlways,
+  kGuidance,   // ObservationConfig::guidance is not kOff
+  kArenaEdge,  // ObservationConfig::arena_edge
+};
+
+struct SegmentWriter;  // where a writer writes (observation_layout.cpp)
+
+struct ObservationSegment {
+  static constexpr int kMaxElements = 3;
+  std::string_view name;
+  SegmentPresence presence = SegmentPresence::kAlways;
+  SegmentRepeat repeat = SegmentRepeat::kOnce;
+  int width = 0;  // elements per repeat
+  // Element labels; in a repeated segment "{}" stands for the repeat's number (k or b).
+  std::array<std::string_view, kMaxElements> labels{};
+  std::string_view scale;    // what the value is divided by or squashed with
+  std::string_view meaning;  // what it is
+  // Writes the `width` elements of repeat `index` (k or b; 0 for kOnce) of agent `agent`.
+  void (*write)(const SegmentWriter& writer, int agent, int index, float* out) = nullptr;
+};
+
+// The segments in observation order.
+std::span<const ObservationSegment> observation_segments();
+
+// The segments of one scenario, placed.
+class ObservationLayout {
+ public:
+  explicit ObservationLayout(const Scenario& scenario);
+
+  struct Placement {
+    const ObservationSegment* segment;
+    int offset;  // of its first element in an agent's observation
+    int count;   // repeats (1 for kOnce; L − 1; the number of obstacles)
+    int size() const { return count * segment->width; }
+  };
+
+  int size() const { return size_; }  // per agent
+  std::span<const Placement> placements() const { return placements_; }
+  std::vector<std::string> labels() const;
+  // Offset of the named segment's first element; -1 when it is absent from this scenario.
+  int offset_of(std::string_view name) const;
+
+  // Writes every agent's observation: out is [num_agents × size()].
+  void write(const ObservationInputs& inputs, float* out) const;
+
+ private:
+  int num_agents_ = 0;
+  int size_ = 0;
+  int other_auvs_offset_ = -1;
+  std::vector<Placement> placements_;
+};
+
+// How many times `segment` appears in `scenario`'s observation (0 when absent).
+int segment_count(const ObservationSegment& segment, const Scenario& scenario);
+
+// docs/reference/observation.md: the segment table and the sizes of the presets.
+std::string observation_reference_markdown();
+
+}  // namespace auvtrack

@@ -1,0 +1,215 @@
+#include "env/observation_layout.h"
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "config/scenario_loader.h"
+#include "control/policy.h"
+#include "core/atomic_file.h"
+#include "env/tracking_env.h"
+
+namespace auvtrack {
+namespace {
+
+// FNV-1a over 32-bit words.
+struct Fnv1a {
+  std::uint64_t value = 1469598103934665603ull;
+  void add(std::uint32_t word) {
+    for (int b = 0; b < 4; ++b) {
+      value ^= (word >> (8 * b)) & 0xffu;
+      value *= 1099511628211ull;
+    }
+  }
+  void add(const std::string& text) {
+    for (unsigned char c : text) add(static_cast<std::uint32_t>(c));
+    add(0xffffffffu);
+  }
+};
+
+struct Variant {
+  const char* name;
+  GuidanceObservation guidance;
+  bool arena_edge;
+  ObservationFrame frame;
+};
+
+constexpr Variant kVariants[] = {
+    {"as-is", GuidanceObservation::kOff, false, ObservationFrame::kBody},
+    {"ccw+edge", GuidanceObservation::kCounterClockwise, true, ObservationFrame::kBody},
+    {"cw+world", GuidanceObservation::kClockwise, false, ObservationFrame::kWorld},
+    {"reversing+edge", GuidanceObservation::kReversing, true, ObservationFrame::kBody},
+    {"avoiding+edge+world", GuidanceObservation::kReversingAvoiding, true,
+     ObservationFrame::kWorld},
+};
+
+// The observations (and their labels) of the first 200 decisions of every preset and optional
+// segment, under the lgvf controller, as one checksum per case.
+std::uint64_t observation_checksum(const std::string& preset, const Variant& variant) {
+  Scenario s = load_scenario(preset);
+  s.observation.guidance = variant.guidance;
+  s.observation.arena_edge = variant.arena_edge;
+  s.observation.frame = variant.frame;
+  TrackingEnv env(s);
+  Fnv1a hash;
+  for (const std::string& label : env.observation_labels()) hash.add(label);
+  hash.add(static_cast<std::uint32_t>(env.observation_size()));
+  const std::unique_ptr<Policy> policy = make_builtin_policy("lgvf", s);
+  std::vector<float> obs(env.num_agents() * env.observation_size());
+  std::vector<double> actions(env.num_agents());
+  for (std::uint64_t seed : {7u, 8u}) {
+    env.reset(seed);
+    policy->reset(env, seed);
+    for (int t = 0; t < 200 && !env.done(); ++t) {
+      env.write_observations(obs.data());
+      for (float x : obs) hash.add(std::bit_cast<std::uint32_t>(x));
+      policy->act(env, actions);
+      env.step(std::span<const double>(actions));
+    }
+  }
+  return hash.value;
+}
+
+// Checksums of the observations written by the two hand-kept copies of the layout
+// (observation_labels() and write_observations()) that the segment list replaced: the list
+// writes the same bits for every preset and optional segment.
+TEST(ObservationLayoutTest, ObservationsOfEveryPresetAndOptionalSegmentArePinned) {
+  struct Expected {
+    const char* preset;
+    const char* variant;
+    std::uint64_t checksum;
+  };
+  const Expected expected[] = {
+      {"paper", "as-is", 0x3488e1b7c2cd2b01ull},
+      {"paper", "ccw+edge", 0xc9b21d6521f1c993ull},
+      {"paper", "cw+world", 0x5fb8d95f7c537c12ull},
+      {"paper", "reversing+edge", 0xc9b21d6521f1c993ull},
+      {"paper", "avoiding+edge+world", 0xa3c6702e1e528f5dull},
+      {"paper-literal", "as-is", 0xeaba5de24803b53dull},
+      {"paper-literal", "ccw+edge", 0x88e4df2741e5502eull},
+      {"paper-literal", "cw+world", 0x215fdfe1556c4f05ull},
+      {"paper-literal", "reversing+edge", 0x88e4df2741e5502eull},
+      {"paper-literal", "avoiding+edge+world", 0x32ac4e415bfc2aa7ull},
+      {"strong-currents", "as-is", 0x74204a7db5beb898ull},
+      {"strong-currents", "ccw+edge", 0xbd074d48addd2495ull},
+      {"strong-currents", "cw+world", 0xfd55fa54a386ec75ull},
+      {"strong-currents", "reversing+edge", 0xbd074d48addd2495ull},
+      {"strong-currents", "avoiding+edge+world", 0x66e083ba0fa9009full},
+  };
+  int checked = 0;
+  for (const PresetInfo& preset : scenario_presets()) {
+    for (const Variant& variant : kVariants) {
+      const Expected* e = nullptr;
+      for (const Expected& x : expected) {
+        if (preset.name == x.preset && std::string(variant.name) == x.variant) e = &x;
+      }
+      ASSERT_NE(e, nullptr) << "no checksum for preset " << preset.name << ", " << variant.name;
+      EXPECT_EQ(observation_checksum(preset.name, variant), e->checksum)
+          << preset.name << ", " << variant.name;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, static_cast<int>(std::size(expected)));
+}
+
+TEST(ObservationLayoutTest, SizeLabelsAndOffsetsDeriveFromTheSegments) {
+  Scenario s = load_scenario("paper");
+  s.observation.guidance = GuidanceObservation::kOff;
+  s.observation.arena_edge = false;
+  const ObservationLayout plain(s);
+  EXPECT_EQ(plain.size(), 13 + 3 * (s.num_auvs() - 1) + 3 * static_cast<int>(s.obstacles.size()));
+  EXPECT_EQ(plain.offset_of("guidance"), -1);
+  EXPECT_EQ(plain.offset_of("edge_normal"), -1);
+  EXPECT_EQ(plain.offset_of("other_auv"), 13);
+  s.observation.guidance = GuidanceObservation::kReversing;
+  s.observation.arena_edge = true;
+  const ObservationLayout full(s);
+  EXPECT_EQ(full.size(), plain.size() + 5);
+  EXPECT_EQ(full.offset_of("guidance"), 13);
+  EXPECT_EQ(full.offset_of("edge_normal"), 15);
+  EXPECT_EQ(full.offset_of("edge_clearance"), 17);
+  EXPECT_EQ(full.offset_of("other_auv"), 18);
+  const std::vector<std::string> labels = full.labels();
+  ASSERT_EQ(static_cast<int>(labels.size()), full.size());
+  EXPECT_EQ(labels[0], "target_rel_x");
+  EXPECT_EQ(labels[13], "guidance_x");
+  EXPECT_EQ(labels[17], "edge_clearance");
+  EXPECT_EQ(labels[18], "auv+1_rel_x");
+  EXPECT_EQ(labels[23], "auv+2_clearance");
+  EXPECT_EQ(labels[24], "obstacle0_rel_x");
+  EXPECT_EQ(labels.back(), fmt::format("obstacle{}_clearance", s.obstacles.size() - 1));
+  // Every placed segment covers its own run of elements, in list order, without gaps.
+  int next = 0;
+  for (const ObservationLayout::Placement& p : full.placements()) {
+    EXPECT_EQ(p.offset, next) << p.segment->name;
+    EXPECT_EQ(p.count, segment_count(*p.segment, s)) << p.segment->name;
+    next += p.size();
+  }
+  EXPECT_EQ(next, full.size());
+  // A lone AUV without obstacles observes no repeated segment.
+  Scenario alone;
+  alone.auv.starts_m = {{1.0, 1.0}};
+  EXPECT_EQ(ObservationLayout(alone).size(), 13);
+  EXPECT_EQ(ObservationLayout(alone).offset_of("other_auv"), -1);
+  EXPECT_EQ(TrackingEnv(alone).observation_labels(), ObservationLayout(alone).labels());
+}
+
+TEST(ObservationLayoutTest, EverySegmentIsDeclaredCompletely) {
+  for (const ObservationSegment& segment : observation_segments()) {
+    EXPECT_FALSE(segment.name.empty());
+    EXPECT_GE(segment.width, 1) << segment.name;
+    EXPECT_LE(segment.width, ObservationSegment::kMaxElements) << segment.name;
+    for (int e = 0; e < ObservationSegment::kMaxElements; ++e) {
+      EXPECT_EQ(segment.labels[e].empty(), e >= segment.width) << segment.name << " " << e;
+      EXPECT_EQ(segment.labels[e].find("{}") != std::string_view::npos,
+                e < segment.width && segment.repeat != SegmentRepeat::kOnce)
+          << segment.name << " " << e;
+    }
+    EXPECT_FALSE(segment.scale.empty()) << segment.name;
+    EXPECT_FALSE(segment.meaning.empty()) << segment.name;
+    EXPECT_NE(segment.write, nullptr) << segment.name;
+  }
+}
+
+// The repository's root: AUVTRACK_SOURCE_DIR, or the first folder above the test executable
+// (the build folder lies inside the checkout) that holds this library's sources.
+std::filesystem::path source_dir() {
+  if (const char* dir = std::getenv("AUVTRACK_SOURCE_DIR")) return dir;
+  std::error_code error;
+  std::filesystem::path dir = std::filesystem::read_symlink("/proc/self/exe", error).parent_path();
+  for (; !dir.empty() && dir != dir.root_path(); dir = dir.parent_path()) {
+    if (std::filesystem::exists(dir / "src" / "env" / "observation_layout.cpp")) return dir;
+  }
+  return {};
+}
+
+TEST(ObservationLayoutTest, TheReferenceDocIsGeneratedFromTheSegments) {
+  const std::filesystem::path root = source_dir();
+  ASSERT_FALSE(root.empty()) << "cannot find the repository from the test executable; set "
+                                "AUVTRACK_SOURCE_DIR to the checkout";
+  const std::filesystem::path path = root / "docs" / "reference" / "observation.md";
+  const std::string generated = observation_reference_markdown();
+  if (std::getenv("AUVTRACK_REGENERATE_DOCS") != nullptr) {
+    std::filesystem::create_directories(path.parent_path());
+    write_file_atomically(path, generated);
+  }
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream committed;
+  committed << in.rdbuf();
+  EXPECT_EQ(committed.str(), generated)
+      << path << " differs from the segment list of src/env/observation_layout.cpp; regenerate "
+      << "it with: AUVTRACK_REGENERATE_DOCS=1 build/auvtrack_tests "
+         "--gtest_filter='ObservationLayoutTest.*'";
+}
+
+}  // namespace
+}  // namespace auvtrack
