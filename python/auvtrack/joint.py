@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .parallel import ParallelEnv
+from .parallel import ParallelEnv, check_not_none
 from .spaces import Box
 
 try:  # pragma: no cover - depends on the environment
@@ -62,6 +62,7 @@ class JointActionEnv(_EnvBase):
         return self._flat(observations), info
 
     def step(self, action):
+        check_not_none("action", action)
         try:
             a = np.asarray(action, dtype=np.float64)
         except (TypeError, ValueError) as e:

@@ -54,8 +54,27 @@ def float32_bounds(low, high, size):
     return np.full(size, low, dtype=np.float32), np.full(size, high, dtype=np.float32)
 
 
+def check_not_none(name: str, value) -> None:
+    """TypeError for None or a sequence/object array holding None: numpy would turn such an
+    action into NaN."""
+    if value is None:
+        raise TypeError(f"{name} is None; expected a yaw rate in rad/s")
+    if isinstance(value, np.ndarray) and value.dtype != object:
+        return
+    if isinstance(value, (list, tuple, np.ndarray)):
+        try:
+            a = np.asarray(value, dtype=object)
+        except ValueError:
+            return  # ragged: the caller's shape check reports it
+        for index in np.ndindex(a.shape):
+            if a[index] is None:
+                raise TypeError(f"{name}[{', '.join(map(str, index))}] is None; expected a yaw "
+                                "rate in rad/s")
+
+
 def scalar_action(agent: str, value) -> float:
     """One agent's yaw rate from a scalar or a shape-(1,) array, checked."""
+    check_not_none(f"action of agent '{agent}'", value)
     try:
         a = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as e:

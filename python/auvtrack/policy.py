@@ -15,7 +15,8 @@ class Policy:
 
     ``policy(obs)`` with obs [L, obs] → yaw rates [L]; [N, L, obs] → [N, L] (float32, rad/s).
     ``policy(obs_dict)`` with parallel_env's observation dict → {agent: array([yaw])}, ready
-    for ``env.step``.
+    for ``env.step``. A non-finite observation raises ValueError naming its index ([agent,
+    element] or [batch, agent, element]).
     """
 
     def __init__(self, impl, run_dir):

@@ -7,14 +7,15 @@ import numbers
 import numpy as np
 
 from . import _auvtrack
-from .parallel import check_seed, float32_bounds, observation_bounds
+from .parallel import check_not_none, check_seed, float32_bounds, observation_bounds
 from .spaces import Box
 
 
 class VectorEnv:
     """`num_envs` copies of the env stepped together in C++ (optionally on `num_threads`
     threads; results do not depend on the thread count). Copies reset themselves when their
-    episode ends.
+    episode ends. num_envs must be in [1, MAX_NUM_ENVS] (2**20) and num_threads in
+    [1, MAX_NUM_THREADS] (256); other values raise ValueError, non-integers TypeError.
 
     The array attributes are numpy views of buffers the C++ object owns, the same array
     objects for the env's lifetime, overwritten in place by every reset()/step() (copy what
@@ -27,12 +28,20 @@ class VectorEnv:
     the next episode's first one) and ``reward_terms`` [N, 4] (R1..R4 team sums).
     """
 
+    #: Bounds of the constructor's arguments: num_envs in [1, MAX_NUM_ENVS], num_threads in
+    #: [1, MAX_NUM_THREADS] (more threads than copies run as many threads as copies).
+    MAX_NUM_ENVS: int = _auvtrack.VectorEnv.MAX_NUM_ENVS
+    MAX_NUM_THREADS: int = _auvtrack.VectorEnv.MAX_NUM_THREADS
+
     def __init__(self, num_envs, scenario="paper", seed=0, num_threads=1, **overrides):
-        for name, value, least in (("num_envs", num_envs, 1), ("num_threads", num_threads, 1)):
-            if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-                raise TypeError(f"{name} must be an int (got {value!r})")
-            if value < least:
-                raise ValueError(f"{name} must be >= {least} (got {value})")
+        for name, value, most in (
+            ("num_envs", num_envs, self.MAX_NUM_ENVS),
+            ("num_threads", num_threads, self.MAX_NUM_THREADS),
+        ):
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
+                raise TypeError(f"{name} must be an int in [1, {most}] (got {value!r})")
+            if not 1 <= value <= most:
+                raise ValueError(f"{name} must be in [1, {most}] (got {value})")
         seed = check_seed(seed)
         self._scenario = _auvtrack.make_scenario(scenario, overrides)
         self._impl = _auvtrack.VectorEnv(self._scenario, int(num_envs), seed, int(num_threads))
@@ -82,6 +91,7 @@ class VectorEnv:
         arrays (observations, rewards, terminations, truncations)."""
         if not self._reset_done:
             raise RuntimeError("VectorEnv.step() before reset(): call reset() first")
+        check_not_none("actions", actions)
         a = np.asarray(actions)
         if a.dtype not in (np.float32, np.float64):
             raise ValueError(

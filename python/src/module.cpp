@@ -277,6 +277,71 @@ py::array_t<T> new_array(std::vector<py::ssize_t> shape) {
   return py::array_t<T>(shape);
 }
 
+// An integer argument in [lo, hi]: TypeError when it is not an int (bool included), ValueError
+// naming the argument and the range when it is out of it (before any narrowing, so 2**31 is
+// reported as itself rather than as a pybind11 overload mismatch).
+long long int_argument(const py::handle& value, const char* where, const char* name, long long lo,
+                       long long hi) {
+  const bool is_int =
+      !PyBool_Check(value.ptr()) && PyIndex_Check(value.ptr()) && !PyFloat_Check(value.ptr());
+  if (!is_int) {
+    throw py::type_error(fmt::format("{}: {} must be an int in [{}, {}] (got {})", where, name, lo,
+                                     hi, py::repr(value).cast<std::string>()));
+  }
+  const py::int_ number = py::reinterpret_steal<py::int_>(PyNumber_Index(value.ptr()));
+  if (!number) throw py::error_already_set();
+  const bool in_range = number >= py::int_(lo) && number <= py::int_(hi);
+  if (!in_range) {
+    throw py::value_error(fmt::format("{}: {} must be in [{}, {}] (got {})", where, name, lo, hi,
+                                      py::repr(number).cast<std::string>()));
+  }
+  return number.cast<long long>();
+}
+
+std::uint64_t seed_argument(const py::handle& value, const char* where) {
+  const bool is_int =
+      !PyBool_Check(value.ptr()) && PyIndex_Check(value.ptr()) && !PyFloat_Check(value.ptr());
+  if (!is_int) {
+    throw py::type_error(fmt::format("{}: seed must be an int in [0, 2**64) (got {})", where,
+                                     py::repr(value).cast<std::string>()));
+  }
+  const py::int_ number = py::reinterpret_steal<py::int_>(PyNumber_Index(value.ptr()));
+  if (!number) throw py::error_already_set();
+  if (!(number >= py::int_(0) && number <= py::int_(std::numeric_limits<std::uint64_t>::max()))) {
+    throw py::value_error(fmt::format("{}: seed must be in [0, 2**64) (got {})", where,
+                                      py::repr(number).cast<std::string>()));
+  }
+  return number.cast<std::uint64_t>();
+}
+
+// Actions that numpy would silently turn into NaN: None, or an object array holding one.
+// TypeError naming the argument (and the element).
+void refuse_none_actions(const py::handle& actions, const char* where, const char* name) {
+  if (actions.is_none()) {
+    throw py::type_error(
+        fmt::format("{}: {} is None; expected an array of yaw rates [rad/s] (float32 or float64)",
+                    where, name));
+  }
+  if (!py::isinstance<py::array>(actions)) return;
+  const py::array array = py::reinterpret_borrow<py::array>(actions);
+  if (array.dtype().kind() != 'O') return;
+  const py::list items = array.attr("ravel")().attr("tolist")();
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    if (!items[k].is_none()) continue;
+    std::string index;
+    std::size_t rest = k;
+    std::vector<std::size_t> digits(static_cast<std::size_t>(array.ndim()));
+    for (py::ssize_t d = array.ndim() - 1; d >= 0; --d) {
+      digits[d] = rest % static_cast<std::size_t>(array.shape(d));
+      rest /= static_cast<std::size_t>(array.shape(d));
+    }
+    for (std::size_t d = 0; d < digits.size(); ++d)
+      index += (d ? ", " : "") + std::to_string(digits[d]);
+    throw py::type_error(
+        fmt::format("{}: {}[{}] is None; expected a yaw rate [rad/s]", where, name, index));
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // TrackingEnv helpers
 
@@ -307,8 +372,11 @@ py::dict reward_terms_of(const RewardTerms& t) {
   return out;
 }
 
-void step_env(TrackingEnv& env,
-              const py::array_t<double, py::array::c_style | py::array::forcecast>& actions) {
+void step_env(TrackingEnv& env, const py::object& actions_in) {
+  refuse_none_actions(actions_in, "TrackingEnv.step", "yaw_rates_radps");
+  const auto actions =
+      py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(actions_in);
+  if (!actions) throw py::error_already_set();
   if (actions.ndim() != 1 || actions.shape(0) != env.num_agents()) {
     std::string shape;
     for (py::ssize_t d = 0; d < actions.ndim(); ++d) {
@@ -327,8 +395,15 @@ void step_env(TrackingEnv& env,
 
 class PyVectorEnv {
  public:
-  PyVectorEnv(const Scenario& scenario, int num_envs, std::uint64_t seed, int num_threads)
-      : env_(scenario, num_envs, seed, num_threads), buffers_(env_.allocate_buffers()) {
+  PyVectorEnv(const Scenario& scenario, const py::object& num_envs, const py::object& seed,
+              const py::object& num_threads)
+      : env_(scenario,
+             static_cast<int>(
+                 int_argument(num_envs, "VectorEnv", "num_envs", 1, VectorEnv::kMaxEnvs)),
+             seed_argument(seed, "VectorEnv"),
+             static_cast<int>(
+                 int_argument(num_threads, "VectorEnv", "num_threads", 1, VectorEnv::kMaxThreads))),
+        buffers_(env_.allocate_buffers()) {
     env_.bind(buffers_.view());
     actions_.assign(static_cast<std::size_t>(env_.num_envs()) * env_.num_agents(), 0.0f);
   }
@@ -345,7 +420,14 @@ class PyVectorEnv {
     reset_done_ = true;
   }
 
-  void step(const py::array& actions_in) {
+  void step(const py::object& actions_object) {
+    refuse_none_actions(actions_object, "VectorEnv.step", "actions");
+    if (!py::isinstance<py::array>(actions_object)) {
+      throw py::type_error(
+          fmt::format("VectorEnv.step: actions must be a numpy array of yaw rates [rad/s], got {}",
+                      py::str(actions_object.get_type().attr("__name__")).cast<std::string>()));
+    }
+    const py::array actions_in = py::reinterpret_borrow<py::array>(actions_object);
     const int n = env_.num_envs(), agents = env_.num_agents();
     if (actions_in.ndim() != 2 || actions_in.shape(0) != n || actions_in.shape(1) != agents) {
       std::string shape;
@@ -452,6 +534,19 @@ py::array_t<float> act_batch(rl::LearnedPolicy& policy, const py::array& observa
   }
   const py::ssize_t n = single ? 1 : obs.shape(0);
   if (n > INT32_MAX) throw std::invalid_argument("policy: too many observations in one batch");
+  // A non-finite observation would give non-finite yaw rates: refuse it, naming the element.
+  const float* values = obs.data();
+  for (py::ssize_t j = 0; j < obs.size(); ++j) {
+    if (std::isfinite(values[j])) continue;
+    const py::ssize_t element = j % size, agent = (j / size) % agents, batch = j / size / agents;
+    throw std::invalid_argument(
+        single
+            ? fmt::format("policy: observation [{}, {}] (agent {}, element {}) is not finite ({})",
+                          agent, element, agent, element, values[j])
+            : fmt::format("policy: observation [{}, {}, {}] (batch {}, agent {}, element {}) is "
+                          "not finite ({})",
+                          batch, agent, element, batch, agent, element, values[j]));
+  }
   auto out = single ? new_array<float>({agents}) : new_array<float>({n, agents});
   if (n == 0) return out;
   const float* in = obs.data();
@@ -619,8 +714,13 @@ PYBIND11_MODULE(_auvtrack, m) {
   py::class_<PyVectorEnv>(m, "VectorEnv",
                           "N tracking envs stepped in one call (auto-reset); the array attributes "
                           "are views of buffers this object owns.")
-      .def(py::init<const Scenario&, int, std::uint64_t, int>(), py::arg("scenario"),
-           py::arg("num_envs"), py::arg("seed"), py::arg("num_threads") = 1)
+      .def(py::init<const Scenario&, const py::object&, const py::object&, const py::object&>(),
+           py::arg("scenario"), py::arg("num_envs"), py::arg("seed"),
+           py::arg("num_threads") = py::int_(1))
+      .def_property_readonly_static("MAX_NUM_ENVS",
+                                    [](const py::object&) { return VectorEnv::kMaxEnvs; })
+      .def_property_readonly_static("MAX_NUM_THREADS",
+                                    [](const py::object&) { return VectorEnv::kMaxThreads; })
       .def_property_readonly("num_envs", [](const PyVectorEnv& v) { return v.env().num_envs(); })
       .def_property_readonly("num_agents",
                              [](const PyVectorEnv& v) { return v.env().num_agents(); })

@@ -16,12 +16,13 @@ VectorEnvBuffers OwnedVectorEnvBuffers::view() {
 }
 
 VectorEnv::VectorEnv(const Scenario& scenario, int num_envs, std::uint64_t seed, int num_threads) {
-  if (num_envs < 1) {
-    throw std::invalid_argument(fmt::format("VectorEnv: num_envs must be >= 1 (got {})", num_envs));
-  }
-  if (num_threads < 1) {
+  if (num_envs < 1 || num_envs > kMaxEnvs) {
     throw std::invalid_argument(
-        fmt::format("VectorEnv: num_threads must be >= 1 (got {})", num_threads));
+        fmt::format("VectorEnv: num_envs must be in [1, {}] (got {})", kMaxEnvs, num_envs));
+  }
+  if (num_threads < 1 || num_threads > kMaxThreads) {
+    throw std::invalid_argument(fmt::format("VectorEnv: num_threads must be in [1, {}] (got {})",
+                                            kMaxThreads, num_threads));
   }
   envs_.reserve(num_envs);
   for (int k = 0; k < num_envs; ++k) {

@@ -41,8 +41,14 @@ struct OwnedVectorEnvBuffers {
 
 class VectorEnv {
  public:
+  // Bounds of the constructor's arguments: num_envs in [1, kMaxEnvs], num_threads in
+  // [1, kMaxThreads] (more threads than copies run as many threads as copies).
+  static constexpr int kMaxEnvs = 1 << 20;
+  static constexpr int kMaxThreads = 256;
+
   // Copy k starts its episodes from seeds drawn from a stream seeded with
-  // derive_seed(seed, k): results depend on (seed, k) only, never on num_threads.
+  // derive_seed(seed, k): results depend on (seed, k) only, never on num_threads. Throws
+  // std::invalid_argument naming the argument and its range when one is out of bounds.
   VectorEnv(const Scenario& scenario, int num_envs, std::uint64_t seed, int num_threads = 1);
 
   int num_envs() const { return static_cast<int>(envs_.size()); }

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
 #include <vector>
 
 namespace auvtrack {
@@ -107,6 +108,20 @@ TEST(VectorEnvTest, AutoResetsAndReportsTheFinishedEpisode) {
 TEST(VectorEnvTest, RejectsBadArguments) {
   EXPECT_THROW(VectorEnv(short_scenario(), 0, 1, 1), std::invalid_argument);
   EXPECT_THROW(VectorEnv(short_scenario(), 2, 1, 0), std::invalid_argument);
+  auto error_of = [](int num_envs, int num_threads) {
+    try {
+      VectorEnv(short_scenario(), num_envs, 1, num_threads);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no error)");
+  };
+  EXPECT_EQ(error_of(VectorEnv::kMaxEnvs + 1, 1),
+            "VectorEnv: num_envs must be in [1, 1048576] (got 1048577)");
+  EXPECT_EQ(error_of(2, VectorEnv::kMaxThreads + 1),
+            "VectorEnv: num_threads must be in [1, 256] (got 257)");
+  EXPECT_EQ(error_of(2, 0), "VectorEnv: num_threads must be in [1, 256] (got 0)");
+  VectorEnv most_threads(short_scenario(), 2, 1, VectorEnv::kMaxThreads);  // the bound is allowed
   VectorEnv venv(short_scenario(), 2, 1, 1);
   EXPECT_THROW(venv.reset(), std::logic_error);
   EXPECT_THROW(venv.bind(VectorEnvBuffers{}), std::invalid_argument);

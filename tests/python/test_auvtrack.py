@@ -507,6 +507,81 @@ class VectorEnvTest(unittest.TestCase):
             auvtrack.VectorEnv(2, "paper", nosuch=1)
 
 
+class ArgumentCheckTest(unittest.TestCase):
+    """Out-of-range and None arguments are Python errors that name the argument."""
+
+    def test_vector_env_bounds(self):
+        self.assertEqual(auvtrack.VectorEnv.MAX_NUM_ENVS, 2**20)
+        self.assertEqual(auvtrack.VectorEnv.MAX_NUM_THREADS, 256)
+        scenario = auvtrack.load_scenario("paper")
+        core = auvtrack._auvtrack.VectorEnv
+        for make in (
+            lambda n, t: auvtrack.VectorEnv(n, scenario, num_threads=t),
+            lambda n, t: core(scenario, n, 0, t),
+        ):
+            for num_envs, num_threads, needle in (
+                (2**31, 1, "num_envs must be in [1, 1048576] (got 2147483648)"),
+                (2**20 + 1, 1, "num_envs must be in [1, 1048576] (got 1048577)"),
+                (0, 1, "num_envs must be in [1, 1048576] (got 0)"),
+                (2, 1000, "num_threads must be in [1, 256] (got 1000)"),
+                (2, 0, "num_threads must be in [1, 256] (got 0)"),
+                (2, -(2**70), "num_threads must be in [1, 256]"),
+            ):
+                with self.subTest(needle=needle), self.assertRaises(ValueError) as ctx:
+                    make(num_envs, num_threads)
+                self.assertIn(needle, str(ctx.exception))
+            for num_envs, num_threads, needle in ((2.0, 1, "num_envs"), (2, True, "num_threads")):
+                with self.subTest(needle=needle), self.assertRaises(TypeError) as ctx:
+                    make(num_envs, num_threads)
+                self.assertIn(needle, str(ctx.exception))
+        self.assertEqual(core(scenario, np.int64(2), 0, 256).num_envs, 2)  # the bound is allowed
+        for seed, error in ((-1, ValueError), (2**64, ValueError), (1.5, TypeError)):
+            with self.subTest(seed=seed), self.assertRaises(error) as ctx:
+                core(scenario, 2, seed, 1)
+            self.assertIn("seed", str(ctx.exception))
+
+    def test_none_actions_are_type_errors_naming_the_action(self):
+        env = auvtrack.parallel_env("paper", **SHORT)
+        env.reset(seed=0)
+        good = {a: [0.0] for a in env.agents}
+        for actions, needle in (
+            ({**good, "auv0": None}, "action of agent 'auv0' is None"),
+            ({**good, "auv1": [None]}, "action of agent 'auv1'[0] is None"),
+            ({**good, "auv2": np.array([None])}, "action of agent 'auv2'[0] is None"),
+        ):
+            with self.subTest(needle=needle), self.assertRaises(TypeError) as ctx:
+                env.step(actions)
+            self.assertIn(needle, str(ctx.exception))
+        joint = auvtrack.JointActionEnv("paper", **SHORT)
+        joint.reset(seed=0)
+        for action, needle in ((None, "action is None"), ([0.0, None, 0.0], "action[1] is None")):
+            with self.subTest(needle=needle), self.assertRaises(TypeError) as ctx:
+                joint.step(action)
+            self.assertIn(needle, str(ctx.exception))
+        core = auvtrack._auvtrack.TrackingEnv(auvtrack.load_scenario("paper"))
+        for action, needle in (
+            (None, "yaw_rates_radps is None"),
+            (np.array([0.0, None, 0.0], dtype=object), "yaw_rates_radps[1] is None"),
+        ):
+            with self.subTest(needle=needle), self.assertRaises(TypeError) as ctx:
+                core.step(action)
+            self.assertIn(needle, str(ctx.exception))
+        venv = auvtrack.VectorEnv(2, "paper", **SHORT)
+        venv.reset()
+        bad = np.zeros((2, 3), dtype=object)
+        bad[1, 2] = None
+        for actions, needle in ((None, "actions is None"), (bad, "actions[1, 2] is None")):
+            with self.subTest(needle=needle), self.assertRaises(TypeError) as ctx:
+                venv.step(actions)
+            self.assertIn(needle, str(ctx.exception))
+            with self.subTest(needle=needle), self.assertRaises(TypeError) as ctx:
+                venv._impl.step(actions)
+            self.assertIn(needle, str(ctx.exception))
+        # Nothing was stepped by the failed calls.
+        _, _, _, _, infos = env.step(good)
+        self.assertEqual(infos["auv0"]["decision_step"], 1)
+
+
 class EvaluationSeedTest(unittest.TestCase):
     def test_evaluation_episode_seed(self):
         a = auvtrack.evaluation_episode_seed(1000, 0)
@@ -617,6 +692,28 @@ class LoadPolicyTest(unittest.TestCase):
             policy(np.zeros((3, policy.observation_size + 1)))
         with self.assertRaises(ValueError):
             policy(np.zeros(policy.observation_size))
+
+    def test_non_finite_observations_are_refused_by_index(self):
+        policy = auvtrack.load_policy(self.run_dir)
+        size = policy.observation_size
+        single = np.zeros((3, size), dtype=np.float32)
+        single[1, 4] = np.nan
+        with self.assertRaises(ValueError) as ctx:
+            policy(single)
+        self.assertIn(
+            "observation [1, 4] (agent 1, element 4) is not finite (nan)", str(ctx.exception)
+        )
+        batch = np.zeros((5, 3, size), dtype=np.float32)
+        batch[2, 0, 7] = np.inf
+        with self.assertRaises(ValueError) as ctx:
+            policy(batch)
+        self.assertIn("observation [2, 0, 7] (batch 2, agent 0, element 7) is not finite (inf)",
+                      str(ctx.exception))
+        observations = {f"auv{i}": np.zeros(size, dtype=np.float32) for i in range(3)}
+        observations["auv2"][0] = np.nan
+        with self.assertRaises(ValueError) as ctx:
+            policy(observations)
+        self.assertIn("observation [2, 0]", str(ctx.exception))
 
     def test_bad_run_dir(self):
         with tempfile.TemporaryDirectory() as tmp:
