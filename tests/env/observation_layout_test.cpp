@@ -79,9 +79,8 @@ std::uint64_t observation_checksum(const std::string& preset, const Variant& var
   return hash.value;
 }
 
-// Checksums of the observations written by the two hand-kept copies of the layout
-// (observation_labels() and write_observations()) that the segment list replaced: the list
-// writes the same bits for every preset and optional segment.
+// The observation bits of every preset and optional segment, pinned: a segment whose writer,
+// order or labels change by one bit fails here.
 TEST(ObservationLayoutTest, ObservationsOfEveryPresetAndOptionalSegmentArePinned) {
   struct Expected {
     const char* preset;

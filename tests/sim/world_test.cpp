@@ -221,7 +221,7 @@ TEST(WorldTest, WrapAngleIsRemainderBitForBit) {
   }
 }
 
-// step_world() as it was written before its fast paths: every vehicle on its own with
+// step_world() without its fast paths: every vehicle on its own with
 // advance_vehicle(), every contact and arena test after every physics step, std::remainder
 // for the headings. The target must move straight.
 void reference_step(const WorldModel& model, WorldState& w, const std::vector<double>& rates) {
