@@ -24,119 +24,11 @@ float tanh_as_float(double x) {
   return static_cast<float>(std::tanh(x));
 }
 
-// What every segment writer shares during one write().
-struct SegmentWriter {
-  const ObservationInputs& in;
-  double inv_scale;  // 1 / position_scale_m
-  double inv_speed;  // 1 / AUV speed
-  double r0;         // standoff radius
-  bool body;         // frame = body
-  const float* all;  // the observations written so far, [num_agents × stride]
-  int stride;
-  int other_auvs_offset;
-
-  // World vectors into the AUV's heading frame (rotation by −φ_i) when frame = body.
-  Vec2 frame(int agent, Vec2 v) const {
-    const Vec2 h = in.headings[agent];
-    return body ? rotate(v, h.x, -h.y) : v;
-  }
-  const VehicleState& auv(int agent) const { return in.world.auvs[agent]; }
-  Vec2 to_target(int agent) const {
-    return frame(agent, in.world.target.position_m - auv(agent).position_m);
-  }
-};
-
 namespace {
-
-float* put(float* o, Vec2 v) {
-  *o++ = static_cast<float>(v.x);
-  *o++ = static_cast<float>(v.y);
-  return o;
-}
-
-void write_target_rel(const SegmentWriter& w, int i, int, float* o) {
-  put(o, w.inv_scale * w.to_target(i));
-}
-
-void write_target_bearing(const SegmentWriter& w, int i, int, float* o) {
-  const double d = w.in.distances_to_target[i];
-  put(o, d > 1e-9 ? (1.0 / d) * w.to_target(i) : Vec2{1.0, 0.0});
-}
-
-void write_standoff_error(const SegmentWriter& w, int i, int, float* o) {
-  *o = tanh_as_float((w.in.distances_to_target[i] - w.r0) / w.r0);
-}
-
-void write_target_vel(const SegmentWriter& w, int i, int, float* o) {
-  put(o, w.inv_speed * w.frame(i, w.in.world.target.ground_velocity_mps));
-}
-
-void write_heading(const SegmentWriter& w, int i, int, float* o) { put(o, w.in.headings[i]); }
-
-void write_own_vel(const SegmentWriter& w, int i, int, float* o) {
-  put(o, w.inv_speed * w.frame(i, w.auv(i).ground_velocity_mps));
-}
-
-void write_current(const SegmentWriter& w, int i, int, float* o) {
-  put(o, w.inv_speed * w.frame(i, w.auv(i).current_mps));
-}
-
-void write_guidance(const SegmentWriter& w, int i, int, float* o) {
-  const Scenario& s = w.in.scenario;
-  const Vec2 q = w.auv(i).position_m;
-  const double direction = w.in.guidance_direction;
-  Vec2 d = lyapunov_guidance_field(q - w.in.world.target.position_m, w.r0, direction);
-  if (w.in.guidance_avoids) {
-    bend_around_obstacles_and_edges(SurfaceAvoidance{}, s.obstacles, s.auv.safety_radius_m,
-                                    s.arena_half_width_m, q, direction, d);
-    repel_from_auvs(w.in.world.auvs, i, 2.0 * s.auv.safety_radius_m, kAuvRepulsionDistanceM,
-                    kAuvRepulsionGain, d);
-  }
-  put(o, w.frame(i, d));
-}
-
-// The nearest edge of the square |x|, |y| <= H: the larger coordinate's.
-bool nearest_edge_is_x(Vec2 q) { return std::abs(q.x) >= std::abs(q.y); }
-
-void write_edge_normal(const SegmentWriter& w, int i, int, float* o) {
-  const Vec2 q = w.auv(i).position_m;
-  const Vec2 normal =
-      nearest_edge_is_x(q) ? Vec2{q.x < 0.0 ? -1.0 : 1.0, 0.0} : Vec2{0.0, q.y < 0.0 ? -1.0 : 1.0};
-  put(o, w.frame(i, normal));
-}
-
-void write_edge_clearance(const SegmentWriter& w, int i, int, float* o) {
-  const Vec2 q = w.auv(i).position_m;
-  const double clearance =
-      w.in.scenario.arena_half_width_m - (nearest_edge_is_x(q) ? std::abs(q.x) : std::abs(q.y));
-  *o = tanh_as_float(clearance / w.r0);
-}
-
-void write_other_auv(const SegmentWriter& w, int i, int k, float* o) {
-  const int n = static_cast<int>(w.in.world.auvs.size());
-  const int j = (i + k) % n;
-  const Vec2 rel = w.auv(j).position_m - w.auv(i).position_m;
-  o = put(o, w.inv_scale * w.frame(i, rel));
-  // Clearance squashed on the standoff scale: resolves the 0.1 m contact distance that
-  // position_scale alone would flatten to 0.005. It is symmetric (|q_j − q_i| is computed
-  // from the negated difference, the same number), so for j < i it is copied from AUV j's
-  // block, written before, where i is the (i − j)-th next AUV.
-  if (j < i) {
-    *o = w.all[j * w.stride + w.other_auvs_offset + 3 * (i - j - 1) + 2];
-  } else {
-    *o = tanh_as_float((norm(rel) - 2.0 * w.in.scenario.auv.safety_radius_m) / w.r0);
-  }
-}
-
-void write_obstacle(const SegmentWriter& w, int i, int b, float* o) {
-  const Obstacle& obstacle = w.in.scenario.obstacles[b];
-  const Vec2 rel = obstacle.centre_m - w.auv(i).position_m;
-  o = put(o, w.inv_scale * w.frame(i, rel));
-  *o = tanh_as_float((norm(rel) - obstacle.radius_m - w.in.scenario.auv.safety_radius_m) / w.r0);
-}
 
 using P = SegmentPresence;
 using R = SegmentRepeat;
+using W = SegmentWriterKind;
 
 // The observation, in order. Symbols: q_i, φ_i the AUV's position and heading, p_T the
 // target's position, d_i = |p_T − q_i|, s = position_scale_m, v = the AUV speed, r0 = the
@@ -149,7 +41,7 @@ constexpr ObservationSegment kSegments[] = {
      {"target_rel_x", "target_rel_y"},
      "1/s",
      "target position relative to the AUV, p_T − q_i",
-     write_target_rel},
+     W::kTargetRel},
     {"target_bearing",
      P::kAlways,
      R::kOnce,
@@ -157,7 +49,7 @@ constexpr ObservationSegment kSegments[] = {
      {"target_bearing_x", "target_bearing_y"},
      "unit vector",
      "bearing of the target, (p_T − q_i)/d_i ((1, 0) at d_i = 0)",
-     write_target_bearing},
+     W::kTargetBearing},
     {"standoff_error",
      P::kAlways,
      R::kOnce,
@@ -165,7 +57,7 @@ constexpr ObservationSegment kSegments[] = {
      {"standoff_error"},
      "tanh((d_i − r0)/r0)",
      "distance to the standoff circle",
-     write_standoff_error},
+     W::kStandoffError},
     {"target_vel",
      P::kAlways,
      R::kOnce,
@@ -173,7 +65,7 @@ constexpr ObservationSegment kSegments[] = {
      {"target_vel_x", "target_vel_y"},
      "1/v",
      "target ground velocity",
-     write_target_vel},
+     W::kTargetVel},
     {"heading",
      P::kAlways,
      R::kOnce,
@@ -181,7 +73,7 @@ constexpr ObservationSegment kSegments[] = {
      {"heading_cos", "heading_sin"},
      "unit vector",
      "(cos φ_i, sin φ_i), always in world axes",
-     write_heading},
+     W::kHeading},
     {"own_vel",
      P::kAlways,
      R::kOnce,
@@ -189,7 +81,7 @@ constexpr ObservationSegment kSegments[] = {
      {"own_vel_x", "own_vel_y"},
      "1/v",
      "the AUV's ground velocity over the last physics step (own motion + drift)",
-     write_own_vel},
+     W::kOwnVel},
     {"current",
      P::kAlways,
      R::kOnce,
@@ -197,7 +89,7 @@ constexpr ObservationSegment kSegments[] = {
      {"current_x", "current_y"},
      "1/v",
      "ocean current at the last physics step's midpoint (Eq. 3–4)",
-     write_current},
+     W::kCurrent},
     {"guidance",
      P::kGuidance,
      R::kOnce,
@@ -206,7 +98,7 @@ constexpr ObservationSegment kSegments[] = {
      "unit vector",
      "Lyapunov guidance field f(q_i − p_T) of radius r0 and the team's orbit direction "
      "(bent around obstacles, edges and AUVs with \"reversing-avoiding\")",
-     write_guidance},
+     W::kGuidance},
     {"edge_normal",
      P::kArenaEdge,
      R::kOnce,
@@ -214,7 +106,7 @@ constexpr ObservationSegment kSegments[] = {
      {"edge_normal_x", "edge_normal_y"},
      "unit vector",
      "outward normal of the nearest arena edge (of the larger of |x|, |y|)",
-     write_edge_normal},
+     W::kEdgeNormal},
     {"edge_clearance",
      P::kArenaEdge,
      R::kOnce,
@@ -222,7 +114,7 @@ constexpr ObservationSegment kSegments[] = {
      {"edge_clearance"},
      "tanh(clearance/r0)",
      "distance from q_i to that edge (negative outside)",
-     write_edge_clearance},
+     W::kEdgeClearance},
     {"other_auv",
      P::kAlways,
      R::kPerOtherAuv,
@@ -231,7 +123,7 @@ constexpr ObservationSegment kSegments[] = {
      "1/s; tanh((d_ij − 2r)/r0)",
      "position of the k-th next AUV j = (i + k) mod L relative to the AUV, q_j − q_i, and the "
      "clearance between their safety circles",
-     write_other_auv},
+     W::kOtherAuv},
     {"obstacle",
      P::kAlways,
      R::kPerObstacle,
@@ -240,7 +132,7 @@ constexpr ObservationSegment kSegments[] = {
      "1/s; tanh((|q_b − q_i| − r_b − r)/r0)",
      "centre of obstacle b relative to the AUV, q_b − q_i, and the clearance between the AUV's "
      "safety circle and the obstacle",
-     write_obstacle},
+     W::kObstacle},
 };
 
 std::string label_of(const ObservationSegment& segment, int element, int index) {
@@ -284,7 +176,6 @@ ObservationLayout::ObservationLayout(const Scenario& scenario) : num_agents_(sce
     const int count = segment_count(segment, scenario);
     if (count <= 0) continue;
     placements_.push_back({&segment, size_, count});
-    if (segment.repeat == SegmentRepeat::kPerOtherAuv) other_auvs_offset_ = size_;
     size_ += count * segment.width;
   }
 }
@@ -309,23 +200,114 @@ int ObservationLayout::offset_of(std::string_view name) const {
   return -1;
 }
 
+namespace {
+
+float* put(float* o, Vec2 v) {
+  *o++ = static_cast<float>(v.x);
+  *o++ = static_cast<float>(v.y);
+  return o;
+}
+
+// The nearest edge of the square |x|, |y| <= H: the larger coordinate's.
+bool nearest_edge_is_x(Vec2 q) { return std::abs(q.x) >= std::abs(q.y); }
+
+}  // namespace
+
+// The writers of the segments, one case each, in one loop over the placed segments so that
+// what several of them use (the heading's cosine and sine, the target's relative position) is
+// computed once per agent.
 void ObservationLayout::write(const ObservationInputs& in, float* out) const {
   const Scenario& s = in.scenario;
-  const SegmentWriter writer{in,
-                             1.0 / s.observation.position_scale_m,
-                             1.0 / s.auv.speed_mps,
-                             s.reward.standoff_radius_m,
-                             s.observation.frame == ObservationFrame::kBody,
-                             out,
-                             size_,
-                             other_auvs_offset_};
+  const WorldState& world = in.world;
+  const double inv_scale = 1.0 / s.observation.position_scale_m;
+  const double inv_speed = 1.0 / s.auv.speed_mps;
+  const double r0 = s.reward.standoff_radius_m;
+  const double safety = s.auv.safety_radius_m;
+  const bool body = s.observation.frame == ObservationFrame::kBody;
+  const VehicleState& target = world.target;
+  const std::ptrdiff_t stride = size_;
   // Agent by agent: the other-AUV clearances of agent i are copied from the agents before it.
   for (int i = 0; i < num_agents_; ++i) {
-    float* o = out + static_cast<std::ptrdiff_t>(i) * size_;
+    const VehicleState& me = world.auvs[i];
+    const double c = in.headings[i].x;
+    const double sn = in.headings[i].y;
+    // World vectors into the AUV's heading frame (rotation by −φ_i) when frame = body.
+    auto frame = [&](Vec2 v) { return body ? rotate(v, c, -sn) : v; };
+    const double distance = in.distances_to_target[i];
+    const Vec2 to_target = frame(target.position_m - me.position_m);
+    float* const agent_out = out + i * stride;
     for (const Placement& p : placements_) {
-      const int first = first_index(*p.segment);
-      for (int r = 0; r < p.count; ++r) {
-        p.segment->write(writer, i, first + r, o + p.offset + r * p.segment->width);
+      float* o = agent_out + p.offset;
+      switch (p.segment->writer) {
+        case SegmentWriterKind::kTargetRel:
+          put(o, inv_scale * to_target);
+          break;
+        case SegmentWriterKind::kTargetBearing:
+          // The steering quantity, order 1 at every range (at the standoff circle the relative
+          // position is only r0/s = 0.1).
+          put(o, distance > 1e-9 ? (1.0 / distance) * to_target : Vec2{1.0, 0.0});
+          break;
+        case SegmentWriterKind::kStandoffError:
+          *o = tanh_as_float((distance - r0) / r0);
+          break;
+        case SegmentWriterKind::kTargetVel:
+          put(o, inv_speed * frame(target.ground_velocity_mps));
+          break;
+        case SegmentWriterKind::kHeading:
+          put(o, {c, sn});
+          break;
+        case SegmentWriterKind::kOwnVel:
+          put(o, inv_speed * frame(me.ground_velocity_mps));
+          break;
+        case SegmentWriterKind::kCurrent:
+          put(o, inv_speed * frame(me.current_mps));
+          break;
+        case SegmentWriterKind::kGuidance: {
+          const double direction = in.guidance_direction;
+          Vec2 d = lyapunov_guidance_field(me.position_m - target.position_m, r0, direction);
+          if (in.guidance_avoids) {
+            bend_around_obstacles_and_edges(SurfaceAvoidance{}, s.obstacles, safety,
+                                            s.arena_half_width_m, me.position_m, direction, d);
+            repel_from_auvs(world.auvs, i, 2.0 * safety, kAuvRepulsionDistanceM, kAuvRepulsionGain,
+                            d);
+          }
+          put(o, frame(d));
+          break;
+        }
+        case SegmentWriterKind::kEdgeNormal: {
+          const Vec2 q = me.position_m;
+          put(o, frame(nearest_edge_is_x(q) ? Vec2{q.x < 0.0 ? -1.0 : 1.0, 0.0}
+                                            : Vec2{0.0, q.y < 0.0 ? -1.0 : 1.0}));
+          break;
+        }
+        case SegmentWriterKind::kEdgeClearance: {
+          const Vec2 q = me.position_m;
+          const double clearance =
+              s.arena_half_width_m - (nearest_edge_is_x(q) ? std::abs(q.x) : std::abs(q.y));
+          *o = tanh_as_float(clearance / r0);
+          break;
+        }
+        case SegmentWriterKind::kOtherAuv:
+          for (int k = 1; k <= p.count; ++k) {
+            const int j = (i + k) % num_agents_;
+            const Vec2 rel = world.auvs[j].position_m - me.position_m;
+            o = put(o, inv_scale * frame(rel));
+            // Clearance squashed on the standoff scale: resolves the 0.1 m contact distance
+            // that position_scale alone would flatten to 0.005. It is symmetric (|q_j − q_i| is
+            // computed from the negated difference, the same number), so for j < i it is copied
+            // from AUV j's block, where i is the (i − j)-th next AUV.
+            *o++ = j < i ? out[j * stride + p.offset + 3 * (i - j - 1) + 2]
+                         : tanh_as_float((norm(rel) - 2.0 * safety) / r0);
+          }
+          break;
+        case SegmentWriterKind::kObstacle:
+          for (int b = 0; b < p.count; ++b) {
+            const Obstacle& obstacle = s.obstacles[b];
+            const Vec2 rel = obstacle.centre_m - me.position_m;
+            o = put(o, inv_scale * frame(rel));
+            *o++ = tanh_as_float((norm(rel) - obstacle.radius_m - safety) / r0);
+          }
+          break;
       }
     }
   }

@@ -1,7 +1,7 @@
 // The per-agent observation of TrackingEnv (NOTES §5), declared once: a list of segments, each
 // with its element labels, how often it repeats (once, per other AUV, per obstacle), when it is
 // present (always, with the guidance feature, with the arena edge), its scale and meaning, and
-// the function that writes it. The observation size, the labels, the writer and the reference
+// the writer that writes it. The observation size, the labels, the writer and the reference
 // table docs/reference/observation.md (observation_reference_markdown()) all derive from it.
 #pragma once
 
@@ -43,7 +43,22 @@ enum class SegmentPresence {
   kArenaEdge,  // ObservationConfig::arena_edge
 };
 
-struct SegmentWriter;  // where a writer writes (observation_layout.cpp)
+// Which writer writes a segment (one per segment; ObservationLayout::write() has a case for
+// each).
+enum class SegmentWriterKind {
+  kTargetRel,
+  kTargetBearing,
+  kStandoffError,
+  kTargetVel,
+  kHeading,
+  kOwnVel,
+  kCurrent,
+  kGuidance,
+  kEdgeNormal,
+  kEdgeClearance,
+  kOtherAuv,
+  kObstacle,
+};
 
 struct ObservationSegment {
   static constexpr int kMaxElements = 3;
@@ -55,8 +70,8 @@ struct ObservationSegment {
   std::array<std::string_view, kMaxElements> labels{};
   std::string_view scale;    // what the value is divided by or squashed with
   std::string_view meaning;  // what it is
-  // Writes the `width` elements of repeat `index` (k or b; 0 for kOnce) of agent `agent`.
-  void (*write)(const SegmentWriter& writer, int agent, int index, float* out) = nullptr;
+  // Writes the `width` elements of one repeat (observation_layout.cpp).
+  SegmentWriterKind writer = SegmentWriterKind::kTargetRel;
 };
 
 // The segments in observation order.
@@ -86,7 +101,6 @@ class ObservationLayout {
  private:
   int num_agents_ = 0;
   int size_ = 0;
-  int other_auvs_offset_ = -1;
   std::vector<Placement> placements_;
 };
 

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -163,7 +164,11 @@ TEST(ObservationLayoutTest, SizeLabelsAndOffsetsDeriveFromTheSegments) {
 }
 
 TEST(ObservationLayoutTest, EverySegmentIsDeclaredCompletely) {
+  std::set<SegmentWriterKind> writers;
+  std::set<std::string_view> names;
   for (const ObservationSegment& segment : observation_segments()) {
+    EXPECT_TRUE(writers.insert(segment.writer).second) << segment.name << ": writer used twice";
+    EXPECT_TRUE(names.insert(segment.name).second) << segment.name << ": name used twice";
     EXPECT_FALSE(segment.name.empty());
     EXPECT_GE(segment.width, 1) << segment.name;
     EXPECT_LE(segment.width, ObservationSegment::kMaxElements) << segment.name;
@@ -175,7 +180,6 @@ TEST(ObservationLayoutTest, EverySegmentIsDeclaredCompletely) {
     }
     EXPECT_FALSE(segment.scale.empty()) << segment.name;
     EXPECT_FALSE(segment.meaning.empty()) << segment.name;
-    EXPECT_NE(segment.write, nullptr) << segment.name;
   }
 }
 
