@@ -11,7 +11,7 @@ namespace {
 constexpr std::string_view kPaper =
     R"toml(# The paper's scenario (Table I, Section IV) with the time scale of docs/model.md.
 name = "paper"
-description = "Table I / Section IV with NOTES §1 time scale: decisions every 1 s, 2000 s episodes"
+description = "Table I / Section IV with the time-scale reading of docs/model.md: decisions every 1 s, 2000 s episodes"
 terminate_on_collision = false  # collisions are penalised every step, not terminal
 
 [time]
@@ -101,7 +101,7 @@ arena_edge = false
 
 constexpr std::string_view kPaperLiteral = R"toml(
 name = "paper-literal"
-description = "Table I / Section IV as printed: decision = physics step = 0.1 s, 2000 steps (infeasible, NOTES §1)"
+description = "Table I / Section IV as printed: decision = physics step = 0.1 s, 2000 steps (infeasible: docs/model.md#time-scale)"
 
 [time]
 substeps_per_decision = 1
@@ -109,7 +109,7 @@ substeps_per_decision = 1
 
 constexpr std::string_view kStrongCurrents = R"toml(
 name = "strong-currents"
-description = "paper with Fig. 2's vortices (radii 4, 10, 4 m; strengths 8, 20, 8 m²/s; NOTES §3)"
+description = "paper with Fig. 2's vortices (radii 4, 10, 4 m; strengths 8, 20, 8 m²/s; docs/model.md#current-strength)"
 
 [[current.vortex]]
 centre_m = [15.7, 1.0]

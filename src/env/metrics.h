@@ -1,6 +1,6 @@
-// Success metrics of Section IV with the NOTES §6 reading, accumulated step by step.
-// The one metrics implementation: the simulator CLI, training, evaluation and the
-// Python bindings all read episodes through it.
+// Success metrics of Section IV as docs/model.md#success-metrics reads them, accumulated step by
+// step. The one metrics implementation: the simulator CLI, training, evaluation and the Python
+// bindings all read episodes through it.
 #pragma once
 
 #include <vector>

@@ -1,8 +1,9 @@
-// The per-agent observation of TrackingEnv (NOTES §5), declared once: a list of segments, each
-// with its element labels, how often it repeats (once, per other AUV, per obstacle), when it is
-// present (always, with the guidance feature, with the arena edge), its scale and meaning, and
-// the writer that writes it. The observation size, the labels, the writer and the reference
-// table docs/reference/observation.md (observation_reference_markdown()) all derive from it.
+// The per-agent observation of TrackingEnv (docs/model.md#observed-quantities), declared once: a
+// list of segments, each with its element labels, how often it repeats (once, per other AUV, per
+// obstacle), when it is present (always, with the guidance feature, with the arena edge), its scale
+// and meaning, and the writer that writes it. The observation size, the labels, the writer and the
+// reference table docs/reference/observation.md (observation_reference_markdown()) all derive from
+// it.
 #pragma once
 
 #include <array>

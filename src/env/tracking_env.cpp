@@ -123,7 +123,7 @@ void TrackingEnv::compute_rewards() {
   int pair = 0;
   for (int i = 0; i < num_auvs_; ++i) {
     for (int j = i + 1; j < num_auvs_; ++j) {
-      // Eq. 14 as a penalty (NOTES §2): −e^{μ|d_ij − d0| − 1}.
+      // Eq. 14 as a penalty (docs/model.md#reward-signs): −e^{μ|d_ij − d0| − 1}.
       const double r4 =
           -std::exp(r.formation_mu * std::abs(pair_distance_[pair++] - formation_distance_) - 1.0);
       terms_.formation += r4;
@@ -133,7 +133,7 @@ void TrackingEnv::compute_rewards() {
   }
   for (int i = 0; i < num_auvs_; ++i) {
     const double d = distance_[i];
-    // Eq. 12 with a = +6 (NOTES §2): −a·d² + 2a·r0·d + c inside the circle, 0 outside.
+    // Eq. 12 with a = +6 (docs/model.md#reward-signs): −a·d² + 2a·r0·d + c inside the circle, 0 outside.
     const double r2 = d < r0 ? -r.follow_a * d * d + 2.0 * r.follow_a * r0 * d + r.follow_c : 0.0;
     const AuvContacts& c = world_.contacts[i];
     const double r3 = (c.with_auv ? r.collision_auv : 0.0) +

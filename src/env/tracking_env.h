@@ -1,5 +1,6 @@
-// The multi-AUV tracking MDP on top of the world: observations (NOTES §5), rewards
-// (Eq. 11–15, NOTES §2), terminations (NOTES §4) and metrics (NOTES §6).
+// The multi-AUV tracking MDP on top of the world: observations
+// (docs/model.md#observed-quantities), rewards (Eq. 11–15, docs/model.md#reward-signs),
+// terminations (docs/model.md#arena-exit) and metrics (docs/model.md#success-metrics).
 // One agent per AUV; the action of agent i is its yaw rate ω_i [rad/s].
 #pragma once
 

@@ -553,15 +553,15 @@ std::string experiment_report_markdown(const nlohmann::json& report, const Exper
       "training)\n\n"
       "Mean over seeds × episodes with its 95% bootstrap CI over both levels (each resample "
       "redraws the training seeds, then the episodes within each drawn seed, so the interval "
-      "shows the spread between seeds; a fixed controller has one seed). Success rates per "
-      "NOTES §6.\n\n{}\n",
+      "shows the spread between seeds; a fixed controller has one seed). Success rates as "
+      "docs/model.md#success-metrics defines them.\n\n{}\n",
       report.at("scenario_name").get<std::string>(), report.at("command").get<std::string>(),
       report.at("date").get<std::string>(), report.at("machine").get<std::string>(), plan.budget,
       budget_line, plan.config, plan.seeds, plan.eval_episodes, plan.eval_seed,
       results_markdown_table(report.at("algorithms")));
   md +=
       "\n## Training runs\n\n| run | env decisions at its last finished episode | episodes | "
-      "wall time (last session) |\n"
+      "wall time of its last training process |\n"
       "|---|---|---|---|\n";
   for (const nlohmann::json& run : report.at("runs")) {
     if (!run.contains("training")) continue;

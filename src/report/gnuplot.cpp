@@ -14,6 +14,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "core/atomic_file.h"
 #include "core/subprocess.h"
 
 namespace auvtrack::report {
@@ -206,6 +207,9 @@ void FigureFiles::draw(const std::string& script, const std::vector<std::string>
   std::vector<std::string> moves = data_files_;
   moves.push_back(script_file);
   for (std::size_t k = images.size(); k-- > 0;) moves.push_back(images[k]);
+  // Only regular files are replaced: a device, FIFO or link among the outputs stops the
+  // whole figure before anything moves.
+  for (const std::string& file : moves) refuse_unless_regular_or_absent(out_dir_ / file);
   for (const std::string& file : moves) {
     std::error_code error;
     fs::rename(staging_ / file, out_dir_ / file, error);

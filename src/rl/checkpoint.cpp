@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include "config/scenario_loader.h"
+#include "core/atomic_file.h"
 #include "rl/zip_integrity.h"
 
 namespace auvtrack::rl {
@@ -209,6 +210,8 @@ void write_durably(
     const std::filesystem::path& path,
     const std::function<void(const std::function<std::size_t(const void*, std::size_t)>&)>&
         produce) {
+  // A device, FIFO, directory or symbolic link at `path` is refused, never replaced.
+  refuse_unless_regular_or_absent(path);
   const std::filesystem::path temp = path.string() + fmt::format(".tmp-{}", ::getpid());
   const auto fail = [&](const std::string& cause) {
     std::error_code ignored;
@@ -241,6 +244,11 @@ void write_durably(
   if (write_error == 0 && ::fsync(fd) != 0) write_error = errno;
   if (::close(fd) != 0 && write_error == 0) write_error = errno;
   if (write_error != 0) throw fail(std::strerror(write_error));
+  try {
+    refuse_unless_regular_or_absent(path);  // again: something may have appeared meanwhile
+  } catch (const std::runtime_error& e) {
+    throw fail(e.what());
+  }
   std::error_code error;
   std::filesystem::rename(temp, path, error);
   if (error) throw fail(error.message());

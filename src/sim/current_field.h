@@ -49,8 +49,9 @@ class CurrentField {
   void sample(std::span<const Vec2> positions, double time_s, std::span<Vec2> velocities,
               std::span<double> vorticities) const;
 
-  // Extra ground velocity a vehicle receives from the current u at its position (NOTES §3):
-  // u itself for advection, σ0·½ρAC_d‖u‖²·û for the Eq. 6–7 drag coupling.
+  // Extra ground velocity a vehicle receives from the current u at its position
+  // (docs/model.md#current-coupling): u itself for advection, σ0·½ρAC_d‖u‖²·û for the Eq. 6–7 drag
+  // coupling.
   Vec2 drift(Vec2 current_mps) const {
     if (config_.coupling == CurrentCoupling::kAdvection) return current_mps;
     return (drag_gain_ * norm(current_mps)) * current_mps;  // Eq. 6–7

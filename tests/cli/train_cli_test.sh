@@ -62,7 +62,9 @@ wait "$pid"; rc=$?
 [ "$rc" -eq 0 ] || fail "SIGINT exit code $rc"
 grep -q "interrupted" "$dir/sig.err" || fail "SIGINT message missing: $(tail -2 "$dir/sig.err")"
 [ -f "$dir/sig/checkpoint.pt" ] || fail "SIGINT left no checkpoint"
-"$bin" train --resume "$dir/sig" --total-steps 1 >/dev/null 2>&1 || fail "resume after SIGINT"
+expect_error "resume below progress" "has already trained" "$bin" train --resume "$dir/sig" --total-steps 1
+logged=$(($(wc -l <"$dir/sig/metrics.csv") - 1))
+"$bin" train --resume "$dir/sig" --episodes $((logged + 1)) >/dev/null 2>&1 || fail "resume after SIGINT"
 
 # Errors.
 expect_error "out exists" "already holds a run" "$bin" train --scenario "$dir/tiny.toml" --config "$dir/train.toml" --seed 3 --out "$dir/run"

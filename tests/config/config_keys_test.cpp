@@ -335,7 +335,7 @@ TEST(ConfigRelations, PointAtTheKeyInTheFile) {
 // [train] key add its line).
 constexpr std::pair<std::string_view, std::string_view> kScenarioGolden[] = {
     {"paper",
-     R"golden(description = "Table I / Section IV with NOTES §1 time scale: decisions every 1 s, 2000 s episodes"
+     R"golden(description = "Table I / Section IV with the time-scale reading of docs/model.md: decisions every 1 s, 2000 s episodes"
 name = "paper"
 terminate_on_collision = false
 
@@ -427,7 +427,7 @@ physics_dt_s = 0.1
 substeps_per_decision = 10
 )golden"},
     {"paper-literal",
-     R"golden(description = "Table I / Section IV as printed: decision = physics step = 0.1 s, 2000 steps (infeasible, NOTES §1)"
+     R"golden(description = "Table I / Section IV as printed: decision = physics step = 0.1 s, 2000 steps (infeasible: docs/model.md#time-scale)"
 name = "paper-literal"
 terminate_on_collision = false
 
@@ -519,7 +519,7 @@ physics_dt_s = 0.1
 substeps_per_decision = 1
 )golden"},
     {"strong-currents",
-     R"golden(description = "paper with Fig. 2's vortices (radii 4, 10, 4 m; strengths 8, 20, 8 m²/s; NOTES §3)"
+     R"golden(description = "paper with Fig. 2's vortices (radii 4, 10, 4 m; strengths 8, 20, 8 m²/s; docs/model.md#current-strength)"
 name = "strong-currents"
 terminate_on_collision = false
 

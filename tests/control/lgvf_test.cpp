@@ -353,7 +353,8 @@ TEST(LgvfPresetTest, WorksForOneToFiveAuvs) {
 }
 
 TEST(LgvfPresetTest, PaperLiteralNeverReachesTheCircle) {
-  // NOTES §1: 2000 decisions of 0.1 s = 200 s, in which an AUV covers 20 m of the ≈ 22 m.
+  // The time-scale reading (docs/model.md#time-scale): 2000 decisions of 0.1 s = 200 s, in which an
+  // AUV covers 20 m of the ≈ 22 m.
   const Scenario literal = load_scenario("paper-literal");
   LgvfPolicy p(literal);
   const EvaluationResult r = evaluate_policy(literal, p, 5, kSeed);

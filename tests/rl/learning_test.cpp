@@ -11,6 +11,7 @@
 #include "eval/statistics.h"
 #include "rl/learned_policy.h"
 #include "rl/trainer.h"
+#include "run_fixtures.h"
 
 namespace auvtrack::rl {
 namespace {
@@ -65,8 +66,7 @@ Outcome train_and_compare(Algorithm algorithm, const std::string& name,
   run.train.termination_penalty = 0.0;
   run.seed = 1;
   if (tune) tune(run.train);
-  const fs::path dir = fs::temp_directory_path() / ("auvtrack_learning_" + name);
-  fs::remove_all(dir);
+  const fs::path dir = test::fresh_dir(name);
   train_new_run(run, dir, TrainOptions{std::nullopt, std::nullopt, true});
   auto learned = LearnedPolicy::load(dir);
   RandomPolicy random;

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -56,7 +57,8 @@ inline fs::path fresh_dir(const std::string& name) {
   const auto* test = ::testing::UnitTest::GetInstance()->current_test_info();
   const fs::path dir =
       fs::temp_directory_path() /
-      fmt::format("auvtrack_rl_{}_{}_{}", test->test_suite_name(), test->name(), name);
+      fmt::format("auvtrack_rl_{}_{}_{}_{}", test->test_suite_name(), test->name(), name,
+                  ::getpid());  // concurrent test runs never share a folder
   fs::remove_all(dir);
   return dir;
 }

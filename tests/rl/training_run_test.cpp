@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/mount.h>
+#include <sys/stat.h>
 #include <sys/statvfs.h>
 
 #include <cerrno>
@@ -77,6 +78,23 @@ class SmallDisk {
   if (!(disk).mounted()) {                                                              \
     GTEST_SKIP() << "cannot mount a tmpfs for the disk-full case: " << (disk).reason(); \
   }
+
+TEST(RunFilesTest, ANonRegularTargetIsRefusedAndKept) {
+  const fs::path dir = fresh_dir("fifo");
+  fs::create_directories(dir);
+  const fs::path fifo = dir / "checkpoint.pt";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0644), 0) << std::strerror(errno);
+  try {
+    write_run_file(fifo, "contents");
+    ADD_FAILURE() << "a FIFO was replaced";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("is a FIFO"));
+  }
+  EXPECT_TRUE(fs::is_fifo(fs::symlink_status(fifo)));
+  std::size_t left = 0;
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir)) ++left;
+  EXPECT_EQ(left, 1u) << "a temporary file was left";
+}
 
 TEST(TrainingRunTest, ASecondRunOnTheSameFolderIsRefusedNamingIt) {
   const fs::path dir = fresh_dir("locked");
