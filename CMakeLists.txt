@@ -13,14 +13,37 @@ option(AUVTRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(AUVTRACK_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(AUVTRACK_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(AUVTRACK_WITH_TORCH "Build the learning code (rl/, needs libtorch-dev)" ON)
+# libFuzzer targets (fuzz/, docs/reliability.md): a clang-only build of its own (build-fuzz,
+# scripts/fuzz.sh) in which every library source is instrumented for coverage, ASan and UBSan.
+option(AUVTRACK_FUZZ "Build the libFuzzer targets of fuzz/ (clang only)" OFF)
 
 set(AUVTRACK_WARNINGS -Wall -Wextra -Wpedantic -Werror)
+if(AUVTRACK_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "AUVTRACK_FUZZ=ON needs clang (libFuzzer): CC=clang CXX=clang++ cmake ...")
+  endif()
+  if(AUVTRACK_SANITIZE)
+    message(FATAL_ERROR "AUVTRACK_FUZZ already builds with ASan and UBSan; leave AUVTRACK_SANITIZE off")
+  endif()
+  # -Werror is enforced by the GCC builds; clang's different warning set must not stop a fuzz run.
+  list(REMOVE_ITEM AUVTRACK_WARNINGS -Werror)
+  # Undefined behaviour aborts, so that libFuzzer records it as a crash with its input.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(AUVTRACK_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(Threads REQUIRED)
+if(AUVTRACK_FUZZ)
+  # toml++ compiled into our code (header-only) rather than Debian's GCC-built libtomlplusplus.so:
+  # the TOML parser then carries coverage and sanitizer instrumentation like our loaders.
+  add_library(tomlplusplus::tomlplusplus INTERFACE IMPORTED)
+  target_compile_definitions(tomlplusplus::tomlplusplus INTERFACE TOML_HEADER_ONLY=1)
+endif()
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
@@ -183,3 +206,18 @@ if(AUVTRACK_BUILD_PYTHON)
 endif()
 # END Python bindings
 # ============================================================================================
+
+if(AUVTRACK_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+
+# Under AUVTRACK_SANITIZE the Python interpreter (not built with ASan) loads an ASan-built module:
+# the ASan runtime must be loaded first (LD_PRELOAD), and CPython's own allocations that live to
+# exit are not leaks of ours (detect_leaks=0 for this one test).
+if(AUVTRACK_SANITIZE AND TEST python.auvtrack)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+    OUTPUT_VARIABLE AUVTRACK_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set_property(TEST python.auvtrack APPEND PROPERTY ENVIRONMENT "LD_PRELOAD=${AUVTRACK_LIBASAN}")
+  set_property(TEST python.auvtrack APPEND PROPERTY ENVIRONMENT_MODIFICATION
+    "ASAN_OPTIONS=string_append::detect_leaks=0")
+endif()

@@ -1,0 +1,71 @@
+// libFuzzer target: the command line of `auvtrack`. The real app is built as main() builds it,
+// then every (sub)command's callbacks are replaced by no-ops, so that parsing, option conversion
+// and validators run but no command does. The input is split into arguments at newlines and NUL
+// bytes (argv[0] is "auvtrack"). CLI::ParseError (help and version requests included) is the
+// documented answer to a bad command line, std::invalid_argument and std::runtime_error that of
+// a rejected value; a crash, a sanitizer report, another exception type or a hang is a finding.
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "cli/commands.h"
+
+namespace {
+
+// At most this many arguments from one input: a longer command line only repeats what these
+// already reach.
+constexpr std::size_t kMaxArguments = 64;
+
+void disable_callbacks(CLI::App& app) {
+  app.callback([] {});
+  app.parse_complete_callback([] {});
+  app.final_callback([] {});
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    disable_callbacks(*sub);
+  }
+}
+
+std::vector<std::string> split_arguments(const std::uint8_t* data, std::size_t size) {
+  std::vector<std::string> args{"auvtrack"};
+  std::string current;
+  for (std::size_t i = 0; i < size && args.size() < kMaxArguments; ++i) {
+    const char c = static_cast<char>(data[i]);
+    if (c == '\n' || c == '\0') {
+      args.push_back(current);
+      current.clear();
+    } else {
+      current.push_back(c);
+    }
+  }
+  if (!current.empty() && args.size() < kMaxArguments) args.push_back(current);
+  return args;
+}
+
+}  // namespace
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  CLI::App app{"auvtrack: multi-AUV target tracking with reinforcement learning"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "auvtrack 0.1.0");
+  auvtrack::cli::register_scenarios(app);
+  auvtrack::cli::register_field(app);
+  auvtrack::cli::register_simulate(app);
+  auvtrack::cli::register_learning_commands(app);
+  auvtrack::cli::register_reproduce(app);
+  auvtrack::cli::register_report_commands(app);
+  disable_callbacks(app);
+
+  std::vector<std::string> args = split_arguments(data, size);
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  try {
+    app.parse(static_cast<int>(args.size()), argv.data());
+  } catch (const CLI::ParseError&) {
+  } catch (const std::invalid_argument&) {
+  } catch (const std::runtime_error&) {
+  }
+  return 0;
+}

@@ -1,0 +1,108 @@
+// fuzz_make_corpus DIR: writes the seed corpus of every fuzz target into DIR/<target>/: the
+// scenario and train presets as the writers print them, a run file, checkpoint headers (raw
+// archives and structured lines, both kinds) and one command line per subcommand.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "config/scenario_loader.h"
+#include "config/train_config_loader.h"
+
+#if AUVTRACK_HAVE_TORCH
+#include <fmt/format.h>
+
+#include <sstream>
+
+#include "checkpoint_fuzz_header.h"
+#endif
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void write_seed(const fs::path& dir, const std::string& name, std::string_view content) {
+  fs::create_directories(dir);
+  std::ofstream(dir / name, std::ios::binary | std::ios::trunc)
+      .write(content.data(), static_cast<std::streamsize>(content.size()));
+}
+
+// One argument per line, the form cli_args_fuzz splits its input in.
+const std::vector<std::vector<std::string>> kCommandLines = {
+    {"scenarios"},
+    {"--help"},
+    {"--version"},
+    {"field", "--scenario", "paper", "--grid", "8", "--time", "1.5", "--out", "f.csv"},
+    {"simulate", "--scenario", "paper", "--policy", "lgvf", "--seed", "7", "--out", "t.csv"},
+    {"train", "--algo", "masac", "--scenario", "paper", "--config", "tuned", "--seed", "3", "--out",
+     "run", "--episodes", "2", "--total-steps", "100", "--plain-progress"},
+    {"train", "--resume", "run", "--total-steps", "200"},
+    {"eval", "--run", "run", "--episodes", "4", "--seed", "9", "--trajectory", "e.csv"},
+    {"eval", "--policy", "random", "--scenario", "paper", "--episodes", "2"},
+    {"reproduce", "--scenario", "paper", "--algos",          "masac,lgvf",  "--seeds",
+     "2",         "--budget",   "quick", "--eval-episodes",  "10",          "--eval-seed",
+     "5",         "--config",   "tuned", "--jobs",           "2",           "--total-steps",
+     "50",        "--out",      "exp",   "--plain-progress", "--no-figures"},
+    {"plot", "field", "--scenario", "paper", "--time", "0", "--grid", "20", "--out", "f.png"},
+    {"plot", "trajectory", "--policy", "lgvf", "--seed", "4", "--out", "t.png"},
+    {"plot", "curves", "--from", "exp", "--metric", "return", "--window", "5", "--out", "c.png"},
+    {"plot", "success", "--report", "exp/report.json", "--out", "s.png"},
+    {"render", "--trajectory", "t.csv", "--frame-every", "3", "--out", "r.gif"},
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: fuzz_make_corpus DIR\n");
+    return 2;
+  }
+  const fs::path out = argv[1];
+  using namespace auvtrack;
+
+  for (const PresetInfo& p : scenario_presets()) {
+    write_seed(out / "scenario_fuzz", p.name + ".toml", scenario_to_toml(load_scenario(p.name)));
+  }
+  for (const TrainPresetInfo& p : train_config_presets()) {
+    write_seed(out / "train_config_fuzz", p.name + ".toml",
+               train_config_to_toml(load_train_config(p.name)));
+  }
+  RunConfig run{load_scenario(std::string(kDefaultScenarioName)),
+                load_train_config(std::string(kDefaultTrainPresetName)), 42};
+  write_seed(out / "train_config_fuzz", "run-config.toml", run_config_to_toml(run));
+
+  int line_number = 0;
+  for (const auto& args : kCommandLines) {
+    std::string text;
+    for (const std::string& a : args) text += a + "\n";
+    write_seed(out / "cli_args_fuzz", "command-" + std::to_string(line_number++) + ".txt", text);
+  }
+
+#if AUVTRACK_HAVE_TORCH
+  for (const std::string_view kind : {"training", "policy"}) {
+    const rl::CheckpointHeader h = fuzz::expected_checkpoint_header(kind);
+    torch::serialize::OutputArchive archive;
+    rl::write_header(archive, h);
+    std::ostringstream bytes;
+    archive.save_to(bytes);
+    write_seed(out / "checkpoint_header_fuzz", std::string(kind) + "-raw.bin",
+               std::string(1, fuzz::kRawCheckpointInput) + bytes.str());
+
+    std::string escaped;
+    for (const char c : h.scenario_toml)
+      escaped += c == '\n' ? std::string("\\n") : std::string(1, c);
+    const std::string lines = fmt::format(
+        "format_version=i:{}\nkind=s:{}\nalgorithm=s:{}\nscenario_toml=s:{}\nnum_agents=i:{}\n"
+        "observation_size=i:{}\nhidden_sizes=l:{}\nshared_actor=b:{}\nactor_agent_index=b:{}\n"
+        "critic_view=s:{}\n",
+        rl::kCheckpointFormatVersion, h.kind, h.algorithm, escaped, h.num_agents,
+        h.observation_size, fmt::join(h.hidden_sizes, ","), h.shared_actor ? 1 : 0,
+        h.actor_agent_index ? 1 : 0, h.critic_view);
+    write_seed(out / "checkpoint_header_fuzz", std::string(kind) + "-entries.txt",
+               std::string(1, fuzz::kStructuredCheckpointInput) + lines);
+  }
+#endif
+  return 0;
+}
