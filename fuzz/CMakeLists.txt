@@ -25,13 +25,15 @@ if(TARGET auvtrack_rl)
   target_compile_options(checkpoint_header_fuzz PRIVATE -Wno-pedantic)
 endif()
 
-# Writes the seed corpora (presets as TOML, checkpoint headers, command lines) into a folder.
+# Write the seed corpora into a folder: presets as TOML and command lines (no LibTorch needed, so
+# the other targets can run before LibTorch code is built), and checkpoint headers.
 add_executable(fuzz_make_corpus make_corpus.cpp)
 target_compile_options(fuzz_make_corpus PRIVATE ${AUVTRACK_WARNINGS})
 target_link_libraries(fuzz_make_corpus PRIVATE auvtrack_core)
 if(TARGET auvtrack_rl)
-  target_link_libraries(fuzz_make_corpus PRIVATE auvtrack_rl)
-  target_compile_options(fuzz_make_corpus PRIVATE -Wno-pedantic)
+  add_executable(fuzz_make_checkpoint_corpus make_checkpoint_corpus.cpp)
+  target_compile_options(fuzz_make_checkpoint_corpus PRIVATE ${AUVTRACK_WARNINGS} -Wno-pedantic)
+  target_link_libraries(fuzz_make_checkpoint_corpus PRIVATE auvtrack_rl)
 endif()
 
 # The targets of this configuration, one a line, for scripts/fuzz.sh.

@@ -1,6 +1,6 @@
-// fuzz_make_corpus DIR: writes the seed corpus of every fuzz target into DIR/<target>/: the
-// scenario and train presets as the writers print them, a run file, checkpoint headers (raw
-// archives and structured lines, both kinds) and one command line per subcommand.
+// fuzz_make_corpus DIR: writes the seed corpora of the targets without LibTorch into
+// DIR/<target>/: the scenario and train presets as the writers print them, a run file and one
+// command line per subcommand (make_checkpoint_corpus.cpp writes checkpoint_header_fuzz's).
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,14 +10,6 @@
 
 #include "config/scenario_loader.h"
 #include "config/train_config_loader.h"
-
-#if AUVTRACK_HAVE_TORCH
-#include <fmt/format.h>
-
-#include <sstream>
-
-#include "checkpoint_fuzz_header.h"
-#endif
 
 namespace fs = std::filesystem;
 
@@ -80,29 +72,5 @@ int main(int argc, char** argv) {
     write_seed(out / "cli_args_fuzz", "command-" + std::to_string(line_number++) + ".txt", text);
   }
 
-#if AUVTRACK_HAVE_TORCH
-  for (const std::string_view kind : {"training", "policy"}) {
-    const rl::CheckpointHeader h = fuzz::expected_checkpoint_header(kind);
-    torch::serialize::OutputArchive archive;
-    rl::write_header(archive, h);
-    std::ostringstream bytes;
-    archive.save_to(bytes);
-    write_seed(out / "checkpoint_header_fuzz", std::string(kind) + "-raw.bin",
-               std::string(1, fuzz::kRawCheckpointInput) + bytes.str());
-
-    std::string escaped;
-    for (const char c : h.scenario_toml)
-      escaped += c == '\n' ? std::string("\\n") : std::string(1, c);
-    const std::string lines = fmt::format(
-        "format_version=i:{}\nkind=s:{}\nalgorithm=s:{}\nscenario_toml=s:{}\nnum_agents=i:{}\n"
-        "observation_size=i:{}\nhidden_sizes=l:{}\nshared_actor=b:{}\nactor_agent_index=b:{}\n"
-        "critic_view=s:{}\n",
-        rl::kCheckpointFormatVersion, h.kind, h.algorithm, escaped, h.num_agents,
-        h.observation_size, fmt::join(h.hidden_sizes, ","), h.shared_actor ? 1 : 0,
-        h.actor_agent_index ? 1 : 0, h.critic_view);
-    write_seed(out / "checkpoint_header_fuzz", std::string(kind) + "-entries.txt",
-               std::string(1, fuzz::kStructuredCheckpointInput) + lines);
-  }
-#endif
   return 0;
 }

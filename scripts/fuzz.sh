@@ -1,0 +1,96 @@
+#!/usr/bin/env bash
+# scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]
+# Configures and builds ./build-fuzz (clang, libFuzzer + ASan + UBSan, AUVTRACK_FUZZ=ON), writes
+# the seed corpora, replays fuzz/regressions/<target>/, then runs each target (default: all) for
+# SECONDS_PER_TARGET seconds (default 60), one after another, and prints executions, exec/s and
+# crashes per target. docs/reliability.md describes the targets.
+#
+# The working corpus (build-fuzz/fuzz/corpus/<target>) is kept, so a rerun continues from it.
+# Findings go to build-fuzz/fuzz/artifacts/<target>/ (crash-*, leak-*, timeout-*, oom-*), logs to
+# build-fuzz/fuzz/logs/<target>.log. Exit status 1 when a regression input or a run failed.
+# Environment: FUZZ_BUILD_DIR (build-fuzz), FUZZ_JOBS (build parallelism, nproc),
+# FUZZ_FLAGS (extra libFuzzer flags, e.g. "-runs=1000000").
+set -euo pipefail
+cd "$(dirname "$0")/.."
+root=$PWD
+seconds=${1:-60}
+shift || true
+build=${FUZZ_BUILD_DIR:-build-fuzz}
+
+export CCACHE_BASEDIR=${CCACHE_BASEDIR:-$root}
+launcher=()
+if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+# -O1 with assertions on (no NDEBUG): what libFuzzer's documentation recommends.
+CC=clang CXX=clang++ cmake -S . -B "$build" -DAUVTRACK_FUZZ=ON \
+  -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" \
+  -DAUVTRACK_BUILD_TESTS=OFF -DAUVTRACK_BUILD_BENCH=OFF -DAUVTRACK_BUILD_PYTHON=OFF \
+  "${launcher[@]}" >/dev/null
+
+# The configured targets (checkpoint_header_fuzz only where LibTorch is found).
+targets=("$@")
+if ((${#targets[@]} == 0)); then mapfile -t targets <"$build/fuzz/targets.txt"; fi
+generators=(fuzz_make_corpus)
+if [[ " ${targets[*]} " == *" checkpoint_header_fuzz "* ]]; then
+  generators+=(fuzz_make_checkpoint_corpus)
+fi
+cmake --build "$build" -j"${FUZZ_JOBS:-$(nproc)}" --target "${generators[@]}" "${targets[@]}"
+
+work=$build/fuzz
+seeds=$work/seeds
+rm -rf "$seeds"
+for g in "${generators[@]}"; do "$build/fuzz/$g" "$seeds"; done
+
+# Sanitizers: every report aborts; third-party suppressions as explained in sanitizers/*.supp.
+export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:suppressions=$root/sanitizers/asan.supp${ASAN_OPTIONS:+:$ASAN_OPTIONS}"
+export LSAN_OPTIONS="suppressions=$root/sanitizers/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$root/sanitizers/ubsan.supp${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
+# Files the targets write (checkpoint inputs) stay inside the build folder.
+export TMPDIR=$root/$work/tmp
+mkdir -p "$TMPDIR"
+
+status=0
+summary=()
+for t in "${targets[@]}"; do
+  bin=$build/fuzz/$t
+  corpus=$work/corpus/$t
+  artifacts=$work/artifacts/$t
+  log=$work/logs/$t.log
+  mkdir -p "$corpus" "$artifacts" "$(dirname "$log")" "$seeds/$t"
+
+  # Every kept reproducer must pass (the bug it found is fixed and stays fixed).
+  regressions=()
+  if [ -d "fuzz/regressions/$t" ]; then
+    while IFS= read -r -d '' f; do regressions+=("$f"); done \
+      < <(find "fuzz/regressions/$t" -type f -print0 | sort -z)
+  fi
+  if ((${#regressions[@]})); then
+    if "$bin" "${regressions[@]}" >"$work/logs/$t.regressions.log" 2>&1; then
+      echo "$t: ${#regressions[@]} regression inputs pass"
+    else
+      echo "$t: a regression input FAILS (see $work/logs/$t.regressions.log)"
+      status=1
+    fi
+  fi
+
+  before=$(find "$artifacts" -type f | wc -l)
+  echo "$t: fuzzing for ${seconds} s (log $log)"
+  set +e
+  # shellcheck disable=SC2086  # FUZZ_FLAGS is a list of flags
+  "$bin" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 \
+    -artifact_prefix="$artifacts/" ${FUZZ_FLAGS:-} "$corpus" "$seeds/$t" >"$log" 2>&1
+  rc=$?
+  set -e
+  runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
+  rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
+  crashes=$(($(find "$artifacts" -type f | wc -l) - before))
+  if ((rc != 0)); then status=1; fi
+  summary+=("$(printf '%-24s %8s s %12s execs %8s exec/s %3d new findings  rc %d' \
+    "$t" "$seconds" "${runs:-?}" "${rate:-?}" "$crashes" "$rc")")
+done
+
+echo
+printf '%s\n' "${summary[@]}"
+if ((status != 0)); then
+  echo "fuzz: findings or failures: see $work/artifacts/ and $work/logs/"
+fi
+exit "$status"
