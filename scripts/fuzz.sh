@@ -26,7 +26,7 @@ CC=clang CXX=clang++ cmake -S . -B "$build" -DAUVTRACK_FUZZ=ON \
   -DAUVTRACK_BUILD_TESTS=OFF -DAUVTRACK_BUILD_BENCH=OFF -DAUVTRACK_BUILD_PYTHON=OFF \
   "${launcher[@]}" >/dev/null
 
-# The configured targets (checkpoint_header_fuzz only where LibTorch is found).
+# The configured targets (checkpoint_header_fuzz only with -DAUVTRACK_FUZZ_TORCH=ON).
 targets=("$@")
 if ((${#targets[@]} == 0)); then mapfile -t targets <"$build/fuzz/targets.txt"; fi
 generators=(fuzz_make_corpus)
