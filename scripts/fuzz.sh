@@ -45,7 +45,7 @@ export ASAN_OPTIONS="abort_on_error=1:detect_leaks=1:suppressions=$root/sanitize
 export LSAN_OPTIONS="suppressions=$root/sanitizers/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$root/sanitizers/ubsan.supp${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
 # Files the targets write (checkpoint inputs) stay inside the build folder.
-export TMPDIR=$root/$work/tmp
+export TMPDIR=$(realpath -m "$work/tmp")
 mkdir -p "$TMPDIR"
 
 status=0
