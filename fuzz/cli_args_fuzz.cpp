@@ -6,8 +6,10 @@
 // a rejected value; a crash, a sanitizer report, another exception type or a hang is a finding.
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cli/commands.h"
@@ -18,12 +20,23 @@ namespace {
 // already reach.
 constexpr std::size_t kMaxArguments = 64;
 
-void disable_callbacks(CLI::App& app) {
-  app.callback([] {});
-  app.parse_complete_callback([] {});
-  app.final_callback([] {});
+// CLI11 has no getter for a callback; a derived class may name the protected members.
+struct CallbackAccess : CLI::App {
+  static std::function<void()>& final_of(CLI::App& app) {
+    return app.*(&CallbackAccess::final_callback_);
+  }
+  static std::function<void()>& parse_complete_of(CLI::App& app) {
+    return app.*(&CallbackAccess::parse_complete_callback_);
+  }
+};
+
+// The commands' callbacks own their options' storage (shared_ptr captures): they are moved into
+// `keep`, alive until parsing is over, and replaced by no-ops.
+void disable_callbacks(CLI::App& app, std::vector<std::function<void()>>& keep) {
+  keep.push_back(std::exchange(CallbackAccess::final_of(app), [] {}));
+  keep.push_back(std::exchange(CallbackAccess::parse_complete_of(app), [] {}));
   for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
-    disable_callbacks(*sub);
+    disable_callbacks(*sub, keep);
   }
 }
 
@@ -55,7 +68,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   auvtrack::cli::register_learning_commands(app);
   auvtrack::cli::register_reproduce(app);
   auvtrack::cli::register_report_commands(app);
-  disable_callbacks(app);
+  std::vector<std::function<void()>> keep;
+  disable_callbacks(app, keep);
 
   std::vector<std::string> args = split_arguments(data, size);
   std::vector<char*> argv;
