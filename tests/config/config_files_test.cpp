@@ -15,6 +15,7 @@
 #include "config/scenario_loader.h"
 #include "config/toml_reader.h"
 #include "config/train_config_loader.h"
+#include "error_cases.h"
 
 namespace auvtrack {
 namespace {
@@ -38,22 +39,12 @@ class ConfigFileKinds : public testing::Test {
   std::filesystem::path dir_;
 };
 
-template <class Load>
-std::string LoadError(Load&& load) {
-  try {
-    load();
-  } catch (const ConfigError& error) {
-    return error.what();
-  }
-  return "";
-}
-
 TEST_F(ConfigFileKinds, FifoIsRefusedWithoutWaitingForAWriter) {
   const std::string path = (dir_ / "scenario.toml").string();
   ASSERT_EQ(::mkfifo(path.c_str(), 0600), 0) << std::strerror(errno);
-  EXPECT_EQ(LoadError([&] { load_scenario(path); }),
+  EXPECT_EQ(test::config_error_of([&] { load_scenario(path); }),
             "cannot read scenario file '" + path + "': is a FIFO, not a regular file");
-  EXPECT_EQ(LoadError([&] { load_train_config(path); }),
+  EXPECT_EQ(test::config_error_of([&] { load_train_config(path); }),
             "cannot read train config file '" + path + "': is a FIFO, not a regular file");
 }
 
@@ -63,16 +54,16 @@ TEST_F(ConfigFileKinds, CharacterDeviceIsRefused) {
   if (::mknod(path.c_str(), S_IFCHR | 0600, makedev(1, 5)) != 0) {
     GTEST_SKIP() << "mknod is not permitted here: " << std::strerror(errno);
   }
-  EXPECT_EQ(LoadError([&] { load_scenario(path); }),
+  EXPECT_EQ(test::config_error_of([&] { load_scenario(path); }),
             "cannot read scenario file '" + path + "': is a character device, not a regular file");
 }
 
 TEST_F(ConfigFileKinds, DirectoryIsRefused) {
   EXPECT_EQ(
-      LoadError([&] { load_scenario(dir_.string()); }),
+      test::config_error_of([&] { load_scenario(dir_.string()); }),
       "cannot read scenario file '" + dir_.string() + "': is a directory, not a regular file");
   // A run directory without config.toml names the file it looked for.
-  EXPECT_THAT(LoadError([&] { load_run_config(dir_.string()); }),
+  EXPECT_THAT(test::config_error_of([&] { load_run_config(dir_.string()); }),
               HasSubstr("config.toml': No such file or directory"));
 }
 
@@ -81,7 +72,7 @@ TEST_F(ConfigFileKinds, FileAboveTheSizeLimitIsRefused) {
   std::ofstream(path) << "# a comment\n";
   // Sparse: no disk space is used.
   std::filesystem::resize_file(path, config_detail::kMaxConfigFileBytes + 1);
-  EXPECT_EQ(LoadError([&] { load_scenario(path.string()); }),
+  EXPECT_EQ(test::config_error_of([&] { load_scenario(path.string()); }),
             "cannot read scenario file '" + path.string() +
                 "': is 16777217 bytes, more than the 16 MiB limit of config files");
   EXPECT_EQ(config_detail::kMaxConfigFileBytes, 16u << 20);

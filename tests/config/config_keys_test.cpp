@@ -18,6 +18,7 @@
 #include "config/field_list.h"
 #include "config/scenario_loader.h"
 #include "config/train_config_loader.h"
+#include "error_cases.h"
 
 namespace auvtrack {
 namespace {
@@ -215,16 +216,6 @@ std::string ErrorKey(const KeyInfo& key) {
   return path;
 }
 
-template <class Parse>
-std::string ErrorOf(Parse&& parse) {
-  try {
-    parse();
-  } catch (const ConfigError& error) {
-    return error.what();
-  }
-  return "";
-}
-
 TEST(ConfigLimits, JustBeyondEachTrainLimitIsRefused) {
   for (const KeyInfo& key : NumericKeys(config_detail::train_keys(TrainConfig{}))) {
     for (const bool above : {false, true}) {
@@ -233,8 +224,8 @@ TEST(ConfigLimits, JustBeyondEachTrainLimitIsRefused) {
       toml::table& train = *document["train"].as_table();
       train.erase("preset");
       SetValue(document, key, Beyond(key, above));
-      const std::string error =
-          ErrorOf([&] { train_config_from_table(train, "limits.toml", TrainConfig{}); });
+      const std::string error = test::config_error_of(
+          [&] { train_config_from_table(train, "limits.toml", TrainConfig{}); });
       EXPECT_THAT(error, AllOf(StartsWith("limits.toml: " + ErrorKey(key) + ": must be "),
                                HasSubstr(key.range)));
     }
@@ -248,7 +239,8 @@ TEST(ConfigLimits, JustBeyondEachScenarioLimitIsRefused) {
       SCOPED_TRACE(key.path + (above ? " above " : " below ") + key.range);
       toml::table table = scenario_to_table(paper);
       SetValue(table, key, Beyond(key, above));
-      const std::string error = ErrorOf([&] { scenario_from_table(table, "limits.toml"); });
+      const std::string error =
+          test::config_error_of([&] { scenario_from_table(table, "limits.toml"); });
       EXPECT_THAT(error, AllOf(StartsWith("limits.toml: " + ErrorKey(key) + ": must be "),
                                HasSubstr(key.range)));
     }
@@ -256,11 +248,11 @@ TEST(ConfigLimits, JustBeyondEachScenarioLimitIsRefused) {
 }
 
 std::string TrainError(std::string_view text) {
-  return ErrorOf([&] { parse_train_config(text, "cfg.toml"); });
+  return test::config_error_of([&] { parse_train_config(text, "cfg.toml"); });
 }
 
 std::string ScenarioError(std::string_view text) {
-  return ErrorOf([&] { parse_scenario(text, "cfg.toml"); });
+  return test::config_error_of([&] { parse_scenario(text, "cfg.toml"); });
 }
 
 // Values that passed validation and then failed inside LibTorch or gave NaN.

@@ -12,6 +12,8 @@
 #include <string>
 #include <utility>
 
+#include "error_cases.h"
+
 namespace auvtrack {
 namespace {
 
@@ -26,21 +28,11 @@ starts_m = [[16.0, 16.0]]
 
 // The message of the ConfigError that parsing `text` as "cfg.toml" throws, or "" if none.
 std::string ParseError(std::string_view text) {
-  try {
-    parse_scenario(text, "cfg.toml");
-  } catch (const ConfigError& error) {
-    return error.what();
-  }
-  return "";
+  return test::config_error_of([&] { parse_scenario(text, "cfg.toml"); });
 }
 
 std::string ValidateError(const Scenario& scenario) {
-  try {
-    validate_scenario(scenario);
-  } catch (const ConfigError& error) {
-    return error.what();
-  }
-  return "";
+  return test::config_error_of([&] { validate_scenario(scenario); });
 }
 
 void ExpectSame(double expected, double actual, const std::string& what) {
@@ -414,13 +406,7 @@ TEST(ScenarioFormationDistance, DefaultsToTheChordOfTheStandoffCircle) {
 // ---------------------------------------------------------------------------------------------
 // Errors: each names the file, the line (and column) and the key.
 
-struct ErrorCase {
-  const char* name;
-  const char* toml;
-  const char* where;    // the message starts with this: "cfg.toml:LINE:" or "cfg.toml:LINE:COL:"
-  const char* key;      // the key the message names
-  const char* message;  // a fragment of the explanation
-};
+using test::ErrorCase;
 
 // Most cases start with the two lines of kMinimal. Line 1 of each text follows R"( directly.
 constexpr ErrorCase kErrorCases[] = {
@@ -893,20 +879,7 @@ radius_m = 1.0
      "cfg.toml:4:", "obstacle[0].centre_m", "is outside the arena"},
 };
 
-void PrintTo(const ErrorCase& c, std::ostream* os) { *os << c.name; }
-
-class ScenarioErrorTest : public testing::TestWithParam<ErrorCase> {};
-
-TEST_P(ScenarioErrorTest, NamesFileLineAndKey) {
-  const ErrorCase& c = GetParam();
-  EXPECT_THAT(ParseError(c.toml),
-              AllOf(StartsWith(c.where), HasSubstr(c.key), HasSubstr(c.message)));
-}
-
-INSTANTIATE_TEST_SUITE_P(Scenario, ScenarioErrorTest, testing::ValuesIn(kErrorCases),
-                         [](const testing::TestParamInfo<ErrorCase>& info) {
-                           return std::string(info.param.name);
-                         });
+AUVTRACK_ERROR_CASE_TESTS(ScenarioErrorTest, kErrorCases, ParseError);
 
 TEST(ScenarioErrors, MessageHasTheDocumentedForm) {
   EXPECT_EQ(ParseError(R"([auv]
@@ -1006,12 +979,7 @@ max_decisions = 0
 }
 
 std::string LoadError(const std::string& name) {
-  try {
-    load_scenario(name);
-  } catch (const ConfigError& error) {
-    return error.what();
-  }
-  return "";
+  return test::config_error_of([&] { load_scenario(name); });
 }
 
 TEST(ScenarioLoad, MissingFile) {

@@ -15,6 +15,7 @@
 #include <string>
 
 #include "config/field_list.h"
+#include "error_cases.h"
 
 namespace auvtrack {
 namespace {
@@ -26,39 +27,19 @@ using ::testing::StartsWith;
 
 // The message of the ConfigError that parsing `text` as "cfg.toml" throws, or "" if none.
 std::string ParseError(std::string_view text) {
-  try {
-    parse_train_config(text, "cfg.toml");
-  } catch (const ConfigError& error) {
-    return error.what();
-  }
-  return "";
+  return test::config_error_of([&] { parse_train_config(text, "cfg.toml"); });
 }
 
 std::string RunParseError(std::string_view text) {
-  try {
-    parse_run_config(text, "run.toml");
-  } catch (const ConfigError& error) {
-    return error.what();
-  }
-  return "";
+  return test::config_error_of([&] { parse_run_config(text, "run.toml"); });
 }
 
 std::string ValidateError(const TrainConfig& config) {
-  try {
-    validate_train_config(config);
-  } catch (const ConfigError& error) {
-    return error.what();
-  }
-  return "";
+  return test::config_error_of([&] { validate_train_config(config); });
 }
 
 std::string LoadError(const std::string& name) {
-  try {
-    load_train_config(name);
-  } catch (const ConfigError& error) {
-    return error.what();
-  }
-  return "";
+  return test::config_error_of([&] { load_train_config(name); });
 }
 
 void ExpectSame(double expected, double actual, const std::string& what) {
@@ -431,13 +412,7 @@ gamma = 0.5
 // ---------------------------------------------------------------------------------------------
 // Errors: each names the file, the line (and column) and the key.
 
-struct ErrorCase {
-  const char* name;
-  const char* toml;
-  const char* where;    // the message starts with this: "cfg.toml:LINE:" or "cfg.toml:LINE:COL:"
-  const char* key;      // the key the message names
-  const char* message;  // a fragment of the explanation
-};
+using test::ErrorCase;
 
 // Line 1 of each text follows R"( directly.
 constexpr ErrorCase kErrorCases[] = {
@@ -610,20 +585,7 @@ constexpr ErrorCase kErrorCases[] = {
      "cfg.toml:3:", "train.buffer_size", "must be >= train.batch_size (got 1000000 < 2000000)"},
 };
 
-void PrintTo(const ErrorCase& c, std::ostream* os) { *os << c.name; }
-
-class TrainConfigErrorTest : public testing::TestWithParam<ErrorCase> {};
-
-TEST_P(TrainConfigErrorTest, NamesFileLineAndKey) {
-  const ErrorCase& c = GetParam();
-  EXPECT_THAT(ParseError(c.toml),
-              AllOf(StartsWith(c.where), HasSubstr(c.key), HasSubstr(c.message)));
-}
-
-INSTANTIATE_TEST_SUITE_P(TrainConfig, TrainConfigErrorTest, testing::ValuesIn(kErrorCases),
-                         [](const testing::TestParamInfo<ErrorCase>& info) {
-                           return std::string(info.param.name);
-                         });
+AUVTRACK_ERROR_CASE_TESTS(TrainConfigErrorTest, kErrorCases, ParseError);
 
 TEST(TrainConfigErrors, MessageHasTheDocumentedForm) {
   EXPECT_EQ(ParseError("[train]\ngamma = 1.5\n"),

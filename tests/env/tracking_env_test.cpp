@@ -13,14 +13,13 @@
 
 #include "control/policy.h"
 #include "env/guidance_field.h"
+#include "env_fixtures.h"
 
 namespace auvtrack {
 namespace {
 
 Scenario three_auvs() {
-  Scenario s;
-  s.auv.starts_m = {{16.0, 16.0}, {16.0, 15.0}, {16.0, 14.0}};
-  s.obstacles.push_back({{7.0, 8.0}, 1.85});
+  Scenario s = test::three_auvs_near_the_obstacle();
   s.current.vortices.push_back({{15.7, 1.0}, 0.4, 0.02, {}, 0.0});
   s.current.vortices.push_back({{-5.9, -5.3}, 1.0, 0.05, {}, 0.0});
   s.current.vortices.push_back({{10.0, 5.2}, 0.4, 0.02, {}, 0.0});

@@ -5,13 +5,13 @@
 #include <string>
 #include <vector>
 
+#include "env_fixtures.h"
+
 namespace auvtrack {
 namespace {
 
 Scenario short_scenario() {
-  Scenario s;
-  s.auv.starts_m = {{16.0, 16.0}, {16.0, 15.0}, {16.0, 14.0}};
-  s.obstacles.push_back({{7.0, 8.0}, 1.85});
+  Scenario s = test::three_auvs_near_the_obstacle();
   s.current.vortices.push_back({{-5.9, -5.3}, 1.0, 0.05, {}, 0.0});
   s.time.max_decisions = 37;  // several auto-resets within the run
   return s;
