@@ -67,8 +67,11 @@ constexpr std::string_view kTuned =
 [train]
 )toml";
 
-// Every key (tested), so that this preset does not move when the tuned defaults do; the keys'
-// meanings and ranges are in docs/reference/train-keys.md.
+// Table I as printed, and SAC's usual values where the paper gives none. It lists every key the
+// recipe had when Table I was transcribed, so that it does not move when the tuned defaults do
+// (the resolved preset is pinned line by line in tests/config/config_keys_test.cpp); a key added
+// later takes TrainConfig's default here unless Table I says otherwise. The keys' meanings and
+// ranges are in docs/reference/train-keys.md.
 constexpr std::string_view kPaper =
     R"toml(# Table I of the paper as printed; what the paper does not give takes SAC's usual values
 # (docs/model.md, SAC defaults: 2 x 256 hidden units, automatically tuned α, one actor per AUV).
