@@ -25,6 +25,7 @@ file(GLOB AUVTRACK_FUZZ_CLI_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/
 list(FILTER AUVTRACK_FUZZ_CLI_SOURCES EXCLUDE REGEX "/main\\.cpp$")
 target_sources(cli_args_fuzz PRIVATE ${AUVTRACK_FUZZ_CLI_SOURCES})
 target_link_libraries(cli_args_fuzz PRIVATE CLI11::CLI11)
+target_compile_definitions(cli_args_fuzz PRIVATE AUVTRACK_VERSION="${PROJECT_VERSION}")
 if(TARGET checkpoint_header_fuzz)
   # LibTorch only where the code under test needs it (checkpoint files).
   target_link_libraries(checkpoint_header_fuzz PRIVATE auvtrack_rl)

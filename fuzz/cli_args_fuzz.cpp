@@ -59,15 +59,8 @@ std::vector<std::string> split_arguments(const std::uint8_t* data, std::size_t s
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  CLI::App app{"auvtrack: multi-AUV target tracking with reinforcement learning"};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", "auvtrack 0.1.0");
-  auvtrack::cli::register_scenarios(app);
-  auvtrack::cli::register_field(app);
-  auvtrack::cli::register_simulate(app);
-  auvtrack::cli::register_learning_commands(app);
-  auvtrack::cli::register_reproduce(app);
-  auvtrack::cli::register_report_commands(app);
+  CLI::App app;
+  auvtrack::cli::configure_app(app);
   std::vector<std::function<void()>> keep;
   disable_callbacks(app, keep);
 

@@ -5,6 +5,10 @@
 
 namespace auvtrack::cli {
 
+// The whole command line of `auvtrack`: description, --version and every subcommand (main()
+// and the argument fuzzer build the same app).
+void configure_app(CLI::App& app);
+
 void register_scenarios(CLI::App& app);
 void register_field(CLI::App& app);
 void register_simulate(CLI::App& app);

@@ -7,15 +7,8 @@
 #include "cli/commands.h"
 
 int main(int argc, char** argv) {
-  CLI::App app{"auvtrack: multi-AUV target tracking with reinforcement learning"};
-  app.require_subcommand(1);
-  app.set_version_flag("--version", "auvtrack " AUVTRACK_VERSION);
-  auvtrack::cli::register_scenarios(app);
-  auvtrack::cli::register_field(app);
-  auvtrack::cli::register_simulate(app);
-  auvtrack::cli::register_learning_commands(app);
-  auvtrack::cli::register_reproduce(app);
-  auvtrack::cli::register_report_commands(app);
+  CLI::App app;
+  auvtrack::cli::configure_app(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
