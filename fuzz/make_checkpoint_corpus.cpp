@@ -11,16 +11,13 @@
 #include <string_view>
 
 #include "checkpoint_fuzz_header.h"
+#include "seed_files.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-void write_seed(const fs::path& dir, const std::string& name, std::string_view content) {
-  fs::create_directories(dir);
-  std::ofstream(dir / name, std::ios::binary | std::ios::trunc)
-      .write(content.data(), static_cast<std::streamsize>(content.size()));
-}
+using auvtrack::fuzz::write_seed;
 
 }  // namespace
 

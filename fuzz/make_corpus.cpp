@@ -10,16 +10,13 @@
 
 #include "config/scenario_loader.h"
 #include "config/train_config_loader.h"
+#include "seed_files.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-void write_seed(const fs::path& dir, const std::string& name, std::string_view content) {
-  fs::create_directories(dir);
-  std::ofstream(dir / name, std::ios::binary | std::ios::trunc)
-      .write(content.data(), static_cast<std::streamsize>(content.size()));
-}
+using auvtrack::fuzz::write_seed;
 
 // One argument per line, the form cli_args_fuzz splits its input in.
 const std::vector<std::vector<std::string>> kCommandLines = {
