@@ -13,23 +13,41 @@ option(AUVTRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(AUVTRACK_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(AUVTRACK_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(AUVTRACK_WITH_TORCH "Build the learning code (rl/, needs libtorch-dev)" ON)
-# libFuzzer targets (fuzz/, docs/reliability.md): a clang-only build of its own (build-fuzz,
-# scripts/fuzz.sh) in which every library source is instrumented for coverage, ASan and UBSan.
-option(AUVTRACK_FUZZ "Build the libFuzzer targets of fuzz/ (clang only)" OFF)
+# Fuzz targets (fuzz/, docs/reliability.md): a build of its own (scripts/fuzz.sh) in which every
+# library source is instrumented for coverage, ASan and UBSan. Two engines run the same
+# LLVMFuzzerTestOneInput harnesses: libFuzzer (clang; build-fuzz) and AFL++ with its GCC plugin
+# (afl-g++-fast; build-fuzz-afl), the only way to instrument LibTorch code, whose headers clang
+# cannot compile in C++20 (fuzz/CMakeLists.txt).
+option(AUVTRACK_FUZZ "Build the fuzz targets of fuzz/" OFF)
+set(AUVTRACK_FUZZ_ENGINE "libfuzzer" CACHE STRING "Fuzz engine: libfuzzer (clang) or afl (afl-g++-fast)")
+set_property(CACHE AUVTRACK_FUZZ_ENGINE PROPERTY STRINGS libfuzzer afl)
 
 set(AUVTRACK_WARNINGS -Wall -Wextra -Wpedantic -Werror)
 if(AUVTRACK_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    message(FATAL_ERROR "AUVTRACK_FUZZ=ON needs clang (libFuzzer): CC=clang CXX=clang++ cmake ...")
-  endif()
   if(AUVTRACK_SANITIZE)
     message(FATAL_ERROR "AUVTRACK_FUZZ already builds with ASan and UBSan; leave AUVTRACK_SANITIZE off")
   endif()
-  # -Werror is enforced by the GCC builds; clang's different warning set must not stop a fuzz run.
-  list(REMOVE_ITEM AUVTRACK_WARNINGS -Werror)
-  # Undefined behaviour aborts, so that libFuzzer records it as a crash with its input.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-    -fno-omit-frame-pointer -g)
+  if(AUVTRACK_FUZZ_ENGINE STREQUAL "libfuzzer")
+    if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+      message(FATAL_ERROR "AUVTRACK_FUZZ_ENGINE=libfuzzer needs clang: CC=clang CXX=clang++ cmake ...")
+    endif()
+    # -Werror is enforced by the GCC builds; clang's different warning set must not stop a run.
+    list(REMOVE_ITEM AUVTRACK_WARNINGS -Werror)
+    # Undefined behaviour aborts, so that libFuzzer records it as a crash with its input.
+    add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+      -fno-omit-frame-pointer -g)
+  elseif(AUVTRACK_FUZZ_ENGINE STREQUAL "afl")
+    get_filename_component(AUVTRACK_CXX_NAME ${CMAKE_CXX_COMPILER} NAME)
+    if(NOT AUVTRACK_CXX_NAME MATCHES "^afl-")
+      message(FATAL_ERROR "AUVTRACK_FUZZ_ENGINE=afl needs AFL++'s compiler: "
+        "CC=afl-gcc-fast CXX=afl-g++-fast cmake ... (apt install afl++ gcc-12-plugin-dev)")
+    endif()
+    # afl-g++-fast adds the coverage instrumentation; aborting sanitizers make findings crashes.
+    add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+      -fno-omit-frame-pointer -g)
+  else()
+    message(FATAL_ERROR "AUVTRACK_FUZZ_ENGINE must be libfuzzer or afl, not '${AUVTRACK_FUZZ_ENGINE}'")
+  endif()
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(AUVTRACK_SANITIZE)

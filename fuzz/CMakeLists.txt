@@ -1,20 +1,32 @@
-# libFuzzer targets (docs/reliability.md). Each links libFuzzer's main; the library code they
-# call is instrumented by the top-level AUVTRACK_FUZZ flags. scripts/fuzz.sh builds and runs them.
+# Fuzz targets (docs/reliability.md), each an LLVMFuzzerTestOneInput harness. The library code
+# they call is instrumented by the top-level AUVTRACK_FUZZ flags; scripts/fuzz.sh builds and
+# runs them.
 #
-# The checkpoint target needs LibTorch compiled by clang. Clang 14 (Debian 12) cannot compile
-# LibTorch's headers in C++20 mode against libstdc++ 12 (std::vector's constexpr members meet
-# the incomplete c10::IValue: "arithmetic on a pointer to an incomplete type"); C++17 works but
-# our code is C++20. So the target is built only on request, with a clang that can.
-option(AUVTRACK_FUZZ_TORCH "Also build checkpoint_header_fuzz (LibTorch with clang >= 15)" OFF)
+# Engines. libFuzzer (clang) runs the targets without LibTorch. The checkpoint target needs
+# LibTorch, and clang (14 to 19, Debian 12) cannot compile LibTorch 1.13's headers in C++20
+# against libstdc++ 12 (std::vector's constexpr members meet the incomplete c10::IValue:
+# "arithmetic on a pointer to an incomplete type"); GCC can. So it is built by AFL++'s GCC
+# plugin (afl-g++-fast), which gives the same harness coverage feedback, with libAFLDriver
+# supplying main().
 set(AUVTRACK_FUZZ_TARGETS scenario_fuzz train_config_fuzz cli_args_fuzz)
-if(AUVTRACK_FUZZ_TORCH AND TARGET auvtrack_rl)
-  list(APPEND AUVTRACK_FUZZ_TARGETS checkpoint_header_fuzz)
+if(AUVTRACK_FUZZ_ENGINE STREQUAL "afl")
+  find_library(AUVTRACK_AFL_DRIVER AFLDriver PATHS /usr/lib/afl /usr/local/lib/afl NO_DEFAULT_PATH)
+  if(NOT AUVTRACK_AFL_DRIVER)
+    message(FATAL_ERROR "libAFLDriver.a not found (apt install afl++)")
+  endif()
+  if(AUVTRACK_WITH_TORCH)
+    list(APPEND AUVTRACK_FUZZ_TARGETS checkpoint_header_fuzz)
+  endif()
 endif()
 
 foreach(name ${AUVTRACK_FUZZ_TARGETS})
   add_executable(${name} ${name}.cpp)
   target_compile_options(${name} PRIVATE ${AUVTRACK_WARNINGS})
-  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  if(AUVTRACK_FUZZ_ENGINE STREQUAL "afl")
+    target_link_libraries(${name} PRIVATE ${AUVTRACK_AFL_DRIVER})
+  else()
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  endif()
   target_link_libraries(${name} PRIVATE auvtrack_core)
 endforeach()
 
@@ -26,10 +38,18 @@ list(FILTER AUVTRACK_FUZZ_CLI_SOURCES EXCLUDE REGEX "/main\\.cpp$")
 target_sources(cli_args_fuzz PRIVATE ${AUVTRACK_FUZZ_CLI_SOURCES})
 target_link_libraries(cli_args_fuzz PRIVATE CLI11::CLI11)
 target_compile_definitions(cli_args_fuzz PRIVATE AUVTRACK_VERSION="${PROJECT_VERSION}")
+# The checkpoint code (rl/checkpoint.cpp and its zip reader) compiled into the targets that need
+# it, rather than the whole auvtrack_rl library: only these two sources are under test.
+set(AUVTRACK_FUZZ_CHECKPOINT_SOURCES ${PROJECT_SOURCE_DIR}/src/rl/checkpoint.cpp
+  ${PROJECT_SOURCE_DIR}/src/rl/zip_integrity.cpp)
+function(auvtrack_fuzz_use_checkpoints target)
+  target_sources(${target} PRIVATE ${AUVTRACK_FUZZ_CHECKPOINT_SOURCES})
+  target_include_directories(${target} SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+  target_link_libraries(${target} PRIVATE ${TORCH_LIBRARIES})
+  target_compile_options(${target} PRIVATE -Wno-pedantic)
+endfunction()
 if(TARGET checkpoint_header_fuzz)
-  # LibTorch only where the code under test needs it (checkpoint files).
-  target_link_libraries(checkpoint_header_fuzz PRIVATE auvtrack_rl)
-  target_compile_options(checkpoint_header_fuzz PRIVATE -Wno-pedantic)
+  auvtrack_fuzz_use_checkpoints(checkpoint_header_fuzz)
 endif()
 
 # Write the seed corpora into a folder: presets as TOML and command lines (no LibTorch needed, so
@@ -40,7 +60,8 @@ target_link_libraries(fuzz_make_corpus PRIVATE auvtrack_core)
 if(TARGET checkpoint_header_fuzz)
   add_executable(fuzz_make_checkpoint_corpus make_checkpoint_corpus.cpp)
   target_compile_options(fuzz_make_checkpoint_corpus PRIVATE ${AUVTRACK_WARNINGS} -Wno-pedantic)
-  target_link_libraries(fuzz_make_checkpoint_corpus PRIVATE auvtrack_rl)
+  target_link_libraries(fuzz_make_checkpoint_corpus PRIVATE auvtrack_core)
+  auvtrack_fuzz_use_checkpoints(fuzz_make_checkpoint_corpus)
 endif()
 
 # The targets of this configuration, one a line, for scripts/fuzz.sh.
@@ -52,7 +73,12 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/targets.txt "${AUVTRACK_FUZZ_TARGET_LINES
 # whenever NDEBUG is not defined): toml++ 3.3's parse_key() asserts a precondition that its
 # parse_table_header() breaks for "[." (upstream marzer/tomlplusplus pull request #301), and a
 # known toml++ bug is excluded from UBSan (sanitizers/toml-unicode.ignorelist).
+# (GCC, for the AFL++ build, has no ignore lists; its targets fuzz no TOML text.)
 file(GLOB AUVTRACK_FUZZ_TOML_PARSER_SOURCES ${PROJECT_SOURCE_DIR}/src/config/*.cpp)
+set(AUVTRACK_FUZZ_TOML_OPTIONS "-DTOML_ASSERT(expr)=((void)0)")
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  list(PREPEND AUVTRACK_FUZZ_TOML_OPTIONS
+    "-fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/sanitizers/toml-unicode.ignorelist")
+endif()
 set_source_files_properties(${AUVTRACK_FUZZ_TOML_PARSER_SOURCES} TARGET_DIRECTORY auvtrack_core
-  PROPERTIES COMPILE_OPTIONS
-  "-fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/sanitizers/toml-unicode.ignorelist;-DTOML_ASSERT(expr)=((void)0)")
+  PROPERTIES COMPILE_OPTIONS "${AUVTRACK_FUZZ_TOML_OPTIONS}")

@@ -1,8 +1,32 @@
 #include "core/thread_pool.h"
 
+#include <chrono>
 #include <stdexcept>
 
 namespace auvtrack {
+namespace {
+
+void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#endif
+}
+
+// Polls done() for up to ThreadPool::kSpinMicroseconds; true once it held.
+template <typename Done>
+bool spin_until(Done done) {
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::microseconds(ThreadPool::kSpinMicroseconds);
+  while (true) {
+    for (int i = 0; i < 64; ++i) {
+      if (done()) return true;
+      cpu_relax();
+    }
+    if (std::chrono::steady_clock::now() >= deadline) return done();
+  }
+}
+
+}  // namespace
 
 ThreadPool::ThreadPool(int num_threads) {
   if (num_threads < 1) throw std::invalid_argument("ThreadPool: num_threads must be >= 1");
@@ -14,7 +38,7 @@ ThreadPool::ThreadPool(int num_threads) {
 ThreadPool::~ThreadPool() {
   {
     std::lock_guard lock(mutex_);
-    stopping_ = true;
+    stopping_.store(true, std::memory_order_release);
   }
   work_ready_.notify_all();
   for (std::thread& t : workers_) t.join();
@@ -39,35 +63,60 @@ void ThreadPool::parallel_for(int n, const std::function<void(int, int)>& fn) {
     fn(0, n);
     return;
   }
+  job_ = &fn;
+  job_size_ = n;
+  pending_.store(static_cast<int>(workers_.size()), std::memory_order_relaxed);
+  bool wake = false;
   {
+    // Under the mutex, so that a worker about to sleep either sees the new generation in its
+    // wait predicate or is counted in sleeping_workers_ and woken here.
     std::lock_guard lock(mutex_);
-    job_ = &fn;
-    job_size_ = n;
-    pending_ = static_cast<int>(workers_.size());
     error_ = nullptr;
-    ++generation_;
+    generation_.fetch_add(1, std::memory_order_release);
+    wake = sleeping_workers_ > 0;
   }
-  work_ready_.notify_all();
+  if (wake) work_ready_.notify_all();
+
   run_chunk(0);  // the caller takes chunk 0
-  std::unique_lock lock(mutex_);
-  work_done_.wait(lock, [this] { return pending_ == 0; });
+  const auto all_done = [this] { return pending_.load(std::memory_order_acquire) == 0; };
+  std::unique_lock lock(mutex_, std::defer_lock);
+  if (!spin_until(all_done)) {
+    lock.lock();
+    caller_sleeping_ = true;
+    work_done_.wait(lock, all_done);
+    caller_sleeping_ = false;
+  } else {
+    lock.lock();
+  }
   job_ = nullptr;
-  if (error_) std::rethrow_exception(error_);
+  if (error_) {
+    std::exception_ptr error = error_;
+    error_ = nullptr;
+    std::rethrow_exception(error);
+  }
 }
 
 void ThreadPool::worker_loop(int worker_index) {
   long seen = 0;
+  const auto has_news = [&] {
+    return stopping_.load(std::memory_order_acquire) ||
+           generation_.load(std::memory_order_acquire) != seen;
+  };
   while (true) {
-    {
+    if (!spin_until(has_news)) {
       std::unique_lock lock(mutex_);
-      work_ready_.wait(lock, [&] { return stopping_ || generation_ != seen; });
-      if (stopping_) return;
-      seen = generation_;
+      ++sleeping_workers_;
+      work_ready_.wait(lock, has_news);
+      --sleeping_workers_;
     }
+    if (stopping_.load(std::memory_order_acquire)) return;
+    seen = generation_.load(std::memory_order_acquire);
     run_chunk(worker_index + 1);
-    {
+    if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+      // The last chunk: wake the caller if it stopped spinning. Under the mutex, so that it is
+      // either not yet waiting (and its predicate sees pending_ == 0) or waiting and notified.
       std::lock_guard lock(mutex_);
-      if (--pending_ == 0) work_done_.notify_one();
+      if (caller_sleeping_) work_done_.notify_one();
     }
   }
 }

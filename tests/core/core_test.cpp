@@ -1,9 +1,11 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <thread>
 
 #include "core/atomic_file.h"
 #include "core/rng.h"
@@ -50,6 +52,29 @@ TEST(ThreadPoolTest, CoversEveryIndexOnce) {
       });
       for (int k = 0; k < n; ++k) EXPECT_EQ(hits[k].load(), 1);
     }
+  }
+}
+
+// Back-to-back jobs meet spinning workers; jobs after a pause longer than the spin meet
+// sleeping ones. Both hand-offs must run every chunk of every job exactly once, and each job
+// must see the previous job's writes.
+TEST(ThreadPoolTest, SpinningAndSleepingHandOffsRunEveryJob) {
+  for (int threads : {2, 3}) {
+    ThreadPool pool(threads);
+    std::vector<long> previous(96, 0), next(96, 0);
+    for (int round = 0; round < 400; ++round) {
+      if (round % 100 == 99) {
+        std::this_thread::sleep_for(
+            std::chrono::microseconds(3 * ThreadPool::kSpinMicroseconds + 1000));
+      }
+      pool.parallel_for(static_cast<int>(next.size()), [&](int begin, int end) {
+        // Reads what another chunk wrote in the previous job: a missing barrier would show.
+        for (int k = begin; k < end; ++k) next[k] = previous[(k + 48) % previous.size()] + 1;
+      });
+      std::swap(previous, next);
+    }
+    const std::vector<long>& values = previous;
+    for (long v : values) EXPECT_EQ(v, 400);
   }
 }
 
