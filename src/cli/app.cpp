@@ -13,6 +13,7 @@ void configure_app(CLI::App& app) {
   register_simulate(app);
   register_learning_commands(app);
   register_reproduce(app);
+  register_suite(app);
   register_report_commands(app);
 }
 

@@ -189,6 +189,11 @@ nlohmann::json algorithm_report_json(const AlgorithmEvaluation& evaluation, int 
           {"seeds", seeds},
           {"episodes_per_seed", episodes},
           {"per_auv_success", per_auv},
+          {"mean_per_auv_success", of([auvs](const EvaluationResult& r, std::size_t e) {
+             double total = 0.0;
+             for (int i = 0; i < auvs; ++i) total += r.episodes[e].per_auv_success[i];
+             return total / auvs;
+           })},
           {"system_success", of([](const EvaluationResult& r, std::size_t e) {
              return r.episodes[e].system_success;
            })},

@@ -47,7 +47,13 @@ nlohmann::json read_json_file(const fs::path& path, std::string_view what) {
   }
 }
 
-std::string utc_now() {
+fs::path log_path(const fs::path& dir, const ExperimentRun& run) {
+  return dir / "logs" / (run.name + ".log");
+}
+
+}  // namespace
+
+std::string report_date_now() {
   const std::time_t now = std::time(nullptr);
   std::tm tm{};
   gmtime_r(&now, &tm);
@@ -75,15 +81,14 @@ std::string machine_description() {
                      memory_kib / 1048576.0, u.sysname, u.release);
 }
 
-fs::path log_path(const fs::path& dir, const ExperimentRun& run) {
-  return dir / "logs" / (run.name + ".log");
+const std::vector<std::string>& classical_baseline_names() {
+  static const std::vector<std::string> names = {"lgvf"};
+  return names;
 }
-
-}  // namespace
 
 std::vector<std::string> experiment_algorithm_names() {
   std::vector<std::string> names = learner_algorithm_names();
-  names.emplace_back(kBaselineAlgorithm);
+  names.insert(names.end(), classical_baseline_names().begin(), classical_baseline_names().end());
   return names;
 }
 
@@ -149,10 +154,14 @@ std::string resolved_scenario_argument(const std::string& argument) {
 }
 
 void check_or_write_plan(const fs::path& dir, const ExperimentPlan& plan) {
-  const fs::path path = dir / "plan.json";
-  const nlohmann::json wanted = plan.to_json();
+  check_or_write_plan_json(dir, "plan.json", plan.to_json(), "reproduce");
+}
+
+void check_or_write_plan_json(const fs::path& dir, const std::string& file_name,
+                              const nlohmann::json& wanted, const std::string& what) {
+  const fs::path path = dir / file_name;
   if (fs::exists(path)) {
-    const nlohmann::json found = read_json_file(path, "a reproduce plan");
+    const nlohmann::json found = read_json_file(path, fmt::format("a {} plan", what));
     for (const auto& [key, value] : wanted.items()) {
       if (!found.is_object() || !found.contains(key) || found[key] != value) {
         throw std::invalid_argument(fmt::format(
@@ -166,9 +175,9 @@ void check_or_write_plan(const fs::path& dir, const ExperimentPlan& plan) {
     return;
   }
   if (fs::exists(dir) && !fs::is_empty(dir)) {
-    throw std::invalid_argument(fmt::format(
-        "{} exists and is not a reproduce directory (no plan.json): choose another --out",
-        dir.string()));
+    throw std::invalid_argument(
+        fmt::format("{} exists and is not a {} directory (no {}): choose another --out",
+                    dir.string(), what, file_name));
   }
   fs::create_directories(dir);
   write_file_atomically(path, wanted.dump(2) + "\n");
@@ -338,18 +347,40 @@ class TrainingBoard {
 
 }  // namespace
 
+std::vector<TrainingJob> training_jobs(const std::vector<ExperimentRun>& runs,
+                                       const ExperimentPlan& plan, const fs::path& dir,
+                                       const std::string& label_prefix) {
+  std::vector<TrainingJob> jobs;
+  for (const ExperimentRun& run : runs_to_train(runs)) {
+    jobs.push_back({run, &plan, dir, label_prefix + run.name});
+  }
+  return jobs;
+}
+
 bool train_runs(const std::vector<ExperimentRun>& runs, const ExperimentPlan& plan,
                 const fs::path& dir, const TrainingOptions& options) {
-  const std::vector<ExperimentRun> pending = runs_to_train(runs);
-  if (pending.empty()) return true;
-  const auto stop_requested = [&] { return options.stop_requested && options.stop_requested(); };
   int learning_runs = 0;
   for (const ExperimentRun& run : runs) learning_runs += run.learns() ? 1 : 0;
-  fs::create_directories(dir / "logs");
-  TrainingBoard board(learning_runs, static_cast<int>(pending.size()), options.plain_progress);
+  return train_jobs(training_jobs(runs, plan, dir), learning_runs, options);
+}
+
+bool train_jobs(const std::vector<TrainingJob>& jobs, int total_runs,
+                const TrainingOptions& options) {
+  if (jobs.empty()) return true;
+  // Longest first: the last runs to start are the short ones, so the slots finish together.
+  std::vector<TrainingJob> pending = jobs;
+  std::stable_sort(pending.begin(), pending.end(), [](const TrainingJob& a, const TrainingJob& b) {
+    return a.plan->run_length(a.run.algorithm) > b.plan->run_length(b.run.algorithm);
+  });
+  const auto stop_requested = [&] { return options.stop_requested && options.stop_requested(); };
+  for (const TrainingJob& job : pending) fs::create_directories(job.experiment_dir / "logs");
+  TrainingBoard board(total_runs, static_cast<int>(pending.size()), options.plain_progress);
   JobRunner runner(options.jobs);
   const auto train_one = [&](int k) {
-    const ExperimentRun& run = pending[static_cast<std::size_t>(k)];
+    const TrainingJob& job = pending[static_cast<std::size_t>(k)];
+    const ExperimentRun& run = job.run;
+    const ExperimentPlan& plan = *job.plan;
+    const fs::path& dir = job.experiment_dir;
     // A directory without a checkpoint holds nothing worth keeping (killed before its first
     // checkpoint): that run starts over.
     if (!fs::exists(run.dir / "checkpoint.pt")) fs::remove_all(run.dir);
@@ -357,11 +388,11 @@ bool train_runs(const std::vector<ExperimentRun>& runs, const ExperimentPlan& pl
     argv.insert(argv.begin(), options.executable.string());
     {
       std::ofstream(log_path(dir, run), std::ios::app)
-          << fmt::format("# {} {}\n", utc_now(), fmt::join(argv, " "));
+          << fmt::format("# {} {}\n", report_date_now(), fmt::join(argv, " "));
     }
     const auto started = std::chrono::steady_clock::now();
     ChildProcess child = ChildProcess::start(argv, log_path(dir, run));
-    board.started(run.name);
+    board.started(job.label);
     bool signalled = false;
     std::optional<int> code;
     while (!(code = child.poll())) {
@@ -380,7 +411,7 @@ bool train_runs(const std::vector<ExperimentRun>& runs, const ExperimentPlan& pl
       } catch (const std::runtime_error&) {
         // Shown as 0% here; the report reads the file again and names what is wrong.
       }
-      board.update(run.name, fraction);
+      board.update(job.label, fraction);
     }
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -388,8 +419,8 @@ bool train_runs(const std::vector<ExperimentRun>& runs, const ExperimentPlan& pl
     // nonzero when the signal came before its handler: either way a rerun resumes it.
     const bool stopped = signalled || stop_requested();
     if (*code != 0 && !stopped) {
-      board.ended(run.name, false);
-      throw std::runtime_error(fmt::format("training {} failed (exit status {}); see {}", run.name,
+      board.ended(job.label, false);
+      throw std::runtime_error(fmt::format("training {} failed (exit status {}); see {}", job.label,
                                            *code, log_path(dir, run).string()));
     }
     if (!stopped) {
@@ -398,7 +429,7 @@ bool train_runs(const std::vector<ExperimentRun>& runs, const ExperimentPlan& pl
           {"env_steps", p.env_steps}, {"episodes", p.episodes}, {"wall_s_last_session", wall}};
       write_file_atomically(run.dir / "trained.json", marker.dump() + "\n");
     }
-    board.ended(run.name, !stopped);
+    board.ended(job.label, !stopped);
   };
   runner.run(static_cast<int>(pending.size()), train_one, stop_requested);
   if (stop_requested()) {
@@ -407,7 +438,7 @@ bool train_runs(const std::vector<ExperimentRun>& runs, const ExperimentPlan& pl
         "command to resume");
     return false;
   }
-  board.finish(fmt::format("training done: {}/{} runs", board.finished(), learning_runs));
+  board.finish(fmt::format("training done: {}/{} runs", board.finished(), total_runs));
   return true;
 }
 
@@ -630,9 +661,9 @@ ReproduceOutcome run_reproduce(const ReproduceRequest& request, const Experiment
   if (!train_runs(runs, plan, dir, training)) return {};
   evaluate_runs(runs, scenario, plan, {request.plain_progress, hooks.load_learned_policy});
 
-  const nlohmann::json report =
-      experiment_report_json(plan, dir, runs, scenario,
-                             {reproduce_command_line(request), utc_now(), machine_description()});
+  const nlohmann::json report = experiment_report_json(
+      plan, dir, runs, scenario,
+      {reproduce_command_line(request), report_date_now(), machine_description()});
   write_file_atomically(dir / "report.json", report.dump(2) + "\n");
   std::string md = experiment_report_markdown(report, plan);
   if (request.figures) {

@@ -31,14 +31,15 @@
 
 namespace auvtrack {
 
-// The classical controller evaluated beside the learners (a built-in policy, control/policy.h).
-inline constexpr std::string_view kBaselineAlgorithm = "lgvf";
+// The classical controllers an experiment can evaluate beside the learners (built-in
+// policies, control/policy.h), best known first.
+const std::vector<std::string>& classical_baseline_names();
 // Training episodes of a run under the paper budget (N of Table I).
 inline constexpr int kPaperEpisodes = 500;
 // Policies evaluated at a time (each on its own thread; results do not depend on it).
 inline constexpr int kEvaluationThreads = 2;
 
-// What --algos accepts: the learners (kAlgorithmNames), then the baseline.
+// What --algos accepts: the learners (kAlgorithmNames), then the classical baselines.
 std::vector<std::string> experiment_algorithm_names();
 bool is_learning_algorithm(std::string_view name);
 // A comma-separated list of experiment_algorithm_names(), each at most once; throws
@@ -76,6 +77,14 @@ std::string resolved_scenario_argument(const std::string& argument);
 // there asks the same: throws std::invalid_argument naming the first differing key, or a
 // DIR that holds other files, and std::runtime_error for a plan.json that is not JSON.
 void check_or_write_plan(const std::filesystem::path& dir, const ExperimentPlan& plan);
+// The same for any plan object written as DIR/<file_name>; `what` names the command in
+// messages ("reproduce", "suite").
+void check_or_write_plan_json(const std::filesystem::path& dir, const std::string& file_name,
+                              const nlohmann::json& wanted, const std::string& what);
+
+// The date (UTC, minutes) and the machine (CPU, cores, memory, kernel) reports record.
+std::string report_date_now();
+std::string machine_description();
 
 // One policy of the experiment: a training run of a learner, or the baseline.
 struct ExperimentRun {
@@ -121,10 +130,27 @@ struct TrainingOptions {
   std::function<bool()> stop_requested;  // SIGINT/SIGTERM arrived: stop and checkpoint
   std::filesystem::path executable;      // the `auvtrack` that trains (current_executable())
 };
-// Trains `runs` (runs_to_train), `jobs` child processes at a time, logging to
-// DIR/logs/<name>.log and marking each finished run with trained.json. Returns false when
-// stopped: the running trainings are sent SIGTERM, checkpoint, and a rerun resumes them.
-// Throws std::runtime_error naming the run and its log when a training fails.
+// A learning run with the experiment it belongs to: what a launcher hands out. Several
+// experiments (the tasks of a suite) pool their runs into one list.
+struct TrainingJob {
+  ExperimentRun run;
+  const ExperimentPlan* plan = nullptr;  // the experiment's plan (run lengths)
+  std::filesystem::path experiment_dir;  // DIR: scenario.toml, configs/, logs/
+  std::string label;                     // shown in the progress line ("paper/masac-seed1")
+};
+// The jobs of one experiment that still need training (runs_to_train), in plan order.
+std::vector<TrainingJob> training_jobs(const std::vector<ExperimentRun>& runs,
+                                       const ExperimentPlan& plan, const std::filesystem::path& dir,
+                                       const std::string& label_prefix = "");
+// Trains `jobs`, `options.jobs` child processes at a time (longest run first, each to the
+// next free slot), logging to DIR/logs/<name>.log of its experiment and marking each finished
+// run with trained.json. `total_runs` (the learning runs of all experiments, trained or not)
+// only sizes the progress line. Returns false when stopped: the running trainings are sent
+// SIGTERM, checkpoint, and a rerun resumes them. Throws std::runtime_error naming the run and
+// its log when a training fails.
+bool train_jobs(const std::vector<TrainingJob>& jobs, int total_runs,
+                const TrainingOptions& options);
+// train_jobs of one experiment's runs.
 bool train_runs(const std::vector<ExperimentRun>& runs, const ExperimentPlan& plan,
                 const std::filesystem::path& dir, const TrainingOptions& options);
 

@@ -114,6 +114,15 @@ void draw_success_bars(const std::filesystem::path& report_json,
                        const std::filesystem::path& out_png);
 
 // ---------------------------------------------------------------------------------------------
+// suite: system success per task and policy
+
+// suite.json (src/eval/suite.h): {"algorithms": [names], "tasks": [{"name", "algorithms":
+// [{"name", "system_success": {"mean", "ci95"}}, ..]}, ..]}. Grouped bars (groups: tasks; bars:
+// policies) with 95% CI whiskers. Errors name the file and the JSON key.
+void draw_suite_success(const std::filesystem::path& suite_json,
+                        const std::filesystem::path& out_png);
+
+// ---------------------------------------------------------------------------------------------
 // animated replay
 
 inline constexpr int kMaxGifFrames = 200;

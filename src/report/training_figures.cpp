@@ -405,4 +405,78 @@ void draw_success_bars(const fs::path& report_json, const fs::path& out_png) {
   files.draw(script, {files.name(".png"), files.name(".svg")});
 }
 
+// ---------------------------------------------------------------------------------------------
+// suite
+
+void draw_suite_success(const fs::path& suite_json, const fs::path& out_png) {
+  FigureFiles files(out_png, ".png");
+  std::ifstream in(suite_json);
+  if (!in)
+    throw std::runtime_error(fmt::format("cannot read suite report '{}'", suite_json.string()));
+  json suite;
+  try {
+    suite = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw std::runtime_error(fmt::format("{}: invalid JSON: {}", suite_json.string(), e.what()));
+  }
+  const json& names = json_member(suite, suite_json, "(top level)", "algorithms");
+  if (!names.is_array() || names.empty()) {
+    report_error(suite_json, "algorithms", "expected a non-empty array of names");
+  }
+  std::vector<std::string> algorithms;
+  for (std::size_t a = 0; a < names.size(); ++a) {
+    if (!names[a].is_string()) {
+      report_error(suite_json, fmt::format("algorithms[{}]", a), "expected a string");
+    }
+    algorithms.push_back(names[a].get<std::string>());
+  }
+  const json& tasks = json_member(suite, suite_json, "(top level)", "tasks");
+  if (!tasks.is_array() || tasks.empty()) {
+    report_error(suite_json, "tasks", "expected a non-empty array");
+  }
+  std::string data = "# task";
+  for (const std::string& a : algorithms) data += fmt::format("  {}_mean lo hi", a);
+  data += "  (NaN: policy not run on the task)\n";
+  for (std::size_t t = 0; t < tasks.size(); ++t) {
+    const std::string key = fmt::format("tasks[{}]", t);
+    const json& name = json_member(tasks[t], suite_json, key, "name");
+    if (!name.is_string()) report_error(suite_json, key + ".name", "expected a string");
+    const json& entries = json_member(tasks[t], suite_json, key, "algorithms");
+    if (!entries.is_array()) report_error(suite_json, key + ".algorithms", "expected an array");
+    data += data_string(name.get<std::string>());
+    for (const std::string& a : algorithms) {
+      SuccessEstimate e{std::nan(""), std::nan(""), std::nan("")};
+      for (std::size_t k = 0; k < entries.size(); ++k) {
+        const std::string entry_key = fmt::format("{}.algorithms[{}]", key, k);
+        if (json_member(entries[k], suite_json, entry_key, "name") != a) continue;
+        e = json_estimate(json_member(entries[k], suite_json, entry_key, "system_success"),
+                          suite_json, entry_key + ".system_success");
+      }
+      fmt::format_to(std::back_inserter(data), "  {} {} {}", data_number(e.mean), data_number(e.lo),
+                     data_number(e.hi));
+    }
+    data += "\n";
+  }
+  const std::string data_file = gnuplot_quote(files.add_data("suite", data));
+  std::string styles;
+  std::vector<std::string> clauses;
+  for (std::size_t a = 0; a < algorithms.size(); ++a) {
+    styles +=
+        fmt::format("set linetype {} lc rgb '{}'  # {}\n", a + 1, series_colour(a), algorithms[a]);
+    const std::size_t c = 2 + 3 * a;
+    clauses.push_back(fmt::format("{} using {}:{}:{}{} lt {} title {}",
+                                  a == 0 ? data_file : std::string("''"), c, c + 1, c + 2,
+                                  a == 0 ? ":xtic(1)" : "", a + 1, gnuplot_quote(algorithms[a])));
+  }
+  std::string script = script_header(files, "system success per task and policy", "auvtrack suite",
+                                     "the PNG and SVG");
+  script += "set encoding utf8\nset grid ytics\nset key below horizontal\n";
+  script += "set ylabel 'system success'\nset yrange [0:1.05]\nset xtics rotate by -20\n";
+  script += "set title 'System success per task: mean, whiskers 95% CI over seeds and episodes'\n";
+  script += "set style data histogram\nset style histogram errorbars gap 2 lw 1.5\n";
+  script += "set style fill solid 0.85 border -1\nset boxwidth 0.9\n" + styles;
+  script += png_and_svg(files, 1100, 560, plot_command(clauses));
+  files.draw(script, {files.name(".png"), files.name(".svg")});
+}
+
 }  // namespace auvtrack::report

@@ -1,0 +1,295 @@
+#include "eval/suite.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "config/scenario_loader.h"
+#include "config/toml_reader.h"
+#include "config/train_config_loader.h"
+#include "core/atomic_file.h"
+#include "core/directory_lock.h"
+#include "core/subprocess.h"
+#include "eval/experiment.h"
+#include "report/figures.h"
+#include "report/gnuplot.h"
+
+namespace auvtrack {
+
+namespace fs = std::filesystem;
+
+const std::vector<std::string>& suite_task_names() {
+  static const std::vector<std::string> names = {"paper", "strong-currents"};
+  return names;
+}
+
+namespace {
+
+bool is_task_name(const std::string& name) {
+  return !name.empty() && name != "." && name != ".." &&
+         std::all_of(name.begin(), name.end(), [](char c) {
+           return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+                  c == '-' || c == '_' || c == '.';
+         });
+}
+
+}  // namespace
+
+std::vector<SuiteTask> parse_task_list(const std::string& list) {
+  std::vector<std::string> items;
+  if (list.empty()) {
+    items = suite_task_names();
+  } else {
+    std::stringstream in(list);
+    std::string item;
+    while (std::getline(in, item, ',')) {
+      if (item.empty()) throw std::invalid_argument("--tasks: empty entry in the list");
+      items.push_back(item);
+    }
+    if (!list.empty() && list.back() == ',') {
+      throw std::invalid_argument("--tasks: empty entry in the list");
+    }
+  }
+  std::vector<SuiteTask> tasks;
+  std::set<std::string> names;
+  for (const std::string& item : items) {
+    SuiteTask task;
+    if (config_detail::looks_like_path(item)) {
+      task.name = fs::path(item).stem().string();
+      task.scenario = resolved_scenario_argument(item);
+    } else {
+      task.name = item;
+      task.scenario = item;
+    }
+    if (!is_task_name(task.name)) {
+      throw std::invalid_argument(
+          fmt::format("--tasks: '{}' does not name a task (letters, digits, '-', '_', '.')", item));
+    }
+    if (!names.insert(task.name).second) {
+      throw std::invalid_argument(fmt::format("--tasks: task '{}' is listed twice", task.name));
+    }
+    tasks.push_back(task);
+  }
+  return tasks;
+}
+
+std::string suite_command_line(const SuiteRequest& r) {
+  std::string command = "auvtrack suite";
+  if (!r.tasks.empty()) command += " --tasks " + r.tasks;
+  if (!r.algorithms.empty()) command += " --algos " + r.algorithms;
+  command += fmt::format(" --seeds {} --budget {} --eval-episodes {} --eval-seed {} --config {}",
+                         r.seeds, r.budget, r.eval_episodes, r.eval_seed, r.config);
+  if (r.total_steps > 0) command += fmt::format(" --total-steps {}", r.total_steps);
+  command += fmt::format(" --jobs {} --out {}", r.jobs, r.out);
+  return command;
+}
+
+ExperimentPlan suite_task_plan(const SuiteRequest& request, const SuiteTask& task,
+                               const std::vector<std::string>& algorithms) {
+  if (request.budget != "quick" && request.budget != "full") {
+    throw std::invalid_argument(fmt::format("--budget: '{}' is not quick or full", request.budget));
+  }
+  ExperimentPlan plan;
+  plan.scenario = task.scenario;
+  plan.algorithms = algorithms;
+  plan.seeds = request.seeds;
+  plan.budget = request.budget == "full" ? "paper" : "quick";
+  plan.eval_episodes = request.eval_episodes;
+  plan.eval_seed = request.eval_seed;
+  plan.config = request.config;
+  plan.total_steps = request.total_steps;
+  return plan;
+}
+
+namespace {
+
+const nlohmann::json* find_algorithm(const nlohmann::json& task, const std::string& name) {
+  for (const nlohmann::json& a : task.at("algorithms")) {
+    if (a.at("name") == name) return &a;
+  }
+  return nullptr;
+}
+
+double mean_of(const nlohmann::json& summary) {
+  const nlohmann::json& mean = summary.at("mean");
+  return mean.is_number() ? mean.get<double>() : std::nan("");
+}
+
+std::string with_ci(const nlohmann::json& summary, int digits) {
+  const auto number = [&](const nlohmann::json& v) {
+    return v.is_number() ? fmt::format("{:.{}f}", v.get<double>(), digits) : std::string("–");
+  };
+  return fmt::format("{} [{}, {}]", number(summary.at("mean")), number(summary.at("ci95").at(0)),
+                     number(summary.at("ci95").at(1)));
+}
+
+// One table: tasks × policies of the summary `key`; the best mean of a row in bold (highest
+// when `higher_is_better`, else lowest).
+std::string measure_table(const nlohmann::json& suite, const std::string& title,
+                          const std::string& key, int digits, bool higher_is_better) {
+  const std::vector<std::string> algorithms =
+      suite.at("algorithms").get<std::vector<std::string>>();
+  std::string md = fmt::format("## {}\n\n| task |", title);
+  for (const std::string& a : algorithms) md += fmt::format(" {} |", a);
+  md += "\n|---|";
+  for (std::size_t k = 0; k < algorithms.size(); ++k) md += "---|";
+  md += "\n";
+  for (const nlohmann::json& task : suite.at("tasks")) {
+    double best = higher_is_better ? -INFINITY : INFINITY;
+    for (const std::string& a : algorithms) {
+      const nlohmann::json* entry = find_algorithm(task, a);
+      if (!entry) continue;
+      const double m = mean_of(entry->at(key));
+      if (std::isfinite(m)) best = higher_is_better ? std::max(best, m) : std::min(best, m);
+    }
+    md += fmt::format("| {} |", task.at("name").get<std::string>());
+    for (const std::string& a : algorithms) {
+      const nlohmann::json* entry = find_algorithm(task, a);
+      if (!entry) {
+        md += " – |";
+        continue;
+      }
+      const std::string cell = with_ci(entry->at(key), digits);
+      const double m = mean_of(entry->at(key));
+      // Compared as printed, so that ties at the shown precision are all bold.
+      const bool is_best = std::isfinite(m) && fmt::format("{:.{}f}", m, digits) ==
+                                                   fmt::format("{:.{}f}", best, digits);
+      md += is_best ? fmt::format(" **{}** |", cell) : fmt::format(" {} |", cell);
+    }
+    md += "\n";
+  }
+  return md + "\n";
+}
+
+}  // namespace
+
+std::string suite_report_markdown(const nlohmann::json& suite) {
+  const std::string budget = suite.at("budget").get<std::string>();
+  std::string md = fmt::format(
+      "# auvtrack suite\n\n- command: `{}`\n- date: {}\n- machine: {}\n- budget: {}{}, "
+      "training config `{}` on every task, seeds 1..{}, {} evaluation episodes per policy "
+      "(evaluation seed {}, disjoint from training)\n\n"
+      "Each cell: mean over seeds × episodes [95% bootstrap CI over both levels]; bold: the "
+      "best mean of the row. Success rates as docs/model.md#success-metrics defines them; "
+      "every task's own report is in tasks/<task>/report.md.\n\n",
+      suite.at("command").get<std::string>(), suite.at("date").get<std::string>(),
+      suite.at("machine").get<std::string>(), budget,
+      suite.at("total_steps").get<std::int64_t>() > 0
+          ? fmt::format(" ({} env decisions per run)", suite.at("total_steps").get<std::int64_t>())
+          : "",
+      suite.at("config").get<std::string>(), suite.at("seeds").get<int>(),
+      suite.at("eval_episodes").get<int>(), suite.at("eval_seed").get<std::uint64_t>());
+  md += measure_table(suite, "System success", "system_success", 3, true);
+  md += measure_table(suite, "Mean per-AUV success", "mean_per_auv_success", 3, true);
+  md +=
+      measure_table(suite, "Collisions per episode (all AUVs)", "collisions_per_episode", 2, false);
+  md += measure_table(suite, "Formation error [m]", "formation_error_m", 3, false);
+  md += "## Tasks\n\n| task | scenario | description |\n|---|---|---|\n";
+  for (const nlohmann::json& task : suite.at("tasks")) {
+    md += fmt::format("| {} | {} | {} |\n", task.at("name").get<std::string>(),
+                      task.at("scenario").get<std::string>(),
+                      task.at("description").get<std::string>());
+  }
+  return md;
+}
+
+SuiteOutcome run_suite(const SuiteRequest& request, const ExperimentHooks& hooks) {
+  const std::vector<SuiteTask> tasks = parse_task_list(request.tasks);
+  std::vector<std::string> algorithms;
+  if (request.algorithms.empty()) {
+    algorithms = experiment_algorithm_names();
+  } else {
+    algorithms = parse_algorithm_list(request.algorithms);
+  }
+  // Everything that can be refused is refused before hours of training.
+  std::vector<Scenario> scenarios;
+  std::vector<ExperimentPlan> plans;
+  for (const SuiteTask& task : tasks) {
+    try {
+      scenarios.push_back(load_scenario(task.scenario));
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(fmt::format("--tasks: task '{}': {}", task.name, e.what()));
+    }
+    plans.push_back(suite_task_plan(request, task, algorithms));
+  }
+  if (plans.front().any_learning() && !hooks.load_learned_policy) {
+    throw std::runtime_error(
+        fmt::format("this auvtrack was built without LibTorch: only --algos {} can run; install "
+                    "libtorch-dev (scripts/install-deps.sh) and rebuild",
+                    fmt::join(classical_baseline_names(), ",")));
+  }
+  const TrainConfig base_config = load_train_config(request.config);
+  if (request.figures) report::find_gnuplot();
+
+  nlohmann::json wanted = {{"tasks", nlohmann::json::array()},
+                           {"algorithms", algorithms},
+                           {"seeds", request.seeds},
+                           {"budget", request.budget},
+                           {"eval_episodes", request.eval_episodes},
+                           {"eval_seed", request.eval_seed},
+                           {"config", request.config},
+                           {"total_steps", request.total_steps}};
+  for (const SuiteTask& task : tasks) wanted["tasks"].push_back(task.scenario);
+  const fs::path out = request.out;
+  check_or_write_plan_json(out, "suite-plan.json", wanted, "suite");
+  const DirectoryLock lock(out, "`auvtrack suite`");
+
+  std::vector<fs::path> task_dirs;
+  std::vector<std::vector<ExperimentRun>> task_runs;
+  std::vector<TrainingJob> jobs;
+  int learning_runs = 0;
+  for (std::size_t t = 0; t < tasks.size(); ++t) {
+    const fs::path dir = out / "tasks" / tasks[t].name;
+    check_or_write_plan(dir, plans[t]);
+    write_experiment_inputs(dir, plans[t], scenarios[t], base_config);
+    task_dirs.push_back(dir);
+    task_runs.push_back(plan_runs(plans[t], dir));
+    for (const ExperimentRun& run : task_runs.back()) learning_runs += run.learns() ? 1 : 0;
+    for (TrainingJob& job : training_jobs(task_runs.back(), plans[t], dir, tasks[t].name + "/")) {
+      jobs.push_back(std::move(job));
+    }
+  }
+
+  const TrainingOptions training{request.jobs, request.plain_progress, hooks.stop_requested,
+                                 plans.front().any_learning() ? current_executable() : fs::path()};
+  if (!train_jobs(jobs, learning_runs, training)) return {};
+
+  const std::string command = suite_command_line(request);
+  const ReportContext context{command, report_date_now(), machine_description()};
+  nlohmann::json suite = wanted;
+  suite["command"] = context.command;
+  suite["date"] = context.date;
+  suite["machine"] = context.machine;
+  suite["statistics"] =
+      "per task and policy: mean over seeds x episodes with a 95% two-level bootstrap CI (2000 "
+      "resamples, each redrawing the training seeds, then the episodes within each drawn seed)";
+  suite["tasks"] = nlohmann::json::array();
+  for (std::size_t t = 0; t < tasks.size(); ++t) {
+    evaluate_runs(task_runs[t], scenarios[t], plans[t],
+                  {request.plain_progress, hooks.load_learned_policy});
+    const nlohmann::json report =
+        experiment_report_json(plans[t], task_dirs[t], task_runs[t], scenarios[t], context);
+    write_file_atomically(task_dirs[t] / "report.json", report.dump(2) + "\n");
+    write_file_atomically(task_dirs[t] / "report.md", experiment_report_markdown(report, plans[t]));
+    suite["tasks"].push_back({{"name", tasks[t].name},
+                              {"scenario", tasks[t].scenario},
+                              {"scenario_name", scenarios[t].name},
+                              {"description", scenarios[t].description},
+                              {"algorithms", report.at("algorithms")}});
+  }
+  write_file_atomically(out / "suite.json", suite.dump(2) + "\n");
+  std::string md = suite_report_markdown(suite);
+  if (request.figures) {
+    fs::create_directories(out / "figures");
+    report::draw_suite_success(out / "suite.json", out / "figures" / "suite_success.png");
+    md += "\n## Figure\n\n![System success per task and policy](figures/suite_success.png)\n";
+  }
+  write_file_atomically(out / "suite.md", md);
+  return {true, measure_table(suite, "System success", "system_success", 3, true)};
+}
+
+}  // namespace auvtrack

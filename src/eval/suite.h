@@ -1,0 +1,74 @@
+// `auvtrack suite`: every policy trained and evaluated on every task of a suite, with one
+// training config for all tasks, resumable. Each task is a `reproduce` experiment of its own
+// (src/eval/reproduce.h) in OUT/tasks/<task>/; their training runs are pooled into one job list
+// (longest first) so that the job slots stay busy across tasks, and the report compares the
+// tasks side by side.
+//
+// OUT/suite-plan.json       what was asked (a rerun must ask the same)
+// OUT/tasks/<task>/         a reproduce directory: plan.json, scenario.toml, configs/, runs/,
+//                           logs/, report.json and report.md of that task
+// OUT/suite.json            every task's per-algorithm statistics (algorithm_report_json)
+// OUT/suite.md              tasks × policies tables: system and mean per-AUV success with 95%
+//                           CIs, collisions, formation error
+// OUT/figures/suite_success.{png,svg}  system success per task and policy
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "eval/reproduce.h"
+
+namespace auvtrack {
+
+// The suite's tasks (scenario presets), in report order.
+const std::vector<std::string>& suite_task_names();
+
+// One task: its name in the suite (a preset's name, or a file's stem) and the scenario
+// argument it is loaded from (a preset name, or the file's absolute path).
+struct SuiteTask {
+  std::string name;
+  std::string scenario;
+};
+// A comma-separated list of presets and TOML files, each at most once (empty: every suite
+// task). Throws std::invalid_argument("--tasks: ...") naming an empty, repeated or badly named
+// entry; the scenarios themselves are loaded (and refused) by run_suite.
+std::vector<SuiteTask> parse_task_list(const std::string& list);
+
+// What `auvtrack suite` was asked, as given on its command line.
+struct SuiteRequest {
+  std::string tasks;       // empty: suite_task_names()
+  std::string algorithms;  // empty: every learner and every classical baseline
+  int seeds = 3;
+  std::string budget = "quick";  // or "full" (the paper's 500 episodes per run)
+  int eval_episodes = 100;
+  std::uint64_t eval_seed = 2026;
+  std::string config = "tuned";  // the one training config of every task
+  int jobs = 2;
+  std::string out;
+  bool plain_progress = false;
+  bool figures = true;
+  std::int64_t total_steps = 0;  // overrides the budget's run length when > 0
+};
+// "auvtrack suite --tasks ... --out DIR" as suite.json records it.
+std::string suite_command_line(const SuiteRequest& request);
+// The plan of one task's experiment under the request (algorithms already parsed).
+ExperimentPlan suite_task_plan(const SuiteRequest& request, const SuiteTask& task,
+                               const std::vector<std::string>& algorithms);
+
+// suite.md from suite.json: one table per measure, tasks as rows, policies as columns, the
+// best mean of each row in bold.
+std::string suite_report_markdown(const nlohmann::json& suite);
+
+struct SuiteOutcome {
+  bool finished = false;  // false: interrupted, a rerun resumes
+  std::string summary;    // the system-success table of suite.md
+};
+// The whole suite: refuses whatever can be refused (tasks, algorithms, config, gnuplot, an OUT
+// that another plan or process holds) before any work, then trains, evaluates and writes the
+// reports and the figure.
+SuiteOutcome run_suite(const SuiteRequest& request, const ExperimentHooks& hooks);
+
+}  // namespace auvtrack

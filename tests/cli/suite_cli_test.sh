@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# End-to-end checks of `auvtrack suite` through the real executable: two tiny tasks with a tiny
+# budget, the reports and figure, resuming after an interruption, and refusals.
+set -uo pipefail
+bin="$1"
+source "$(dirname "$0")/common.sh"
+
+write_tiny_scenario "$dir/calm.toml" 30
+# The second task: the same with a strong uniform current.
+printf 'name = "drift"\n[time]\nmax_decisions = 30\n[auv]\nstarts_m = [[4.0, 4.0], [4.0, 3.0]]\n[current]\nbackground_mps = [0.05, 0.0]\n' \
+  >"$dir/drift.toml"
+tasks="$dir/calm.toml,$dir/drift.toml"
+
+# Refusals, each before any work and without leaving a directory behind.
+expect_error "unknown task" "no-such-task" "$bin" suite --tasks paper,no-such-task --algos lgvf --out "$dir/n1"
+expect_error "task twice" "task 'paper' is listed twice" "$bin" suite --tasks paper,paper --algos lgvf --out "$dir/n2"
+expect_error "empty task" "empty entry" "$bin" suite --tasks paper,,strong-currents --algos lgvf --out "$dir/n3"
+expect_error "unknown algo" "unknown algorithm 'foo'" "$bin" suite --algos lgvf,foo --out "$dir/n4"
+expect_error "bad budget" "budget" "$bin" suite --budget paper --algos lgvf --out "$dir/n5"
+expect_error "no out" "--out" "$bin" suite --algos lgvf
+for n in n1 n2 n3 n4 n5; do [ -e "$dir/$n" ] && fail "$n left a directory"; done
+
+if ! have_torch "$bin"; then
+  expect_error "no torch" "without LibTorch" "$bin" suite --tasks "$tasks" --out "$dir/nt"
+  [ -e "$dir/nt" ] && fail "the refused suite left a directory"
+  algos=lgvf
+else
+  write_tiny_train_config "$dir/train.toml"
+  printf 'rollout_steps = 30\nminibatches = 2\nppo_epochs = 2\n' >>"$dir/train.toml"
+  algos=mappo,lgvf
+fi
+common=(--tasks "$tasks" --algos "$algos" --seeds 1 --config "${dir}/train.toml" --eval-episodes 2
+  --total-steps 90 --plain-progress)
+[ -e "$dir/train.toml" ] || common=(--tasks "$tasks" --algos lgvf --seeds 1 --eval-episodes 2 --plain-progress)
+
+"$bin" suite "${common[@]}" --out "$dir/s" >"$dir/s.out" 2>"$dir/s.err" ||
+  fail "suite exit: $(tail -5 "$dir/s.err")"
+for f in suite-plan.json suite.json suite.md tasks/calm/report.json tasks/drift/report.md \
+  tasks/calm/runs/lgvf/eval.csv tasks/drift/runs/lgvf/eval.csv; do
+  [ -s "$dir/s/$f" ] || fail "missing $f"
+done
+if command -v gnuplot >/dev/null; then
+  for ext in png svg gp; do [ -s "$dir/s/figures/suite_success.$ext" ] || fail "missing figure .$ext"; done
+fi
+python3 - "$dir/s/suite.json" "$algos" <<'PY' || fail "suite.json content"
+import json, sys
+s = json.load(open(sys.argv[1]))
+algos = sys.argv[2].split(",")
+assert s["algorithms"] == algos, s["algorithms"]
+assert [t["name"] for t in s["tasks"]] == ["calm", "drift"]
+for t in s["tasks"]:
+    assert [a["name"] for a in t["algorithms"]] == algos
+    for a in t["algorithms"]:
+        for key in ("system_success", "mean_per_auv_success"):
+            m = a[key]
+            assert 0.0 <= m["mean"] <= 1.0 and m["ci95"][0] <= m["mean"] <= m["ci95"][1], m
+        assert a["episodes_per_seed"] == 2
+PY
+grep -q '^## System success' "$dir/s/suite.md" || fail "suite.md lacks the system table"
+grep -q '^| calm |' "$dir/s/suite.md" || fail "suite.md lacks the calm row"
+grep -q '^| drift |' "$dir/s/suite.md" || fail "suite.md lacks the drift row"
+grep -q 'System success' "$dir/s.out" || fail "summary not printed"
+
+# A rerun does no work again and gives the same numbers.
+sums() { md5sum "$dir"/s/tasks/*/runs/*/eval.csv | awk '{print $1}'; }
+before=$(sums)
+cp "$dir/s/suite.json" "$dir/suite1.json"
+"$bin" suite "${common[@]}" --out "$dir/s" >/dev/null 2>"$dir/s2.err" || fail "rerun exit"
+[ "$before" = "$(sums)" ] || fail "rerun changed evaluations"
+grep -q "training runs" "$dir/s2.err" && fail "rerun trained again"
+cmp -s <(grep -v '"date"' "$dir/suite1.json") <(grep -v '"date"' "$dir/s/suite.json") ||
+  fail "rerun changed suite.json"
+expect_error "other plan" "seeds = 1, not 2" "$bin" suite "${common[@]}" --seeds 2 --out "$dir/s"
+
+if have_torch "$bin"; then
+  # SIGTERM during training: the runs of both tasks checkpoint, the command exits 0, and the
+  # rerun resumes them and finishes the suite.
+  long=(--tasks "$tasks" --algos mappo --seeds 1 --config "$dir/train.toml" --eval-episodes 2
+    --total-steps 30000 --plain-progress --no-figures)
+  "$bin" suite "${long[@]}" --out "$dir/r" >/dev/null 2>"$dir/r.err" &
+  pid=$!
+  for _ in $(seq 1 150); do
+    [ -s "$dir/r/tasks/calm/runs/mappo-seed1/checkpoint.pt" ] &&
+      [ -s "$dir/r/tasks/drift/runs/mappo-seed1/checkpoint.pt" ] && break
+    sleep 0.2
+  done
+  expect_error "concurrent" "another \`auvtrack suite\` is working" "$bin" suite "${long[@]}" --out "$dir/r"
+  kill -TERM "$pid"
+  wait "$pid"
+  rc=$?
+  [ "$rc" -eq 0 ] || fail "SIGTERM exit code $rc"
+  grep -q "interrupted" "$dir/r.err" || fail "SIGTERM message: $(tail -2 "$dir/r.err")"
+  [ -e "$dir/r/suite.json" ] && fail "interrupted suite wrote a report"
+  "$bin" suite "${long[@]}" --out "$dir/r" >/dev/null 2>"$dir/r2.err" ||
+    fail "resume exit: $(tail -3 "$dir/r2.err")"
+  grep -q -- "--resume" "$dir/r/tasks/calm/logs/mappo-seed1.log" || fail "the rerun did not resume"
+  [ -s "$dir/r/suite.json" ] || fail "resumed suite has no report"
+fi
+
+finish "suite CLI"
