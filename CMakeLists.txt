@@ -48,6 +48,10 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
+# The NetCDF C library (libnetcdf-dev): gridded currents (src/sim/gridded_current.cpp) and the
+# field export (src/eval/field_netcdf.cpp).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET netcdf)
 
 # Core library: config, sim, env, control, eval, report. No torch here (only rl/ may include it).
 file(GLOB AUVTRACK_CORE_SOURCES CONFIGURE_DEPENDS
@@ -57,7 +61,7 @@ add_library(auvtrack_core STATIC ${AUVTRACK_CORE_SOURCES})
 target_include_directories(auvtrack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(auvtrack_core PRIVATE ${AUVTRACK_WARNINGS})
 target_link_libraries(auvtrack_core PUBLIC tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
-  fmt::fmt Threads::Threads)
+  fmt::fmt Threads::Threads PkgConfig::NETCDF)
 set_target_properties(auvtrack_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 if(AUVTRACK_WITH_TORCH)

@@ -4,6 +4,7 @@
 // with their ranges (generated from the field lists of scenario_loader.cpp).
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -34,11 +35,47 @@ struct DragCouplingConfig {
   double gain_mps_per_n = 1.0;          // σ0 [(m/s)/N]
 };
 
+// The analytic flow beside the vortices (docs/currents.md).
+enum class CurrentModel {
+  kLambOseen,   // the vortices alone (the paper's)
+  kDoubleGyre,  // plus the double gyre of Shadden, Lekien & Marsden (2005), sim/double_gyre.h
+};
+
+// The double gyre stretched onto the arena (sim/double_gyre.h, docs/currents.md#double-gyre).
+struct DoubleGyreConfig {
+  double amplitude_mps = 0.05;            // A: peak speed of the steady gyres (ε = 0) [m/s]
+  double epsilon = 0.25;                  // ε: amplitude of the dividing line's oscillation [-]
+  double angular_frequency_radps = 0.01;  // ω [rad/s]
+};
+
+// Where a gridded current comes from.
+enum class CurrentSource {
+  kAnalytic,  // none: the analytic model alone (default)
+  kNetcdf,    // a NetCDF file, added to the analytic model (docs/currents.md)
+};
+
+class GriddedCurrent;  // sim/gridded_current.h
+
 struct CurrentConfig {
   CurrentCoupling coupling = CurrentCoupling::kAdvection;
   Vec2 background_mps{};  // uniform current added to the vortices [m/s]
   std::vector<Vortex> vortices;
   DragCouplingConfig drag;
+  CurrentModel model = CurrentModel::kLambOseen;
+  DoubleGyreConfig double_gyre;  // used when model = kDoubleGyre
+  CurrentSource source = CurrentSource::kAnalytic;
+  // source = kNetcdf (docs/currents.md): the file (made absolute by the loader, relative paths
+  // against the scenario file's folder), the velocity variables ("" = found by standard name or
+  // common name), the tangent-plane origin of lon/lat axes, the depth level and the file time of
+  // the episode's t = 0 ("" = the file's first time).
+  std::string file;
+  std::string u_variable;
+  std::string v_variable;
+  Vec2 origin_lon_lat_deg{};  // [deg]
+  int depth_index = 0;
+  std::string start_time;
+  // The grid read from `file` by the scenario loader (null for source = kAnalytic); immutable.
+  std::shared_ptr<const GriddedCurrent> grid;
 };
 
 enum class TargetMotion {

@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
 
 #include "config/field_list.h"
 #include "config/presets.h"
 #include "config/toml_reader.h"
+#include "sim/gridded_current.h"
 
 namespace auvtrack {
 
@@ -32,6 +34,14 @@ using config_detail::TableReader;
 constexpr std::array<EnumName<CurrentCoupling>, 2> kCouplings{{
     {"advection", CurrentCoupling::kAdvection},
     {"drag", CurrentCoupling::kDrag},
+}};
+constexpr std::array<EnumName<CurrentModel>, 2> kCurrentModels{{
+    {"lamb-oseen", CurrentModel::kLambOseen},
+    {"double-gyre", CurrentModel::kDoubleGyre},
+}};
+constexpr std::array<EnumName<CurrentSource>, 2> kCurrentSources{{
+    {"analytic", CurrentSource::kAnalytic},
+    {"netcdf", CurrentSource::kNetcdf},
 }};
 constexpr std::array<EnumName<TargetMotion>, 3> kTargetMotions{{
     {"straight", TargetMotion::kStraight},
@@ -186,9 +196,61 @@ const std::array kCurrentFields{
     Field<CurrentConfig>{"background_mps", &CurrentConfig::background_mps, "m/s",
                          closed(-kMaxSpeedMps, kMaxSpeedMps),
                          "uniform current added to the vortices"},
+    Field<CurrentConfig>{"model",
+                         enum_member<&CurrentConfig::model, kCurrentModels>(),
+                         "",
+                         {},
+                         "the vortices alone, or plus the double gyre of [current.double_gyre] "
+                         "(docs/currents.md)"},
+    Field<CurrentConfig>{"source",
+                         enum_member<&CurrentConfig::source, kCurrentSources>(),
+                         "",
+                         {},
+                         "netcdf: add the gridded current of `file` (docs/currents.md)"},
+    Field<CurrentConfig>{"file",
+                         &CurrentConfig::file,
+                         "",
+                         {},
+                         "the NetCDF file of source = \"netcdf\" (relative: to the scenario "
+                         "file's folder)"},
+    Field<CurrentConfig>{"u_variable",
+                         &CurrentConfig::u_variable,
+                         "",
+                         {},
+                         "eastward velocity variable; \"\" = standard_name "
+                         "eastward_sea_water_velocity, else u, uo or water_u"},
+    Field<CurrentConfig>{"v_variable",
+                         &CurrentConfig::v_variable,
+                         "",
+                         {},
+                         "northward velocity variable; \"\" = standard_name "
+                         "northward_sea_water_velocity, else v, vo or water_v"},
+    Field<CurrentConfig>{"origin_lon_lat_deg", &CurrentConfig::origin_lon_lat_deg, "deg",
+                         closed(-360, 360),
+                         "[lon, lat] at x = y = 0 of lon/lat grids (equirectangular, x east, y "
+                         "north); |lat| <= 89"},
+    Field<CurrentConfig>{"depth_index", &CurrentConfig::depth_index, "level", closed(0, 1e6),
+                         "level of the file's depth axis (0 without one)"},
+    Field<CurrentConfig>{"start_time",
+                         &CurrentConfig::start_time,
+                         "",
+                         {},
+                         "file time of t = 0, e.g. \"2024-01-01T06:00:00\" (UTC); \"\" = the "
+                         "file's first time"},
 };
+const std::array kDoubleGyreFields{
+    Field<DoubleGyreConfig>{"amplitude_mps", &DoubleGyreConfig::amplitude_mps, "m/s",
+                            closed(-kMaxSpeedMps, kMaxSpeedMps),
+                            "A: peak speed of the steady gyres (ε = 0)"},
+    Field<DoubleGyreConfig>{"epsilon", &DoubleGyreConfig::epsilon, "-", closed(0, 0.5),
+                            "ε: how far the dividing line swings"},
+    Field<DoubleGyreConfig>{"angular_frequency_radps", &DoubleGyreConfig::angular_frequency_radps,
+                            "rad/s", closed(-kMaxRateRadps, kMaxRateRadps), "ω of the oscillation"},
+};
+const Schema<DoubleGyreConfig> kDoubleGyreSchema{kDoubleGyreFields};
 const std::array kCurrentTables{
     config_detail::table_of<&CurrentConfig::drag, kDragSchema>("drag"),
+    config_detail::table_of<&CurrentConfig::double_gyre, kDoubleGyreSchema>("double_gyre"),
     config_detail::array_of<&CurrentConfig::vortices, kVortexSchema>("vortex"),
 };
 const Schema<CurrentConfig> kCurrentSchema{kCurrentFields, kCurrentTables};
@@ -366,6 +428,10 @@ void check_scenario(const Scenario& s, const Checker& check) {
                               s.success.band_inner_m, s.success.band_outer_m));
   }
   const TargetConfig& target = s.target;
+  if (std::abs(s.current.origin_lon_lat_deg.y) > 89.0) {
+    check.fail("current.origin_lon_lat_deg", fmt::format("latitude must be in [-89, 89] (got {})",
+                                                         s.current.origin_lon_lat_deg.y));
+  }
 
   // Geometry of the start, now that every number is known to be sane.
   const double half_width = s.arena_half_width_m;
@@ -395,24 +461,118 @@ void check_scenario(const Scenario& s, const Checker& check) {
 
 }  // namespace config_detail
 
+namespace {
+
+double episode_duration_s(const Scenario& s) {
+  return s.decision_dt_s() * static_cast<double>(s.time.max_decisions);
+}
+
+// source = "netcdf": reads current.file (made absolute: a relative path is taken from
+// `base_directory`, the scenario file's folder, or else the working directory).
+void load_current_grid(Scenario& s, const std::filesystem::path& base_directory,
+                       const Checker& check) {
+  CurrentConfig& c = s.current;
+  c.grid.reset();
+  if (c.source != CurrentSource::kNetcdf) {
+    if (!c.file.empty()) {
+      check.fail("current.file",
+                 "is set but current.source is \"analytic\" (set source = "
+                 "\"netcdf\" to read it)");
+    }
+    return;
+  }
+  if (c.file.empty()) {
+    check.fail_at({"current.source"}, "current.file",
+                  "must name a NetCDF file when current.source = \"netcdf\"");
+  }
+  std::filesystem::path path(c.file);
+  if (path.is_relative()) {
+    path = base_directory.empty() ? std::filesystem::absolute(path) : base_directory / path;
+  }
+  c.file = path.lexically_normal().string();
+  GriddedCurrentRequest request;
+  request.path = c.file;
+  request.u_variable = c.u_variable;
+  request.v_variable = c.v_variable;
+  request.origin_lon_lat_deg = c.origin_lon_lat_deg;
+  request.depth_index = c.depth_index;
+  request.start_time = c.start_time;
+  request.duration_s = episode_duration_s(s);
+  request.arena_half_width_m = s.arena_half_width_m;
+  request.land_margin_m = std::max(s.auv.safety_radius_m, s.target.safety_radius_m);
+  try {
+    c.grid = GriddedCurrent::load(request);
+  } catch (const GriddedCurrentError& e) {
+    check.fail("current.file", e.what());
+  }
+}
+
+// The loaded grid against the rest of the scenario (also for scenarios built in code).
+void check_current_grid(const Scenario& s, const Checker& check) {
+  const CurrentConfig& c = s.current;
+  if (c.source == CurrentSource::kNetcdf && !c.grid) {
+    check.fail("current.file", "the grid is not loaded (the scenario loader reads it)");
+  }
+  if (c.source != CurrentSource::kNetcdf && c.grid) {
+    check.fail("current.source", "is \"analytic\" but a grid is loaded");
+  }
+  if (!c.grid) return;
+  const GriddedCurrent& grid = *c.grid;
+  const double h = s.arena_half_width_m;
+  const double slack = 1e-9 * std::max(1.0, h);
+  if (grid.x_m().front() > -h + slack || grid.x_m().back() < h - slack ||
+      grid.y_m().front() > -h + slack || grid.y_m().back() < h - slack) {
+    check.fail("current.file", fmt::format("{}: the grid does not cover the arena |x|, |y| <= {} m",
+                                           grid.description(), h));
+  }
+  if (!grid.is_steady() &&
+      (grid.times_s().front() > 0.0 || grid.times_s().back() < episode_duration_s(s))) {
+    check.fail("current.file", fmt::format("{}: its times do not cover the episode [0, {}] s",
+                                           grid.description(), episode_duration_s(s)));
+  }
+  auto off_land = [&](std::string_view key, Vec2 p, double safety_radius) {
+    for (const Vec2 node : grid.land_nodes()) {
+      const double distance = norm(p - node);
+      if (distance < grid.land_radius_m() + safety_radius) {
+        check.fail(key, fmt::format("[{}, {}] is on land: {:.4g} m from the land node [{:.6g}, "
+                                    "{:.6g}] of current.file, less than its radius {:.4g} m plus "
+                                    "the safety radius",
+                                    p.x, p.y, distance, node.x, node.y, grid.land_radius_m()));
+      }
+    }
+  };
+  off_land("target.start_m", s.target.start_m, s.target.safety_radius_m);
+  for (std::size_t i = 0; i < s.auv.starts_m.size(); ++i) {
+    off_land(fmt::format("auv.starts_m[{}]", i), s.auv.starts_m[i], s.auv.safety_radius_m);
+  }
+}
+
+}  // namespace
+
 // ---------------------------------------------------------------------------------------------
 // Public API
 
-Scenario parse_scenario(std::string_view toml_text, std::string_view source_name) {
-  return scenario_from_table(parse_toml(toml_text, source_name), source_name);
+Scenario parse_scenario(std::string_view toml_text, std::string_view source_name,
+                        const std::filesystem::path& base_directory) {
+  return scenario_from_table(parse_toml(toml_text, source_name), source_name, base_directory);
 }
 
-Scenario scenario_from_table(const toml::table& table, std::string_view source_name) {
+Scenario scenario_from_table(const toml::table& table, std::string_view source_name,
+                             const std::filesystem::path& base_directory) {
   SourceMap sources(source_name);
   TableReader root(table, "", table.source().begin, sources);
   Scenario scenario = config_detail::read_scenario_table(root);
   root.reject_unknown_keys();
-  config_detail::check_scenario(scenario, Checker(&sources));
+  const Checker check(&sources);
+  config_detail::check_scenario(scenario, check);
+  load_current_grid(scenario, base_directory, check);
+  check_current_grid(scenario, check);
   return scenario;
 }
 
 void validate_scenario(const Scenario& scenario) {
   config_detail::check_scenario(scenario, Checker(nullptr));
+  check_current_grid(scenario, Checker(nullptr));
 }
 
 Scenario load_scenario(const std::string& preset_name_or_path) {
@@ -425,7 +585,8 @@ Scenario load_scenario(const std::string& preset_name_or_path) {
     throw config_detail::unknown_preset_error("scenario", preset_name_or_path, names);
   }
   return parse_scenario(config_detail::read_text_file(preset_name_or_path, "scenario"),
-                        preset_name_or_path);
+                        preset_name_or_path,
+                        std::filesystem::absolute(preset_name_or_path).parent_path());
 }
 
 const std::vector<PresetInfo>& scenario_presets() {

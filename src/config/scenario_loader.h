@@ -10,6 +10,7 @@
 
 #include <toml++/toml.h>
 
+#include <filesystem>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -26,13 +27,19 @@ class ConfigError : public std::runtime_error {
 };
 
 // Parses TOML text; `source_name` (a path, or e.g. "preset 'paper'") prefixes error messages.
-Scenario parse_scenario(std::string_view toml_text, std::string_view source_name);
+// A relative current.file is taken from `base_directory` (empty: the working directory) and
+// stored absolute; with current.source = "netcdf" the file is read here, once
+// (docs/currents.md), and its errors are ConfigErrors at current.file.
+Scenario parse_scenario(std::string_view toml_text, std::string_view source_name,
+                        const std::filesystem::path& base_directory = {});
 
 // Reads a scenario from a table already parsed by toml++ (e.g. the [scenario] table of a larger
 // file) and validates it; positions in errors come from the table's nodes.
-Scenario scenario_from_table(const toml::table& table, std::string_view source_name);
+Scenario scenario_from_table(const toml::table& table, std::string_view source_name,
+                             const std::filesystem::path& base_directory = {});
 
-// A preset name (see scenario_presets()) gives that preset; anything else is read as a file path.
+// A preset name (see scenario_presets()) gives that preset; anything else is read as a file path
+// (a relative current.file is then taken from the file's folder).
 // A preset name wins over a file of the same name (write "./paper" for the file).
 // Only a regular file of at most 16 MiB is read (config_detail::kMaxConfigFileBytes): a FIFO, a
 // device, a directory or a larger file is a ConfigError naming the path and the reason.

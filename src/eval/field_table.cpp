@@ -20,7 +20,7 @@ void write_field_csv(std::ostream& out, const Scenario& scenario, double time_s,
     throw std::invalid_argument(
         fmt::format("field time: must be finite and >= 0 s (got {})", time_s));
   }
-  const CurrentField field(scenario.current);
+  const CurrentField field(scenario);
   const CurrentField::Snapshot snapshot = field.at(time_s);
   const double h = scenario.arena_half_width_m;
   out << "x,y,u,v,speed,vorticity\n";

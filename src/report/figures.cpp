@@ -309,7 +309,7 @@ void draw_field_figure(const Scenario& scenario, double time_s, int grid, const 
     throw std::invalid_argument(fmt::format("time must be finite and >= 0 (got {})", time_s));
   }
   FigureFiles files(out_png, ".png");
-  const CurrentField field(scenario.current);
+  const CurrentField field(scenario);
   const CurrentField::Snapshot snapshot = field.at(time_s);
   const double h = scenario.arena_half_width_m;
 
@@ -353,7 +353,7 @@ void draw_trajectory_figure(const Scenario& scenario, const Trajectory& trajecto
   check_matches(scenario, trajectory);
   FigureFiles files(out_png, ".png");
   const double end_time = trajectory.target.back().time_s;
-  const CurrentField::Snapshot snapshot = CurrentField(scenario.current).at(end_time);
+  const CurrentField::Snapshot snapshot = CurrentField(scenario).at(end_time);
   double max_speed = 0.0;
   std::vector<std::string> clauses = {
       gnuplot_quote(files.add_data(
@@ -436,7 +436,7 @@ void render_episode_gif(const Scenario& scenario, const Trajectory& trajectory,
 
   // The field as light direction arrows (a heatmap makes every frame several times larger):
   // drawn once for a steady field, per frame for drifting or diffusing vortices.
-  const CurrentField field(scenario.current);
+  const CurrentField field(scenario);
   const bool steady = field.is_steady();
   std::string arrow_blocks = std::string(kArrowsHeader);
   std::string vortex_blocks;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 
 namespace auvtrack {
@@ -10,7 +11,27 @@ namespace {
 constexpr double kTwoPi = 2.0 * kPi;
 }  // namespace
 
-CurrentField::CurrentField(const CurrentConfig& config) : config_(config) {
+CurrentField::CurrentField(const Scenario& scenario)
+    : CurrentField(scenario.current,
+                   scenario.current.model == CurrentModel::kDoubleGyre
+                       ? std::optional<DoubleGyre>(
+                             DoubleGyre(scenario.current.double_gyre, scenario.arena_half_width_m))
+                       : std::nullopt) {}
+
+CurrentField::CurrentField(const CurrentConfig& config) : CurrentField(config, std::nullopt) {
+  if (config.model == CurrentModel::kDoubleGyre) {
+    throw std::invalid_argument(
+        "CurrentField: the double gyre needs the arena: construct from the Scenario");
+  }
+}
+
+CurrentField::CurrentField(const CurrentConfig& config, std::optional<DoubleGyre> gyre)
+    : config_(config) {
+  if (config.source == CurrentSource::kNetcdf && !config.grid) {
+    throw std::invalid_argument(
+        "CurrentField: current.source = \"netcdf\" without a loaded grid (scenarios from the "
+        "loader have it)");
+  }
   const DragCouplingConfig& d = config.drag;
   const double area_m2 = kPi * d.reference_radius_m * d.reference_radius_m;
   drag_gain_ = d.gain_mps_per_n * 0.5 * d.water_density_kgpm3 * area_m2 * d.drag_coefficient;
@@ -20,6 +41,17 @@ CurrentField::CurrentField(const CurrentConfig& config) : config_(config) {
     max_speed_mps += std::abs(v.strength_m2ps) / (kTwoPi * v.core_radius_m);
     // A shrinking core (ν < 0, rejected by the loader) has no bound.
     if (v.viscosity_m2ps < 0.0) max_speed_mps = std::numeric_limits<double>::infinity();
+  }
+  if (gyre) {
+    double_gyre_ = true;
+    gyre_ = *gyre;
+    max_speed_mps += gyre_.max_speed_mps();
+    const DoubleGyreConfig& g = config.double_gyre;
+    if (g.epsilon != 0.0 && g.angular_frequency_radps != 0.0) steady_ = false;
+  }
+  if (config.grid) {
+    max_speed_mps += config.grid->max_speed_mps();
+    if (!config.grid->is_steady()) steady_ = false;
   }
   max_drift_mps_ = config.coupling == CurrentCoupling::kAdvection
                        ? max_speed_mps
@@ -48,6 +80,19 @@ void CurrentField::update(Snapshot& snapshot, double time_s) const {
     snapshot.vortices_[k] = {v.centre_m + time_s * v.drift_mps, rv2, 1.0 / rv2, v.strength_m2ps,
                              v.strength_m2ps / kTwoPi};
   }
+  snapshot.double_gyre_ = double_gyre_;
+  if (double_gyre_) {
+    snapshot.gyre_ = gyre_;
+    snapshot.gyre_at_ = gyre_.at(time_s);
+  }
+  snapshot.grid_ = config_.grid.get();
+  if (snapshot.grid_ != nullptr) snapshot.grid_time_ = snapshot.grid_->at_time(time_s);
+  snapshot.extras_ = double_gyre_ || snapshot.grid_ != nullptr;
+}
+
+void CurrentField::Snapshot::add_extras(Vec2 p, Vec2& velocity) const {
+  if (double_gyre_) velocity += gyre_.velocity(p, gyre_at_);
+  if (grid_ != nullptr) velocity += grid_->velocity(p, grid_time_);
 }
 
 double CurrentField::Snapshot::vorticity(Vec2 p) const {
@@ -57,6 +102,8 @@ double CurrentField::Snapshot::vorticity(Vec2 p) const {
     w += v.strength_m2ps / (kPi * v.core_radius_squared_m2) *
          std::exp(-r2 / v.core_radius_squared_m2);  // Eq. 5
   }
+  if (double_gyre_) w += gyre_.vorticity(p, gyre_at_);
+  if (grid_ != nullptr) w += grid_->vorticity(p, grid_time_);
   return w;
 }
 

@@ -1,16 +1,25 @@
 // Ocean current: superposed Lamb–Oseen vortices (Eq. 3–5) plus a uniform background,
-// with the vortex extensions of docs/model.md (centre drift, viscous core growth).
+// with the vortex extensions of docs/model.md (centre drift, viscous core growth), plus the
+// double gyre and a gridded current read from NetCDF where the scenario asks for them
+// (docs/currents.md).
 #pragma once
 
+#include <optional>
 #include <span>
 #include <vector>
 
 #include "config/scenario.h"
+#include "sim/double_gyre.h"
+#include "sim/gridded_current.h"
 
 namespace auvtrack {
 
 class CurrentField {
  public:
+  // The scenario's current (the double gyre is stretched onto its arena).
+  explicit CurrentField(const Scenario& scenario);
+  // A current without the double gyre (which needs the arena): throws std::invalid_argument
+  // for model = kDoubleGyre.
   explicit CurrentField(const CurrentConfig& config);
 
   // One vortex frozen at a time t: where its centre is and how wide its core is.
@@ -33,8 +42,16 @@ class CurrentField {
 
    private:
     friend class CurrentField;
+    // The double gyre and the grid, added after the vortices (docs/currents.md).
+    void add_extras(Vec2 p, Vec2& velocity) const;
     Vec2 background_mps_{};
     std::vector<VortexAt> vortices_;
+    bool extras_ = false;  // a double gyre or a grid
+    bool double_gyre_ = false;
+    DoubleGyre gyre_{DoubleGyreConfig{}, 1.0};
+    DoubleGyre::At gyre_at_{};
+    const GriddedCurrent* grid_ = nullptr;  // owned by the field's config
+    GriddedCurrent::TimeWeights grid_time_{};
   };
 
   Snapshot at(double time_s) const;
@@ -57,13 +74,15 @@ class CurrentField {
     return (drag_gain_ * norm(current_mps)) * current_mps;  // Eq. 6–7
   }
 
-  // True when no vortex drifts or diffuses: one snapshot serves every time.
+  // True when no vortex drifts or diffuses, the double gyre (if any) does not oscillate and the
+  // grid (if any) has no time axis: one snapshot serves every time.
   bool is_steady() const { return steady_; }
 
   // An upper bound on ‖drift(u(q, t))‖ over every point q and time t ≥ 0 [m/s] (+inf when
   // none is known), for the contact broad phase of step_world(). Per vortex
   // ‖u‖ = |Ω|/(2π r_v) · (1 − e^{−x²})/x with x = ρ/r_v, and (1 − e^{−x²})/x ≤ min(x, 1/x) ≤ 1;
-  // r_v(t) ≥ r_v(0) since ν ≥ 0.
+  // r_v(t) ≥ r_v(0) since ν ≥ 0. The double gyre and the grid add their own bounds
+  // (DoubleGyre::max_speed_mps, GriddedCurrent::max_speed_mps).
   double max_drift_mps() const { return max_drift_mps_; }
 
   // The Eq. 3–4 core factor (1 − e^{−ρ²/r_v²})/ρ² at ρ² = r2, ratio = ρ²/r_v².
@@ -84,7 +103,11 @@ class CurrentField {
   // core_factor() inside 40 core radii squared, where the exponential matters.
   static double near_core_factor(double r2, double ratio, double inverse_core_radius_squared);
 
+  CurrentField(const CurrentConfig& config, std::optional<DoubleGyre> gyre);
+
   CurrentConfig config_;
+  bool double_gyre_ = false;
+  DoubleGyre gyre_{DoubleGyreConfig{}, 1.0};
   double drag_gain_ = 0.0;  // σ0·½ρAC_d [s/m]: drift = gain·‖u‖·u
   bool steady_ = true;
   double max_drift_mps_ = 0.0;
@@ -117,6 +140,10 @@ inline void CurrentField::Snapshot::velocity_pair(Vec2 a, Vec2 b, Vec2& velocity
   }
   velocity_a = {u[0], v[0]};
   velocity_b = {u[1], v[1]};
+  if (extras_) [[unlikely]] {
+    add_extras(a, velocity_a);
+    add_extras(b, velocity_b);
+  }
 }
 
 inline Vec2 CurrentField::Snapshot::velocity(Vec2 p) const {

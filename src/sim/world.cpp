@@ -7,7 +7,7 @@
 
 namespace auvtrack {
 
-WorldModel::WorldModel(Scenario s) : scenario(std::move(s)), current(scenario.current) {}
+WorldModel::WorldModel(Scenario s) : scenario(std::move(s)), current(scenario) {}
 
 void reset_world(const WorldModel& model, std::uint64_t seed, WorldState& state) {
   const Scenario& s = model.scenario;
@@ -184,6 +184,16 @@ void plan_contact_checks(const WorldModel& model, WorldState& state) {
         state.contact_checks.push_back({ContactCheck::Kind::kObstacle, i, b, reach * reach});
       }
     }
+    if (s.current.grid) {
+      const std::vector<Vec2>& land = s.current.grid->land_nodes();
+      const double land_reach = s.current.grid->land_radius_m() + r;
+      for (int b = 0; b < static_cast<int>(land.size()); ++b) {
+        if (possible(norm_squared(p - land[b]), land_reach, auv_reach)) {
+          state.contact_checks.push_back(
+              {ContactCheck::Kind::kLand, i, b, land_reach * land_reach});
+        }
+      }
+    }
     const double reach = r + s.target.safety_radius_m;
     if (possible(norm_squared(p - state.target.position_m), reach, auv_reach + target_reach)) {
       state.contact_checks.push_back({ContactCheck::Kind::kTarget, i, 0, reach * reach});
@@ -213,6 +223,11 @@ void record_contacts(const Scenario& s, WorldState& state) {
         break;
       case ContactCheck::Kind::kObstacle:
         if (norm_squared(p - s.obstacles[c.other].centre_m) < c.reach_squared_m2) {
+          state.contacts[c.auv].with_obstacle = true;
+        }
+        break;
+      case ContactCheck::Kind::kLand:
+        if (norm_squared(p - s.current.grid->land_nodes()[c.other]) < c.reach_squared_m2) {
           state.contacts[c.auv].with_obstacle = true;
         }
         break;

@@ -56,10 +56,11 @@ struct AuvContacts {
 
 // One contact test that the broad phase of a decision could not rule out (world.cpp).
 struct ContactCheck {
-  enum class Kind : unsigned char { kAuv, kObstacle, kTarget };
+  // kLand: a land node of the gridded current (GriddedCurrent::land_nodes), an obstacle.
+  enum class Kind : unsigned char { kAuv, kObstacle, kTarget, kLand };
   Kind kind = Kind::kAuv;
   int auv = 0;                  // AUV index
-  int other = 0;                // the other AUV (kAuv) or the obstacle (kObstacle)
+  int other = 0;                // the other AUV (kAuv), the obstacle (kObstacle), the node (kLand)
   double reach_squared_m2 = 0;  // contact when the squared distance is below this
 };
 

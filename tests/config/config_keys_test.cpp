@@ -346,6 +346,19 @@ yaw_rate_min_radps = -1.0471975511965976
 [current]
 background_mps = [0.0, 0.0]
 coupling = "advection"
+depth_index = 0
+file = ""
+model = "lamb-oseen"
+origin_lon_lat_deg = [0.0, 0.0]
+source = "analytic"
+start_time = ""
+u_variable = ""
+v_variable = ""
+
+[current.double_gyre]
+amplitude_mps = 0.05
+angular_frequency_radps = 0.01
+epsilon = 0.25
 
 [current.drag]
 drag_coefficient = 1.0
@@ -438,6 +451,19 @@ yaw_rate_min_radps = -1.0471975511965976
 [current]
 background_mps = [0.0, 0.0]
 coupling = "advection"
+depth_index = 0
+file = ""
+model = "lamb-oseen"
+origin_lon_lat_deg = [0.0, 0.0]
+source = "analytic"
+start_time = ""
+u_variable = ""
+v_variable = ""
+
+[current.double_gyre]
+amplitude_mps = 0.05
+angular_frequency_radps = 0.01
+epsilon = 0.25
 
 [current.drag]
 drag_coefficient = 1.0
@@ -530,6 +556,19 @@ yaw_rate_min_radps = -1.0471975511965976
 [current]
 background_mps = [0.0, 0.0]
 coupling = "advection"
+depth_index = 0
+file = ""
+model = "lamb-oseen"
+origin_lon_lat_deg = [0.0, 0.0]
+source = "analytic"
+start_time = ""
+u_variable = ""
+v_variable = ""
+
+[current.double_gyre]
+amplitude_mps = 0.05
+angular_frequency_radps = 0.01
+epsilon = 0.25
 
 [current.drag]
 drag_coefficient = 1.0
