@@ -12,6 +12,7 @@
 #include "control/policy.h"
 #include "core/atomic_file.h"
 #include "eval/evaluate.h"
+#include "eval/field_netcdf.h"
 #include "eval/field_table.h"
 
 namespace auvtrack::cli {
@@ -30,21 +31,47 @@ void register_field(CLI::App& app) {
     std::string scenario = "paper";
     int grid = 0;
     double time_s = 0.0;
+    std::string format = "csv";
+    int time_steps = 1;
+    double time_step_s = 1.0;
     std::string out;
     bool force = false;
   };
   auto opt = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand("field", "Write the ocean current on an N×N grid as CSV");
+  CLI::App* cmd = app.add_subcommand(
+      "field", "Write the ocean current on an N×N grid as CSV, or over time as CF NetCDF");
   cmd->add_option("--scenario", opt->scenario, "Preset name or TOML file")->capture_default_str();
   add_integer_option(cmd, "--grid", opt->grid, "Grid points per side (edges included)",
                      kMinFieldGrid, kMaxFieldGrid)
       ->required();
-  add_time_option(cmd, opt->time_s, "Time [s] at which to sample the field, >= 0");
-  cmd->add_option("--out", opt->out, "Output CSV file")->required();
+  add_time_option(cmd, opt->time_s,
+                  "Time [s] at which to sample the field (netcdf: the first), >= 0");
+  cmd->add_option("--format", opt->format, "csv (one time) or netcdf (CF-1.8, docs/currents.md)")
+      ->check(CLI::IsMember({"csv", "netcdf"}))
+      ->capture_default_str();
+  add_integer_option(cmd, "--time-steps", opt->time_steps,
+                     "netcdf: samples in time, --time-step-s apart", 1, kMaxFieldTimeSteps)
+      ->capture_default_str();
+  cmd->add_option("--time-step-s", opt->time_step_s, "netcdf: seconds between time samples, > 0")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  cmd->add_option("--out", opt->out, "Output file")->required();
   add_force_flag(cmd, opt->force);
-  cmd->callback([opt] {
+  cmd->callback([opt, cmd] {
+    if (opt->format == "csv" &&
+        (cmd->count("--time-steps") > 0 || cmd->count("--time-step-s") > 0)) {
+      throw std::invalid_argument("--time-steps and --time-step-s need --format netcdf");
+    }
     check_output_path("--out", opt->out, opt->force);
     const Scenario scenario = load_scenario(opt->scenario);
+    if (opt->format == "netcdf") {
+      write_field_netcdf(opt->out, scenario,
+                         {.grid = opt->grid,
+                          .start_time_s = opt->time_s,
+                          .time_steps = opt->time_steps,
+                          .time_step_s = opt->time_step_s});
+      return;
+    }
     AtomicOutputFile file(opt->out);
     write_field_csv(file.stream(), scenario, opt->time_s, opt->grid);
     file.commit();
