@@ -522,6 +522,12 @@ std::shared_ptr<const GriddedCurrent> GriddedCurrent::load(const GriddedCurrentR
     const std::string dim_name = nc.dimension_name(dims[k]);
     const std::size_t length = nc.dimension_length(dims[k]);
     const std::optional<int> coord = nc.variable(dim_name);
+    if (coord && nc.dimensions(*coord) != std::vector<int>{dims[k]}) {
+      nc.fail(
+          fmt::format("coordinate variable '{}' must be 1-D along its dimension (2-D "
+                      "longitudes/latitudes are not supported)",
+                      dim_name));
+    }
     const Axis axis = coord ? axis_of(nc, *coord, dim_name) : Axis::kNone;
     if (axis == Axis::kNone) {
       if (length == 1) continue;  // a singleton dimension selects itself

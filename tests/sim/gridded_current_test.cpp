@@ -460,6 +460,12 @@ INSTANTIATE_TEST_SUITE_P(
                               {"-0.005, 0.01, 0.025 ;", "0.01 ;"}}),
             "",
             {"axis 'x' has 1 point(s)"}},
+        FileErrorCase{
+            "TwoDimensionalCoordinate",
+            edit(kMetreGrid, {{"double x(x) ;", "double x(y, x) ;"},
+                              {"x = -30, 0, 30 ;", "x = -30, 0, 30, -30, 0, 30, -30, 0, 30 ;"}}),
+            "",
+            {"coordinate variable 'x' must be 1-D"}},
         FileErrorCase{"DepthIndexWithoutDepth",
                       std::string(kMetreGrid),
                       "depth_index = 2\n",
