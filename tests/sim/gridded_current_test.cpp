@@ -500,6 +500,21 @@ TEST_F(GriddedCurrentFileTest, TheKeysMustAgreeWithTheSource) {
   EXPECT_THROW(CurrentField{s}, std::invalid_argument);
 }
 
+TEST_F(GriddedCurrentFileTest, ValidationChecksTheGridAgainstAScenarioChangedInCode) {
+  ncgen("grid", kMetreGrid);
+  Scenario s = load(std::string(kScenarioHead) + "file = \"grid.nc\"\n");
+  validate_scenario(s);
+  Scenario wider = s;
+  wider.arena_half_width_m = 31.0;
+  EXPECT_THAT(test::config_error_message([&] { validate_scenario(wider); }),
+              HasSubstr("current.file: " + s.current.file +
+                        " (u, v): the grid does not cover the arena |x|, |y| <= 31 m"));
+  Scenario analytic = s;
+  analytic.current.source = CurrentSource::kAnalytic;
+  EXPECT_THAT(test::config_error_message([&] { validate_scenario(analytic); }),
+              HasSubstr("current.source: is \"analytic\" but a grid is loaded"));
+}
+
 // A time axis (hours since a date) with packed shorts and fill values, in metres.
 constexpr std::string_view kTimeGrid = R"(netcdf timed {
 dimensions:

@@ -33,6 +33,17 @@ inline std::string read_text(const std::filesystem::path& path) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+// The ConfigError message of `action()`, or "" when it throws none.
+template <class Action>
+std::string config_error_message(Action&& action) {
+  try {
+    action();
+  } catch (const ConfigError& error) {
+    return error.what();
+  }
+  return "";
+}
+
 // A fresh folder per test, removed afterwards.
 class NetcdfFiles : public testing::Test {
  protected:
