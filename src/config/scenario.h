@@ -141,6 +141,39 @@ struct ObservationConfig {
   bool arena_edge = false;
 };
 
+// ---------------------------------------------------------------------------------------------
+// Sensing (docs/model.md#sensing): how the AUVs know where the target is.
+
+enum class SensingMode {
+  kPerfect,       // every AUV observes the target's exact state (the paper's)
+  kRangeBearing,  // sonar range and bearing, noisy, shared by the team, fused by an estimator
+  kRangeOnly,     // sonar range only (an acoustic ranging modem)
+};
+
+enum class TargetEstimatorKind {
+  kEkf,       // constant-velocity (iterated) extended Kalman filter
+  kParticle,  // regularised particle filter with systematic resampling
+};
+
+// Each AUV measures the target every measurement period; the team shares the measurements, which
+// reach the estimator sharing_delay_s later. The estimator's constant-velocity model has white
+// acceleration noise of spectral density q per axis. Nothing here is used in kPerfect mode.
+struct SensingConfig {
+  SensingMode mode = SensingMode::kPerfect;
+  double range_sigma_m = 0.1;          // σ_r, range noise standard deviation [m]
+  double bearing_sigma_rad = 0.02;     // σ_b, bearing noise standard deviation [rad]
+  double max_range_m = 15.0;           // no detection beyond this range [m]
+  double detection_probability = 1.0;  // P_D of each measurement within range [-]
+  double measurement_period_s = 1.0;   // a multiple of the decision interval [s]
+  double sharing_delay_s = 0.0;        // a multiple of the decision interval [s]
+  TargetEstimatorKind estimator = TargetEstimatorKind::kEkf;
+  double process_noise_m2ps3 = 1e-6;       // q [m²/s³]
+  int particles = 2000;                    // particle filter size [-]
+  Vec2 prior_mean_m{};                     // mean of the Gaussian prior of the position [m]
+  double prior_position_sigma_m = 10.0;    // its standard deviation per axis [m]
+  double prior_velocity_sigma_mps = 0.05;  // prior of the velocity: N(0, σ²) per axis [m/s]
+};
+
 struct Scenario {
   std::string name = "custom";
   std::string description;
@@ -154,6 +187,7 @@ struct Scenario {
   SuccessConfig success;
   bool terminate_on_collision = false;  // collisions are penalised, not terminal (docs/model.md)
   ObservationConfig observation;
+  SensingConfig sensing;
 
   int num_auvs() const { return static_cast<int>(auv.starts_m.size()); }
   double decision_dt_s() const { return time.physics_dt_s * time.substeps_per_decision; }

@@ -54,6 +54,16 @@ constexpr std::array<EnumName<GuidanceObservation>, 5> kGuidanceObservations{{
     {"reversing-avoiding", GuidanceObservation::kReversingAvoiding},
 }};
 
+constexpr std::array<EnumName<SensingMode>, 3> kSensingModes{{
+    {"perfect", SensingMode::kPerfect},
+    {"range-bearing", SensingMode::kRangeBearing},
+    {"range-only", SensingMode::kRangeOnly},
+}};
+constexpr std::array<EnumName<TargetEstimatorKind>, 2> kTargetEstimators{{
+    {"ekf", TargetEstimatorKind::kEkf},
+    {"particle", TargetEstimatorKind::kParticle},
+}};
+
 // A vehicle must start inside the arena and clear of every obstacle (the contact rule of
 // docs/model.md, vehicles).
 void check_start(const Scenario& s, const Checker& check, std::string_view key, Vec2 position,
@@ -307,6 +317,50 @@ const std::array kObservationFields{
 };
 const Schema<ObservationConfig> kObservationSchema{kObservationFields};
 
+const std::array kSensingFields{
+    Field<SensingConfig>{"mode",
+                         enum_member<&SensingConfig::mode, kSensingModes>(),
+                         "",
+                         {},
+                         "exact target state (perfect), or noisy sonar range and bearing, or "
+                         "range only, fused by the estimator"},
+    Field<SensingConfig>{"range_sigma_m", &SensingConfig::range_sigma_m, "m", closed(0, 1e3),
+                         "σ_r, standard deviation of the range noise"},
+    Field<SensingConfig>{"bearing_sigma_rad", &SensingConfig::bearing_sigma_rad, "rad",
+                         closed(0, kPi), "σ_b, standard deviation of the bearing noise"},
+    Field<SensingConfig>{"max_range_m", &SensingConfig::max_range_m, "m", kLength,
+                         "no detection beyond this range"},
+    Field<SensingConfig>{"detection_probability", &SensingConfig::detection_probability, "-",
+                         closed(0, 1), "probability that a measurement within range is made"},
+    Field<SensingConfig>{"measurement_period_s", &SensingConfig::measurement_period_s, "s",
+                         above_up_to(0, 1e6),
+                         "each AUV measures every period, from t = 0; a multiple of the decision "
+                         "interval"},
+    Field<SensingConfig>{"sharing_delay_s", &SensingConfig::sharing_delay_s, "s", closed(0, 1e6),
+                         "measurements reach the team's estimator this much later; a multiple of "
+                         "the decision interval"},
+    Field<SensingConfig>{"estimator",
+                         enum_member<&SensingConfig::estimator, kTargetEstimators>(),
+                         "",
+                         {},
+                         "constant-velocity EKF, or particle filter"},
+    Field<SensingConfig>{"process_noise_m2ps3", &SensingConfig::process_noise_m2ps3, "m²/s³",
+                         closed(0, 1e3),
+                         "q, spectral density of the white acceleration of the constant-velocity "
+                         "target model"},
+    Field<SensingConfig>{"particles", &SensingConfig::particles, "particles", closed(10, 1e6),
+                         "size of the particle filter"},
+    Field<SensingConfig>{"prior_mean_m", &SensingConfig::prior_mean_m, "m", kPosition,
+                         "mean of the Gaussian prior of the target position at t = 0"},
+    Field<SensingConfig>{"prior_position_sigma_m", &SensingConfig::prior_position_sigma_m, "m",
+                         kLength, "standard deviation of that prior, per axis"},
+    Field<SensingConfig>{"prior_velocity_sigma_mps", &SensingConfig::prior_velocity_sigma_mps,
+                         "m/s", above_up_to(0, kMaxSpeedMps),
+                         "standard deviation of the zero-mean prior of the target velocity, per "
+                         "axis"},
+};
+const Schema<SensingConfig> kSensingSchema{kSensingFields};
+
 const std::array kScenarioFields{
     Field<Scenario>{"name", &Scenario::name, "", {}, "the scenario's name"},
     Field<Scenario>{"description", &Scenario::description, "", {}, "one line about it"},
@@ -326,6 +380,7 @@ const std::array kScenarioTables{
     config_detail::table_of<&Scenario::reward, kRewardSchema>("reward"),
     config_detail::table_of<&Scenario::success, kSuccessSchema>("success"),
     config_detail::table_of<&Scenario::observation, kObservationSchema>("observation"),
+    config_detail::table_of<&Scenario::sensing, kSensingSchema>("sensing"),
 };
 const Schema<Scenario> kScenarioSchema{kScenarioFields, kScenarioTables};
 
@@ -343,6 +398,37 @@ Scenario read_scenario_table(TableReader& root) {
   Scenario s;
   read_schema(root, kScenarioSchema, s);
   return s;
+}
+
+// The relations of the [sensing] keys; only a sensing scenario (mode != "perfect") is held to
+// them, so that the perfect default never depends on the time keys.
+void check_sensing(const Scenario& s, const Checker& check) {
+  const SensingConfig& sensing = s.sensing;
+  if (sensing.mode == SensingMode::kPerfect) return;
+  const double decision = s.decision_dt_s();
+  const auto check_multiple = [&](std::string_view key, double value, bool zero_allowed) {
+    const double ratio = value / decision;
+    const double whole = std::round(ratio);
+    if ((whole < 1.0 && !(zero_allowed && value == 0.0)) ||
+        std::abs(ratio - whole) > 1e-9 * std::max(1.0, ratio)) {
+      check.fail_at({key, "time.physics_dt_s", "time.substeps_per_decision"}, key,
+                    fmt::format("must be a{} multiple of the decision interval "
+                                "time.physics_dt_s * time.substeps_per_decision = {} s (got {})",
+                                zero_allowed ? " whole" : " positive whole", decision, value));
+    }
+  };
+  check_multiple("sensing.measurement_period_s", sensing.measurement_period_s, false);
+  check_multiple("sensing.sharing_delay_s", sensing.sharing_delay_s, true);
+  if (sensing.estimator == TargetEstimatorKind::kParticle) {
+    if (!(sensing.range_sigma_m > 0.0)) {
+      check.fail_at({"sensing.range_sigma_m", "sensing.estimator"}, "sensing.range_sigma_m",
+                    "must be > 0 with the particle estimator (its likelihood needs noise)");
+    }
+    if (sensing.mode == SensingMode::kRangeBearing && !(sensing.bearing_sigma_rad > 0.0)) {
+      check.fail_at({"sensing.bearing_sigma_rad", "sensing.estimator"}, "sensing.bearing_sigma_rad",
+                    "must be > 0 with the particle estimator (its likelihood needs noise)");
+    }
+  }
 }
 
 // The per-field checks, then the relations between keys and the geometry of the start.
@@ -365,6 +451,7 @@ void check_scenario(const Scenario& s, const Checker& check) {
                   fmt::format("must be < success.band_outer_m (got {} >= {})",
                               s.success.band_inner_m, s.success.band_outer_m));
   }
+  check_sensing(s, check);
   const TargetConfig& target = s.target;
 
   // Geometry of the start, now that every number is known to be sane.

@@ -109,7 +109,7 @@ void LgvfPolicy::reset(const TrackingEnv& env, std::uint64_t) {
   order_.assign(n, 0);
 }
 
-void LgvfPolicy::compute_radii(const WorldState& w, bool lanes) {
+void LgvfPolicy::compute_radii(const WorldState& w, Vec2 target_m, bool lanes) {
   const int n = static_cast<int>(w.auvs.size());
   if (lanes) {
     radii_.assign(n, std::clamp(standoff_ + direction_ * lane_offset_, radius_low_, radius_high_));
@@ -121,7 +121,7 @@ void LgvfPolicy::compute_radii(const WorldState& w, bool lanes) {
   phase_.resize(n);
   order_.resize(n);
   for (int i = 0; i < n; ++i) {
-    const Vec2 rel = w.auvs[i].position_m - w.target.position_m;
+    const Vec2 rel = w.auvs[i].position_m - target_m;
     // Phase measured along the orbit direction, in [0, 2π).
     phase_[i] = positive_mod_2pi(s * std::atan2(rel.y, rel.x));
   }
@@ -142,8 +142,7 @@ void LgvfPolicy::compute_radii(const WorldState& w, bool lanes) {
     // Outside the band the interval widens (never below r0/2): the spread starts on the
     // approach, where it is free (success counts from first contact).
     const int i = order_[k];
-    const double outside =
-        std::max(0.0, norm(w.auvs[i].position_m - w.target.position_m) - band_outer_);
+    const double outside = std::max(0.0, norm(w.auvs[i].position_m - target_m) - band_outer_);
     const double widen = gains_.approach_widening * outside;
     radii_[i] = std::clamp(r, std::max(0.5 * standoff_, radius_low_ - widen), radius_high_ + widen);
   }
@@ -177,10 +176,10 @@ double heading_of(Vec2 a) { return std::atan2(a.y, a.x); }
 
 }  // namespace
 
-bool LgvfPolicy::target_near_wall(const WorldState& w, double half_width) const {
+bool LgvfPolicy::target_near_wall(Vec2 target_m, double half_width) const {
   if (gains_.wall_reverse_distance_m <= 0.0) return false;
   const double reach = standoff_ + kOrbitNeighbourhoodM + gains_.wall_reverse_distance_m;
-  for (const ArenaEdge& edge : arena_edges(half_width, w.target.position_m)) {
+  for (const ArenaEdge& edge : arena_edges(half_width, target_m)) {
     if (edge.clearance_m < reach) return true;
   }
   return false;
@@ -188,6 +187,8 @@ bool LgvfPolicy::target_near_wall(const WorldState& w, double half_width) const 
 
 void LgvfPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) {
   const WorldState& w = env.world();
+  // The target as the team knows it (the truth with perfect sensing, docs/model.md#sensing).
+  const Vec2 target_m = env.target_estimate().position_m;
   const Scenario& sc = env.scenario();
   const CurrentField& field = env.model().current;
   const int n = static_cast<int>(w.auvs.size());
@@ -195,25 +196,25 @@ void LgvfPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) 
 
   // Team orbit reversal at the arena edge.
   const double h = sc.arena_half_width_m;
-  const double direction = orbit_direction_at_edge(w.auvs, w.target.position_m, h, standoff_,
+  const double direction = orbit_direction_at_edge(w.auvs, target_m, h, standoff_,
                                                    gains_.wall_reverse_distance_m, direction_);
   if (direction != direction_) {
     direction_ = direction;
     ++reversals_;
   }
-  compute_radii(w, target_near_wall(w, h));
+  compute_radii(w, target_m, target_near_wall(target_m, h));
 
   const CurrentField::Snapshot snapshot = field.at(w.time_s);
   const double v = sc.auv.speed_mps;
   const double s = direction_;
   const double dt = sc.decision_dt_s();
-  const Vec2 target_velocity = w.target.ground_velocity_mps;
+  const Vec2 target_velocity = env.target_estimate().velocity_mps;
   const double auv_contact = 2.0 * sc.auv.safety_radius_m;
 
   for (int i = 0; i < n; ++i) {
     const VehicleState& auv = w.auvs[i];
     const Vec2 q = auv.position_m;
-    const Vec2 rel = q - w.target.position_m;
+    const Vec2 rel = q - target_m;
     const Vec2 c = field.drift(snapshot.velocity(q));
 
     // 1–2. The field and g = v_T + α·f with |g − c| = v; b = v_T − c.

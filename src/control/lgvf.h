@@ -162,8 +162,9 @@ class LgvfPolicy final : public Policy {
   // Heading errors within this of ±π are U-turns, turned toward the side of r_i [rad].
   static constexpr double kUturnWindowRad = 0.5;
 
-  void compute_radii(const WorldState& w, bool lanes);
-  bool target_near_wall(const WorldState& w, double half_width) const;
+  // `target_m` is the env's target estimate (TrackingEnv::target_estimate()).
+  void compute_radii(const WorldState& w, Vec2 target_m, bool lanes);
+  bool target_near_wall(Vec2 target_m, double half_width) const;
 
   LgvfGains gains_;
   double standoff_ = 0.0;

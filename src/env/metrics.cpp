@@ -16,6 +16,7 @@ void MetricsAccumulator::reset(const Scenario& scenario) {
   system_success_steps_ = 0;
   formation_error_sum_ = 0.0;
   formation_steps_ = 0;
+  estimation_error_sq_sum_ = 0.0;
   first_contact_.assign(num_auvs_, -1);
   success_steps_.assign(num_auvs_, 0);
   collided_ever_.assign(num_auvs_, false);
@@ -26,6 +27,7 @@ void MetricsAccumulator::reset(const Scenario& scenario) {
 
 void MetricsAccumulator::record(const MetricStep& s) {
   ++step_;
+  estimation_error_sq_sum_ += s.estimation_error_sq_m2;
   bool any_success = false;
   for (int i = 0; i < num_auvs_; ++i) {
     const double d = s.distance_to_target_m[i];
@@ -83,6 +85,7 @@ EpisodeMetrics MetricsAccumulator::finish(bool left_arena) const {
   }
   m.formation_error_m = formation_steps_ > 0 ? formation_error_sum_ / formation_steps_
                                              : std::numeric_limits<double>::quiet_NaN();
+  m.estimation_rmse_m = step_ > 0 ? std::sqrt(estimation_error_sq_sum_ / step_) : 0.0;
   return m;
 }
 

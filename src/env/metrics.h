@@ -18,14 +18,18 @@ struct EpisodeMetrics {
   std::vector<int> collisions;          // collision onsets of each AUV (any body)
   std::vector<int> collision_steps;     // decisions in which each AUV was in contact
   double formation_error_m = 0.0;       // mean |d_ij − d0| after first contact; NaN if none
+  // √(mean over the decisions of |p̂_T − p_T|²), the team's target estimate against the truth
+  // after each decision (docs/model.md#sensing); 0 with perfect sensing or before a decision.
+  double estimation_rmse_m = 0.0;
   bool left_arena = false;
 };
 
 // What the metrics need from one decision (its post-step state).
 struct MetricStep {
-  const double* distance_to_target_m;  // d_i, one per AUV
-  const double* pair_distance_m;       // d_ij for i < j in row-major pair order
-  const unsigned char* in_contact;     // AUV i touched anything during the decision (0/1)
+  const double* distance_to_target_m;   // d_i, one per AUV
+  const double* pair_distance_m;        // d_ij for i < j in row-major pair order
+  const unsigned char* in_contact;      // AUV i touched anything during the decision (0/1)
+  double estimation_error_sq_m2 = 0.0;  // |p̂_T − p_T|² after the decision
 };
 
 class MetricsAccumulator {
@@ -47,6 +51,7 @@ class MetricsAccumulator {
   int system_success_steps_ = 0;
   double formation_error_sum_ = 0.0;
   int formation_steps_ = 0;
+  double estimation_error_sq_sum_ = 0.0;
   std::vector<int> first_contact_;
   std::vector<int> success_steps_;
   std::vector<bool> collided_ever_;

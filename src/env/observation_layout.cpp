@@ -115,6 +115,16 @@ constexpr ObservationSegment kSegments[] = {
      "tanh(clearance/r0)",
      "distance from q_i to that edge (negative outside)",
      W::kEdgeClearance},
+    {"target_uncertainty",
+     P::kSensing,
+     R::kOnce,
+     4,
+     {"target_sigma_major", "target_sigma_minor", "target_axis_cos2", "target_axis_sin2"},
+     "1/s; unit vector",
+     "uncertainty of the estimated target position (docs/model.md#sensing): the standard "
+     "deviations along the principal axes of its covariance (major ≥ minor), and (cos 2θ, sin 2θ) "
+     "of the major axis's angle θ",
+     W::kTargetUncertainty},
     {"other_auv",
      P::kAlways,
      R::kPerOtherAuv,
@@ -158,6 +168,9 @@ int segment_count(const ObservationSegment& segment, const Scenario& scenario) {
       break;
     case SegmentPresence::kArenaEdge:
       if (!scenario.observation.arena_edge) return 0;
+      break;
+    case SegmentPresence::kSensing:
+      if (scenario.sensing.mode == SensingMode::kPerfect) return 0;
       break;
   }
   switch (segment.repeat) {
@@ -224,7 +237,7 @@ void ObservationLayout::write(const ObservationInputs& in, float* out) const {
   const double r0 = s.reward.standoff_radius_m;
   const double safety = s.auv.safety_radius_m;
   const bool body = s.observation.frame == ObservationFrame::kBody;
-  const VehicleState& target = world.target;
+  const Vec2 target_position = in.target.position_m;
   const std::ptrdiff_t stride = size_;
   // Agent by agent: the other-AUV clearances of agent i are copied from the agents before it.
   for (int i = 0; i < num_agents_; ++i) {
@@ -234,7 +247,7 @@ void ObservationLayout::write(const ObservationInputs& in, float* out) const {
     // World vectors into the AUV's heading frame (rotation by −φ_i) when frame = body.
     auto frame = [&](Vec2 v) { return body ? rotate(v, c, -sn) : v; };
     const double distance = in.distances_to_target[i];
-    const Vec2 to_target = frame(target.position_m - me.position_m);
+    const Vec2 to_target = frame(target_position - me.position_m);
     float* const agent_out = out + i * stride;
     for (const Placement& p : placements_) {
       float* o = agent_out + p.offset;
@@ -251,7 +264,7 @@ void ObservationLayout::write(const ObservationInputs& in, float* out) const {
           *o = tanh_as_float((distance - r0) / r0);
           break;
         case SegmentWriterKind::kTargetVel:
-          put(o, inv_speed * frame(target.ground_velocity_mps));
+          put(o, inv_speed * frame(in.target.velocity_mps));
           break;
         case SegmentWriterKind::kHeading:
           put(o, {c, sn});
@@ -264,7 +277,7 @@ void ObservationLayout::write(const ObservationInputs& in, float* out) const {
           break;
         case SegmentWriterKind::kGuidance: {
           const double direction = in.guidance_direction;
-          Vec2 d = lyapunov_guidance_field(me.position_m - target.position_m, r0, direction);
+          Vec2 d = lyapunov_guidance_field(me.position_m - target_position, r0, direction);
           if (in.guidance_avoids) {
             bend_around_obstacles_and_edges(SurfaceAvoidance{}, s.obstacles, safety,
                                             s.arena_half_width_m, me.position_m, direction, d);
@@ -285,6 +298,15 @@ void ObservationLayout::write(const ObservationInputs& in, float* out) const {
           const double clearance =
               s.arena_half_width_m - (nearest_edge_is_x(q) ? std::abs(q.x) : std::abs(q.y));
           *o = tanh_as_float(clearance / r0);
+          break;
+        }
+        case SegmentWriterKind::kTargetUncertainty: {
+          const TargetEstimate::Ellipse e = in.target.position_ellipse();
+          *o++ = static_cast<float>(inv_scale * e.major_sigma_m);
+          *o++ = static_cast<float>(inv_scale * e.minor_sigma_m);
+          // An axis, not a direction: its doubled angle is sign-free.
+          const Vec2 u = frame(e.major_axis);
+          put(o, {u.x * u.x - u.y * u.y, 2.0 * u.x * u.y});
           break;
         }
         case SegmentWriterKind::kOtherAuv:
@@ -323,6 +345,8 @@ std::string_view presence_text(SegmentPresence presence) {
       return "`guidance` ≠ `\"off\"`";
     case SegmentPresence::kArenaEdge:
       return "`arena_edge = true`";
+    case SegmentPresence::kSensing:
+      return "`[sensing] mode` ≠ `\"perfect\"`";
   }
   return "";
 }
@@ -366,7 +390,8 @@ std::string observation_reference_markdown() {
       "AUV's position and heading, p_T the target's position, d_i = |p_T − q_i|, d_ij = "
       "|q_j − q_i|, s = `position_scale_m`, v = the AUV speed, r0 = the standoff radius, r = the "
       "AUV safety radius, r_b an obstacle's radius, L AUVs, B obstacles. docs/model.md §6 "
-      "explains the features.\n\n";
+      "explains the features. With `[sensing] mode` ≠ `\"perfect\"`, p_T and the target "
+      "velocity are the team's estimate (docs/model.md#sensing), d_i the distance to it.\n\n";
   md += "| # | segment | elements | repeats | present | scale | meaning |\n";
   md += "|---|---|---|---|---|---|---|\n";
   int number = 1;
@@ -384,11 +409,12 @@ std::string observation_reference_markdown() {
                       repeat_text(segment.repeat), presence_text(segment.presence),
                       cell(segment.scale), cell(segment.meaning));
   }
-  int always = 0, guidance = 0, edge = 0;
+  int always = 0, guidance = 0, edge = 0, sensing = 0;
   for (const ObservationSegment& segment : kSegments) {
     if (segment.repeat != SegmentRepeat::kOnce) continue;
     (segment.presence == SegmentPresence::kAlways     ? always
      : segment.presence == SegmentPresence::kGuidance ? guidance
+     : segment.presence == SegmentPresence::kSensing  ? sensing
                                                       : edge) += segment.width;
   }
   int per_auv = 0, per_obstacle = 0;
@@ -396,8 +422,9 @@ std::string observation_reference_markdown() {
     if (segment.repeat == SegmentRepeat::kPerOtherAuv) per_auv += segment.width;
     if (segment.repeat == SegmentRepeat::kPerObstacle) per_obstacle += segment.width;
   }
-  md += fmt::format("\nSize: {} + {}·[guidance] + {}·[arena_edge] + {}(L − 1) + {}·B.\n\n", always,
-                    guidance, edge, per_auv, per_obstacle);
+  md += fmt::format(
+      "\nSize: {} + {}·[guidance] + {}·[arena_edge] + {}·[sensing] + {}(L − 1) + {}·B.\n\n", always,
+      guidance, edge, sensing, per_auv, per_obstacle);
   md += "| preset | L | B | size | with guidance | with guidance and arena edge |\n";
   md += "|---|---|---|---|---|---|\n";
   for (const PresetInfo& preset : scenario_presets()) {

@@ -14,6 +14,7 @@
 
 #include "config/scenario.h"
 #include "core/vec2.h"
+#include "env/target_estimator.h"
 #include "sim/world.h"
 
 namespace auvtrack {
@@ -22,11 +23,13 @@ namespace auvtrack {
 // observation's squashed features; see the .cpp for why it is exact).
 float tanh_as_float(double x);
 
-// What the segment writers read: the env after a reset or step.
+// What the segment writers read: the env after a reset or step. The target's position and
+// velocity are the team's estimate (the truth in perfect sensing, docs/model.md#sensing).
 struct ObservationInputs {
   const Scenario& scenario;
   const WorldState& world;
-  std::span<const double> distances_to_target;  // d_i
+  const TargetEstimate& target;
+  std::span<const double> distances_to_target;  // d_i to the estimated target position
   std::span<const Vec2> headings;               // (cos φ_i, sin φ_i)
   double guidance_direction = 0.0;              // s of the guidance field; 0 = not observed
   bool guidance_avoids = false;                 // GuidanceObservation::kReversingAvoiding
@@ -42,6 +45,7 @@ enum class SegmentPresence {
   kAlways,
   kGuidance,   // ObservationConfig::guidance is not kOff
   kArenaEdge,  // ObservationConfig::arena_edge
+  kSensing,    // SensingConfig::mode is not kPerfect
 };
 
 // Which writer writes a segment (one per segment; ObservationLayout::write() has a case for
@@ -57,12 +61,13 @@ enum class SegmentWriterKind {
   kGuidance,
   kEdgeNormal,
   kEdgeClearance,
+  kTargetUncertainty,
   kOtherAuv,
   kObstacle,
 };
 
 struct ObservationSegment {
-  static constexpr int kMaxElements = 3;
+  static constexpr int kMaxElements = 4;
   std::string_view name;
   SegmentPresence presence = SegmentPresence::kAlways;
   SegmentRepeat repeat = SegmentRepeat::kOnce;

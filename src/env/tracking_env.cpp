@@ -26,6 +26,8 @@ TrackingEnv::TrackingEnv(Scenario scenario)
   formation_distance_ = s.formation_distance();
   yaw_rates_.assign(num_auvs_, 0.0);
   distance_.assign(num_auvs_, 0.0);
+  estimated_distance_.assign(num_auvs_, 0.0);
+  if (s.sensing.mode != SensingMode::kPerfect) sensing_.emplace(s);
   pair_distance_.assign(num_auvs_ * (num_auvs_ - 1) / 2, 0.0);
   heading_.assign(num_auvs_, Vec2{});
   rewards_.assign(num_auvs_, 0.0);
@@ -50,7 +52,22 @@ void TrackingEnv::reset(std::uint64_t seed) {
   std::fill(collision_terms_.begin(), collision_terms_.end(), 0.0);
   terms_ = {};
   metrics_.reset(model_.scenario);
+  update_estimate(true, seed);
   compute_geometry();
+}
+
+void TrackingEnv::update_estimate(bool reset, std::uint64_t seed) {
+  if (!sensing_) {
+    target_estimate_.position_m = world_.target.position_m;
+    target_estimate_.velocity_mps = world_.target.ground_velocity_mps;
+    return;
+  }
+  if (reset) {
+    sensing_->reset(seed, world_);
+  } else {
+    sensing_->update(world_);
+  }
+  target_estimate_ = sensing_->estimate();
 }
 
 void TrackingEnv::step(std::span<const float> yaw_rates_radps) {
@@ -84,16 +101,18 @@ void TrackingEnv::step_clipped() {
     yaw_rates_[i] = std::clamp(yaw_rates_[i], auv.yaw_rate_min_radps, auv.yaw_rate_max_radps);
   }
   step_world(model_, world_, yaw_rates_);
+  update_estimate(false, 0);
   if (guidance_reverses_) {
     guidance_direction_ = orbit_direction_at_edge(
-        world_.auvs, world_.target.position_m, model_.scenario.arena_half_width_m,
+        world_.auvs, target_estimate_.position_m, model_.scenario.arena_half_width_m,
         model_.scenario.reward.standoff_radius_m, kDefaultReverseDistanceM, guidance_direction_);
   }
   compute_geometry();
   compute_rewards();
 
   for (int i = 0; i < num_auvs_; ++i) in_contact_[i] = world_.contacts[i].any() ? 1 : 0;
-  metrics_.record({distance_.data(), pair_distance_.data(), in_contact_.data()});
+  metrics_.record({distance_.data(), pair_distance_.data(), in_contact_.data(),
+                   norm_squared(target_estimate_.position_m - world_.target.position_m)});
 
   bool collided = false;
   for (const AuvContacts& c : world_.contacts) collided = collided || c.any();
@@ -106,6 +125,8 @@ void TrackingEnv::compute_geometry() {
   int pair = 0;
   for (int i = 0; i < num_auvs_; ++i) {
     distance_[i] = norm(target - world_.auvs[i].position_m);
+    estimated_distance_[i] =
+        sensing_ ? norm(target_estimate_.position_m - world_.auvs[i].position_m) : distance_[i];
     const double heading = world_.auvs[i].heading_rad;
     heading_[i] = {std::cos(heading), std::sin(heading)};
     for (int j = i + 1; j < num_auvs_; ++j) {
@@ -133,7 +154,8 @@ void TrackingEnv::compute_rewards() {
   }
   for (int i = 0; i < num_auvs_; ++i) {
     const double d = distance_[i];
-    // Eq. 12 with a = +6 (docs/model.md#reward-signs): −a·d² + 2a·r0·d + c inside the circle, 0 outside.
+    // Eq. 12 with a = +6 (docs/model.md#reward-signs): −a·d² + 2a·r0·d + c inside the circle, 0
+    // outside.
     const double r2 = d < r0 ? -r.follow_a * d * d + 2.0 * r.follow_a * r0 * d + r.follow_c : 0.0;
     const AuvContacts& c = world_.contacts[i];
     const double r3 = (c.with_auv ? r.collision_auv : 0.0) +
@@ -160,8 +182,9 @@ void TrackingEnv::compute_rewards() {
 }
 
 void TrackingEnv::write_observations(float* out) const {
-  observation_layout_.write(
-      {model_.scenario, world_, distance_, heading_, guidance_direction_, guidance_avoids_}, out);
+  observation_layout_.write({model_.scenario, world_, target_estimate_, estimated_distance_,
+                             heading_, guidance_direction_, guidance_avoids_},
+                            out);
 }
 
 void TrackingEnv::write_state(float* out) const {

@@ -6,12 +6,14 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "env/metrics.h"
 #include "env/observation_layout.h"
+#include "env/target_estimator.h"
 #include "sim/world.h"
 
 namespace auvtrack {
@@ -65,7 +67,13 @@ class TrackingEnv {
   bool terminated() const { return terminated_; }  // left the arena (or collision if set)
   bool truncated() const { return truncated_; }    // reached max_decisions
   bool done() const { return terminated_ || truncated_; }
-  std::span<const double> distances_to_target() const { return distance_; }
+  std::span<const double> distances_to_target() const { return distance_; }  // true d_i
+  // What the team believes about the target (docs/model.md#sensing): position, velocity and
+  // covariance; with perfect sensing the true position and ground velocity, zero covariance.
+  // Observations and the classical controllers use it; rewards and metrics use the truth.
+  const TargetEstimate& target_estimate() const { return target_estimate_; }
+  // The sonar and estimator; nullptr with perfect sensing.
+  const TargetSensing* sensing() const { return sensing_ ? &*sensing_ : nullptr; }
   // d_ij [m] for i < j in row-major pair order (0-1, 0-2, ..., 1-2, ...).
   std::span<const double> pair_distances() const { return pair_distance_; }
   // Metrics of the episode so far (final once done()).
@@ -74,6 +82,7 @@ class TrackingEnv {
  private:
   void step_clipped();
   void compute_geometry();
+  void update_estimate(bool reset, std::uint64_t seed);
   void compute_rewards();
 
   WorldModel model_;
@@ -87,7 +96,10 @@ class TrackingEnv {
   int state_size_ = 0;
   double formation_distance_ = 0.0;
   std::vector<double> yaw_rates_;
-  std::vector<double> distance_;       // d_i
+  std::vector<double> distance_;            // d_i
+  std::vector<double> estimated_distance_;  // |p̂_T − q_i|, the observations' d_i
+  std::optional<TargetSensing> sensing_;    // absent with perfect sensing
+  TargetEstimate target_estimate_;
   std::vector<double> pair_distance_;  // d_ij, i < j
   std::vector<Vec2> heading_;          // (cos φ_i, sin φ_i), for observations and the state
   std::vector<double> rewards_;

@@ -136,12 +136,13 @@ nlohmann::json evaluation_summary_json(const EvaluationResult& result) {
     contact_mean.push_back(number_or_null(mean_of(contact)));
     never_contact.push_back(never);
   }
-  std::vector<double> system, formation, returns = result.returns;
+  std::vector<double> system, formation, estimation, returns = result.returns;
   double total_collisions = 0.0;
   int left_arena = 0;
   for (const EpisodeMetrics& m : result.episodes) {
     system.push_back(m.system_success);
     if (std::isfinite(m.formation_error_m)) formation.push_back(m.formation_error_m);
+    if (std::isfinite(m.estimation_rmse_m)) estimation.push_back(m.estimation_rmse_m);
     for (int c : m.collisions) total_collisions += c;
     left_arena += m.left_arena ? 1 : 0;
   }
@@ -151,6 +152,7 @@ nlohmann::json evaluation_summary_json(const EvaluationResult& result) {
       {"system_success", mean_ci_json(system)},
       {"collisions", {{"total", total_collisions}, {"mean_per_episode_per_auv", collisions_mean}}},
       {"formation_error", mean_ci_json(formation)},
+      {"estimation_rmse", mean_ci_json(estimation)},
       {"first_contact_step", {{"mean", contact_mean}, {"episodes_never", never_contact}}},
       {"left_arena_episodes", left_arena},
       {"return", mean_ci_json(returns)}};

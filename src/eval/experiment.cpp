@@ -26,7 +26,8 @@ std::vector<std::string> split_csv_line(const std::string& line) {
 }
 
 std::string episode_csv_header(int num_auvs) {
-  std::string header = "episode,num_decisions,return,system_success,formation_error,left_arena";
+  std::string header =
+      "episode,num_decisions,return,system_success,formation_error,estimation_rmse,left_arena";
   for (int i = 0; i < num_auvs; ++i) {
     header += fmt::format(
         ",success_auv{0},first_contact_auv{0},collisions_auv{0},"
@@ -44,9 +45,9 @@ void write_episode_csv(std::ostream& out, const EvaluationResult& result) {
   out << episode_csv_header(auvs) << '\n';
   for (std::size_t e = 0; e < result.episodes.size(); ++e) {
     const EpisodeMetrics& m = result.episodes[e];
-    fmt::print(out, "{},{},{},{},{},{}", e, m.num_decisions, result.returns[e], m.system_success,
-               std::isfinite(m.formation_error_m) ? fmt::format("{}", m.formation_error_m) : "nan",
-               m.left_arena ? 1 : 0);
+    const auto number = [](double v) { return std::isfinite(v) ? fmt::format("{}", v) : "nan"; };
+    fmt::print(out, "{},{},{},{},{},{},{}", e, m.num_decisions, result.returns[e], m.system_success,
+               number(m.formation_error_m), number(m.estimation_rmse_m), m.left_arena ? 1 : 0);
     for (int i = 0; i < auvs; ++i) {
       fmt::print(out, ",{},{},{},{}", m.per_auv_success[i], m.first_contact_step[i],
                  m.collisions[i], m.collision_steps[i]);
@@ -66,7 +67,7 @@ EvaluationResult read_episode_csv(const std::filesystem::path& path, int expecte
   if (!std::getline(in, line) || line != episode_csv_header(num_auvs)) {
     throw fail(1, fmt::format("expected the header of an evaluation of {} AUVs", num_auvs));
   }
-  const std::size_t columns = 6 + 4 * static_cast<std::size_t>(num_auvs);
+  const std::size_t columns = 7 + 4 * static_cast<std::size_t>(num_auvs);
   EvaluationResult result;
   int line_number = 1;
   while (std::getline(in, line)) {
@@ -100,6 +101,7 @@ EvaluationResult read_episode_csv(const std::filesystem::path& path, int expecte
     result.returns.push_back(number());
     m.system_success = number();
     m.formation_error_m = number();
+    m.estimation_rmse_m = number();
     m.left_arena = integer() != 0;
     for (int i = 0; i < num_auvs; ++i) {
       m.per_auv_success.push_back(number());
@@ -199,6 +201,9 @@ nlohmann::json algorithm_report_json(const AlgorithmEvaluation& evaluation, int 
            })},
           {"formation_error_m", of([](const EvaluationResult& r, std::size_t e) {
              return r.episodes[e].formation_error_m;
+           })},
+          {"estimation_rmse_m", of([](const EvaluationResult& r, std::size_t e) {
+             return r.episodes[e].estimation_rmse_m;
            })},
           {"first_contact_step", contact},
           {"never_contact_episodes", never},

@@ -28,9 +28,10 @@ struct AlgorithmEvaluation {
   std::vector<SeedEvaluation> seeds;  // a fixed controller has one stratum
 };
 
-// Per-episode CSV: episode,num_decisions,return,system_success,formation_error,left_arena,
-// then for each AUV i success_auvI,first_contact_auvI,collisions_auvI,collision_steps_auvI.
-// Numbers are written in their shortest exact form; formation_error is "nan" when undefined.
+// Per-episode CSV: episode,num_decisions,return,system_success,formation_error,estimation_rmse,
+// left_arena, then for each AUV i
+// success_auvI,first_contact_auvI,collisions_auvI,collision_steps_auvI. Numbers are written in
+// their shortest exact form; formation_error is "nan" when undefined.
 void write_episode_csv(std::ostream& out, const EvaluationResult& result);
 // Reads what write_episode_csv wrote; throws std::runtime_error naming the file and line
 // when it is missing, malformed, or does not hold `expected_episodes` rows of `num_auvs` AUVs.
@@ -38,7 +39,7 @@ EvaluationResult read_episode_csv(const std::filesystem::path& path, int expecte
                                   int num_auvs);
 
 // {"name", "seeds": [..], "episodes_per_seed", "per_auv_success": [summary per AUV],
-//  "system_success", "collisions_per_episode", "formation_error_m",
+//  "system_success", "collisions_per_episode", "formation_error_m", "estimation_rmse_m",
 //  "first_contact_step": [summary per AUV], "never_contact_episodes": [per AUV], "return"}
 // where a summary is {"mean", "ci95": [lo, hi], "iqm", "per_seed": [..]} (null where a
 // value is undefined, e.g. no episode ever made contact).

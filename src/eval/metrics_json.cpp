@@ -19,6 +19,7 @@ nlohmann::json episode_metrics_json(const EpisodeMetrics& m) {
           {"collision_steps", m.collision_steps},
           {"first_contact_step", first_contact},
           {"formation_error", number_or_null(m.formation_error_m)},
+          {"estimation_rmse", number_or_null(m.estimation_rmse_m)},
           {"decisions", m.num_decisions},
           {"horizon", m.horizon},
           {"left_arena", m.left_arena}};

@@ -399,6 +399,21 @@ weight_collision = 1.0
 weight_follow = 1.0
 weight_formation = 1.0
 
+[sensing]
+bearing_sigma_rad = 0.02
+detection_probability = 1.0
+estimator = "ekf"
+max_range_m = 15.0
+measurement_period_s = 1.0
+mode = "perfect"
+particles = 2000
+prior_mean_m = [0.0, 0.0]
+prior_position_sigma_m = 10.0
+prior_velocity_sigma_mps = 0.05
+process_noise_m2ps3 = 1e-06
+range_sigma_m = 0.1
+sharing_delay_s = 0.0
+
 [success]
 band_inner_m = 1.8
 band_outer_m = 2.2
@@ -491,6 +506,21 @@ weight_collision = 1.0
 weight_follow = 1.0
 weight_formation = 1.0
 
+[sensing]
+bearing_sigma_rad = 0.02
+detection_probability = 1.0
+estimator = "ekf"
+max_range_m = 15.0
+measurement_period_s = 1.0
+mode = "perfect"
+particles = 2000
+prior_mean_m = [0.0, 0.0]
+prior_position_sigma_m = 10.0
+prior_velocity_sigma_mps = 0.05
+process_noise_m2ps3 = 1e-06
+range_sigma_m = 0.1
+sharing_delay_s = 0.0
+
 [success]
 band_inner_m = 1.8
 band_outer_m = 2.2
@@ -582,6 +612,21 @@ weight_approach = 1.0
 weight_collision = 1.0
 weight_follow = 1.0
 weight_formation = 1.0
+
+[sensing]
+bearing_sigma_rad = 0.02
+detection_probability = 1.0
+estimator = "ekf"
+max_range_m = 15.0
+measurement_period_s = 1.0
+mode = "perfect"
+particles = 2000
+prior_mean_m = [0.0, 0.0]
+prior_position_sigma_m = 10.0
+prior_velocity_sigma_mps = 0.05
+process_noise_m2ps3 = 1e-06
+range_sigma_m = 0.1
+sharing_delay_s = 0.0
 
 [success]
 band_inner_m = 1.8

@@ -125,6 +125,22 @@ void ExpectSameScenario(const Scenario& e, const Scenario& a) {
   ExpectSame(e.observation.position_scale_m, a.observation.position_scale_m, "position_scale");
   EXPECT_EQ(e.observation.guidance, a.observation.guidance);
   EXPECT_EQ(e.observation.arena_edge, a.observation.arena_edge);
+
+  const SensingConfig& es = e.sensing;
+  const SensingConfig& as = a.sensing;
+  EXPECT_EQ(es.mode, as.mode);
+  ExpectSame(es.range_sigma_m, as.range_sigma_m, "sensing.range_sigma_m");
+  ExpectSame(es.bearing_sigma_rad, as.bearing_sigma_rad, "sensing.bearing_sigma_rad");
+  ExpectSame(es.max_range_m, as.max_range_m, "sensing.max_range_m");
+  ExpectSame(es.detection_probability, as.detection_probability, "sensing.detection_probability");
+  ExpectSame(es.measurement_period_s, as.measurement_period_s, "sensing.measurement_period_s");
+  ExpectSame(es.sharing_delay_s, as.sharing_delay_s, "sensing.sharing_delay_s");
+  EXPECT_EQ(es.estimator, as.estimator);
+  ExpectSame(es.process_noise_m2ps3, as.process_noise_m2ps3, "sensing.process_noise_m2ps3");
+  EXPECT_EQ(es.particles, as.particles);
+  ExpectSame(es.prior_mean_m, as.prior_mean_m, "sensing.prior_mean_m");
+  ExpectSame(es.prior_position_sigma_m, as.prior_position_sigma_m, "sensing.prior_position");
+  ExpectSame(es.prior_velocity_sigma_mps, as.prior_velocity_sigma_mps, "sensing.prior_velocity");
 }
 
 // Every field away from its default, with doubles that need all 17 digits.
@@ -184,6 +200,19 @@ Scenario UnusualScenario() {
                    .position_scale_m = 17.5,
                    .guidance = GuidanceObservation::kClockwise,
                    .arena_edge = true};
+  s.sensing = {.mode = SensingMode::kRangeBearing,
+               .range_sigma_m = 0.1 + 0.2,
+               .bearing_sigma_rad = 0.0125,
+               .max_range_m = 14.5,
+               .detection_probability = 0.85,
+               .measurement_period_s = 3.0 * s.decision_dt_s(),
+               .sharing_delay_s = 2.0 * s.decision_dt_s(),
+               .estimator = TargetEstimatorKind::kParticle,
+               .process_noise_m2ps3 = 2.5e-7,
+               .particles = 777,
+               .prior_mean_m = {1.0 / 3.0, -4.0},
+               .prior_position_sigma_m = 6.5,
+               .prior_velocity_sigma_mps = 0.02};
   return s;
 }
 

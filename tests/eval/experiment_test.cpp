@@ -24,6 +24,7 @@ std::filesystem::path temp_file(const std::string& name, const std::string& cont
 TEST(EpisodeCsv, RoundTripIsExact) {
   EvaluationResult r = two_episodes(0.1);
   r.returns[0] = 1.0 / 3.0;
+  r.episodes[0].estimation_rmse_m = 0.1 + 0.2;
   std::ostringstream out;
   write_episode_csv(out, r);
   const auto path = temp_file("auvtrack_episode_csv_roundtrip.csv", out.str());
@@ -38,6 +39,8 @@ TEST(EpisodeCsv, RoundTripIsExact) {
   }
   EXPECT_EQ(back.episodes[0].formation_error_m, 0.125);
   EXPECT_TRUE(std::isnan(back.episodes[1].formation_error_m));
+  EXPECT_EQ(back.episodes[0].estimation_rmse_m, 0.1 + 0.2);
+  EXPECT_EQ(back.episodes[1].estimation_rmse_m, 0.0);
 }
 
 TEST(EpisodeCsv, RejectsDamagedFiles) {
@@ -58,7 +61,7 @@ TEST(EpisodeCsv, RejectsDamagedFiles) {
   expect_error(p, 3, 2, "holds 2 episodes, expected 3");
   expect_error(p, 2, 3, ":1: expected the header");
   std::string truncated = good.substr(0, good.size() - 5);
-  expect_error(temp_file("auvtrack_episode_csv_trunc.csv", truncated), 2, 2, ":3: expected 14");
+  expect_error(temp_file("auvtrack_episode_csv_trunc.csv", truncated), 2, 2, ":3: expected 15");
   std::string word = good;
   word.replace(word.find("-10.5"), 5, "abc");
   expect_error(temp_file("auvtrack_episode_csv_word.csv", word), 2, 2, "not a number: 'abc'");
