@@ -1,6 +1,6 @@
-// Decisions per second on the `paper` scenario (issue 2): one env, and VectorEnv with N = 64
-// on 1 and 2 threads. One decision = 10 physics steps of the target and 3 AUVs in 3 vortices,
-// plus observations, rewards and metrics (VectorEnv also writes the global state).
+// Decisions per second on the `paper` scenario: one env (also with sonar sensing), and VectorEnv
+// with N = 64 on 1 and 2 threads. One decision = 10 physics steps of the target and 3 AUVs in 3
+// vortices, plus observations, rewards and metrics (VectorEnv also writes the global state).
 //
 // items_per_second is decisions per wall-clock second. On a machine shared with other work
 // that understates what a core does, so each benchmark also reports
@@ -35,8 +35,8 @@ void report_cpu_rate(benchmark::State& state, double decisions, double cpu_secon
   state.counters["decisions_per_cpu_second"] = decisions / cpu_seconds;
 }
 
-void BM_SingleEnv(benchmark::State& state) {
-  TrackingEnv env(load_scenario("paper"));
+void run_single_env(benchmark::State& state, const Scenario& scenario) {
+  TrackingEnv env(scenario);
   env.reset(1);
   std::vector<float> obs(env.num_agents() * env.observation_size());
   const std::vector<float> actions = random_actions(env.num_agents() * 1024);
@@ -53,7 +53,39 @@ void BM_SingleEnv(benchmark::State& state) {
                   process_cpu_seconds() - cpu_start);
   state.SetItemsProcessed(state.iterations());
 }
+
+void BM_SingleEnv(benchmark::State& state) { run_single_env(state, load_scenario("paper")); }
 BENCHMARK(BM_SingleEnv)->Unit(benchmark::kMicrosecond);
+
+// The single env with sonar sensing (docs/model.md#sensing): every AUV measures every decision
+// and always in range, so each decision fuses three contacts. Arg 0: perfect (the paper), 1:
+// range-bearing EKF, 2: range-only EKF, 3: range-only particle filter with 2000 particles.
+void BM_SingleEnvSensing(benchmark::State& state) {
+  Scenario s = load_scenario("paper");
+  SensingConfig& sensing = s.sensing;
+  sensing.max_range_m = 100.0;
+  sensing.measurement_period_s = s.decision_dt_s();
+  sensing.particles = 2000;
+  switch (state.range(0)) {
+    case 1:
+      sensing.mode = SensingMode::kRangeBearing;
+      state.SetLabel("range-bearing EKF");
+      break;
+    case 2:
+      sensing.mode = SensingMode::kRangeOnly;
+      state.SetLabel("range-only EKF");
+      break;
+    case 3:
+      sensing.mode = SensingMode::kRangeOnly;
+      sensing.estimator = TargetEstimatorKind::kParticle;
+      state.SetLabel("range-only particle filter, 2000 particles");
+      break;
+    default:
+      state.SetLabel("perfect");
+  }
+  run_single_env(state, s);
+}
+BENCHMARK(BM_SingleEnvSensing)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
 
 void BM_VectorEnv(benchmark::State& state) {
   const int num_envs = static_cast<int>(state.range(0));

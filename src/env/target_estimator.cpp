@@ -154,6 +154,16 @@ bool kalman_update(Vec4& x, Mat4& p, int m, const std::vector<double>& h,
   return true;
 }
 
+// Two independent standard normals from one Box–Muller pair (the particle filter draws millions;
+// Rng::normal() discards the twin).
+std::array<double, 2> normal_pair(Rng& rng) {
+  const double u1 = 1.0 - rng.uniform();  // (0, 1]
+  const double u2 = rng.uniform();
+  const double r = std::sqrt(-2.0 * std::log(u1));
+  const double angle = 2.0 * kPi * u2;
+  return {r * std::cos(angle), r * std::sin(angle)};
+}
+
 // Lower Cholesky factor of a 4 × 4 covariance, with a small diagonal floor so that a degenerate
 // (e.g. exactly known) component does not fail.
 Mat4 cholesky4(const Mat4& c) {
@@ -342,7 +352,7 @@ void TargetEstimator::process_particles(double time_s, std::span<const SonarMeas
     x[1] += dt * x[3];
     if (noisy) {
       for (int a = 0; a < 2; ++a) {
-        const double n1 = rng_.normal(), n2 = rng_.normal();
+        const auto [n1, n2] = normal_pair(rng_);
         x[a] += l11 * n1;
         x[a + 2] += l21 * n1 + l22 * n2;
       }
@@ -400,17 +410,22 @@ void TargetEstimator::process_particles(double time_s, std::span<const SonarMeas
     resampled_[k] = particles_[source];
   }
   // Regularisation: a Gaussian kernel with the particles' covariance and the optimal bandwidth
-  // h = (4 / ((d + 2) N))^{1/(d+4)}, d = 4 (Musso, Oudjane & Le Gland 2001, Eq. 2.5).
+  // h = (4 / ((d + 2) N))^{1/(d+4)}, d = 4 (Musso, Oudjane & Le Gland 2001, Eq. 2.5), around the
+  // particles shrunk toward their mean by a = √(1 − h²) so that the jitter keeps the mean and
+  // covariance (Liu & West 2001, §3.3): without the shrinkage every resampling would inflate the
+  // covariance by 1 + h², and the weakly observed velocity would random-walk.
   const double bandwidth = std::pow(4.0 / (6.0 * static_cast<double>(n)), 1.0 / 8.0);
+  const double shrink = std::sqrt(1.0 - bandwidth * bandwidth);
   const Mat4 l = cholesky4(cov_);
   for (std::size_t k = 0; k < n; ++k) {
-    Vec4 e;
-    for (double& v : e) v = rng_.normal();
+    const auto [e0, e1] = normal_pair(rng_);
+    const auto [e2, e3] = normal_pair(rng_);
+    const Vec4 e{e0, e1, e2, e3};
     Vec4& x = resampled_[k];
     for (int i = 0; i < 4; ++i) {
       double v = 0.0;
       for (int j = 0; j <= i; ++j) v += l[i * 4 + j] * e[j];
-      x[i] += bandwidth * v;
+      x[i] = shrink * x[i] + (1.0 - shrink) * mean_[i] + bandwidth * v;
     }
   }
   particles_.swap(resampled_);

@@ -70,7 +70,8 @@ class SonarSensor {
 //  - particle: a bootstrap particle filter, weights from the Gaussian likelihood, systematic
 //    resampling when the effective sample size drops below half (Arulampalam et al. 2002) and a
 //    Gaussian jitter after each resampling (the regularised PF of Musso, Oudjane & Le Gland
-//    2001) so that the particles do not collapse.
+//    2001, with the mean- and covariance-preserving shrinkage of Liu & West 2001) so that the
+//    particles do not collapse.
 // The prior at t = 0: position N(prior_mean_m, σ_p² I), velocity N(0, σ_v² I).
 class TargetEstimator {
  public:
