@@ -25,9 +25,13 @@ std::vector<std::string> split_csv_line(const std::string& line) {
   return fields;
 }
 
-std::string episode_csv_header(int num_auvs) {
-  std::string header =
-      "episode,num_decisions,return,system_success,formation_error,estimation_rmse,left_arena";
+// Files written before sensing existed lack the estimation_rmse column (their sensing was
+// perfect: the RMSE is 0); they are still read, so that older experiments resume.
+std::string episode_csv_header(int num_auvs, bool with_estimation = true) {
+  std::string header = with_estimation ? "episode,num_decisions,return,system_success,"
+                                         "formation_error,estimation_rmse,left_arena"
+                                       : "episode,num_decisions,return,system_success,"
+                                         "formation_error,left_arena";
   for (int i = 0; i < num_auvs; ++i) {
     header += fmt::format(
         ",success_auv{0},first_contact_auv{0},collisions_auv{0},"
@@ -64,10 +68,12 @@ EvaluationResult read_episode_csv(const std::filesystem::path& path, int expecte
     return std::runtime_error(fmt::format("{}:{}: {}", path.string(), line, what));
   };
   std::string line;
-  if (!std::getline(in, line) || line != episode_csv_header(num_auvs)) {
+  if (!std::getline(in, line) ||
+      (line != episode_csv_header(num_auvs) && line != episode_csv_header(num_auvs, false))) {
     throw fail(1, fmt::format("expected the header of an evaluation of {} AUVs", num_auvs));
   }
-  const std::size_t columns = 7 + 4 * static_cast<std::size_t>(num_auvs);
+  const bool with_estimation = line == episode_csv_header(num_auvs);
+  const std::size_t columns = (with_estimation ? 7 : 6) + 4 * static_cast<std::size_t>(num_auvs);
   EvaluationResult result;
   int line_number = 1;
   while (std::getline(in, line)) {
@@ -101,7 +107,7 @@ EvaluationResult read_episode_csv(const std::filesystem::path& path, int expecte
     result.returns.push_back(number());
     m.system_success = number();
     m.formation_error_m = number();
-    m.estimation_rmse_m = number();
+    m.estimation_rmse_m = with_estimation ? number() : 0.0;
     m.left_arena = integer() != 0;
     for (int i = 0; i < num_auvs; ++i) {
       m.per_auv_success.push_back(number());

@@ -43,6 +43,30 @@ TEST(EpisodeCsv, RoundTripIsExact) {
   EXPECT_EQ(back.episodes[1].estimation_rmse_m, 0.0);
 }
 
+// An eval.csv written before the estimation_rmse column existed reads with an RMSE of 0.
+TEST(EpisodeCsv, ReadsFilesWithoutTheEstimationColumn) {
+  std::ostringstream out;
+  write_episode_csv(out, two_episodes(0.1));
+  std::string text = out.str();
+  const std::size_t header_end = text.find('\n');
+  std::string legacy;
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    // The estimation column is the sixth field of every line.
+    std::size_t at = 0;
+    for (int comma = 0; comma < 5; ++comma) at = line.find(',', at) + 1;
+    legacy += line.substr(0, at) + line.substr(line.find(',', at) + 1) + "\n";
+  }
+  ASSERT_NE(header_end, std::string::npos);
+  ASSERT_EQ(legacy.find("estimation_rmse"), std::string::npos);
+  const EvaluationResult back =
+      read_episode_csv(temp_file("auvtrack_episode_csv_legacy.csv", legacy), 2, 2);
+  ASSERT_EQ(back.episodes.size(), 2u);
+  EXPECT_EQ(back.episodes[0].estimation_rmse_m, 0.0);
+  EXPECT_EQ(back.episodes[0].formation_error_m, 0.125);
+  EXPECT_EQ(back.episodes[1].per_auv_success, two_episodes(0.1).episodes[1].per_auv_success);
+}
+
 TEST(EpisodeCsv, RejectsDamagedFiles) {
   std::ostringstream out;
   write_episode_csv(out, two_episodes(0.0));
