@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
+
+#include "sim/gridded_current.h"
 
 namespace auvtrack {
 
@@ -89,7 +92,8 @@ bool repel_from_auvs(std::span<const VehicleState> auvs, int i, double contact_d
 }
 
 bool bend_around_obstacles_and_edges(const SurfaceAvoidance& gains,
-                                     std::span<const Obstacle> obstacles, double safety_radius_m,
+                                     std::span<const Obstacle> obstacles,
+                                     const GriddedCurrent* land, double safety_radius_m,
                                      double half_width_m, Vec2 q, double tie_sign, Vec2& d) {
   bool modified = false;
   for (const Obstacle& ob : obstacles) {
@@ -98,6 +102,31 @@ bool bend_around_obstacles_and_edges(const SurfaceAvoidance& gains,
     modified |= bend_around_surface(normalized_or(offset, Vec2{1.0, 0.0}), clearance,
                                     gains.obstacle_influence_m, gains.obstacle_margin_m, gains.push,
                                     tie_sign, d);
+  }
+  if (land != nullptr && !land->land_nodes().empty()) {
+    const double radius = land->land_radius_m();
+    std::array<int, kAvoidedLandDisks> nearest{};
+    const int count =
+        land->nearest_land_nodes(q, radius + safety_radius_m + gains.obstacle_influence_m, nearest);
+    Vec2 normal{};
+    Vec2 nearest_normal{1.0, 0.0};
+    double clearance = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < count; ++k) {
+      const Vec2 offset = q - land->land_nodes()[nearest[k]];
+      const double c = norm(offset) - radius - safety_radius_m;
+      if (!(c < gains.obstacle_influence_m)) continue;
+      const Vec2 unit = normalized_or(offset, Vec2{1.0, 0.0});
+      if (c < clearance) {
+        clearance = c;
+        nearest_normal = unit;
+      }
+      normal += (gains.obstacle_influence_m - c) * unit;
+    }
+    if (clearance < gains.obstacle_influence_m) {
+      modified |= bend_around_surface(normalized_or(normal, nearest_normal), clearance,
+                                      gains.obstacle_influence_m, gains.obstacle_margin_m,
+                                      gains.push, tie_sign, d);
+    }
   }
   for (const ArenaEdge& edge : arena_edges(half_width_m, q)) {
     modified |= bend_around_surface(edge.inward, edge.clearance_m, gains.edge_influence_m,

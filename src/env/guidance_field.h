@@ -87,10 +87,20 @@ struct SurfaceAvoidance {
   double push = kSurfacePush;
 };
 
-// bend_around_surface for every obstacle, then for every edge of the arena |x|, |y| ≤
-// half_width_m, at the AUV position q. Returns whether d changed.
+// Land of a gridded current counts as one surface around the AUV: the up to this many
+// nearest land disks whose clearance is below the obstacle influence, with the outward normal
+// their unit offsets weighted by (influence − clearance) and the clearance of the nearest. One
+// surface, not a disk each: along a coast or around a patch the blended normal turns with the
+// AUV's position the way a round obstacle's does, where the nearest disk's alone would flip
+// between neighbouring nodes.
+inline constexpr int kAvoidedLandDisks = 8;
+
+// bend_around_surface for every obstacle, then for the land of `land` (null or without land:
+// none; docs/currents.md), then for every edge of the arena |x|, |y| ≤ half_width_m, at the
+// AUV position q. Returns whether d changed.
 bool bend_around_obstacles_and_edges(const SurfaceAvoidance& gains,
-                                     std::span<const Obstacle> obstacles, double safety_radius_m,
+                                     std::span<const Obstacle> obstacles,
+                                     const GriddedCurrent* land, double safety_radius_m,
                                      double half_width_m, Vec2 q, double tie_sign, Vec2& d);
 
 }  // namespace auvtrack

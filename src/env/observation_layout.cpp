@@ -3,10 +3,12 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "config/scenario_loader.h"
 #include "env/guidance_field.h"
+#include "sim/gridded_current.h"
 
 namespace auvtrack {
 
@@ -133,6 +135,16 @@ constexpr ObservationSegment kSegments[] = {
      "centre of obstacle b relative to the AUV, q_b − q_i, and the clearance between the AUV's "
      "safety circle and the obstacle",
      W::kObstacle},
+    {"land",
+     P::kLand,
+     R::kOnce,
+     3,
+     {"land_rel_x", "land_rel_y", "land_clearance"},
+     "1/s; tanh((|q_l − q_i| − r_l − r)/r0)",
+     "centre of the nearest land disk (a land node q_l of the gridded current, radius r_l = half "
+     "the grid's largest spacing) relative to the AUV, q_l − q_i, and the clearance between the "
+     "AUV's safety circle and the disk, encoded like an obstacle",
+     W::kLand},
 };
 
 std::string label_of(const ObservationSegment& segment, int element, int index) {
@@ -158,6 +170,9 @@ int segment_count(const ObservationSegment& segment, const Scenario& scenario) {
       break;
     case SegmentPresence::kArenaEdge:
       if (!scenario.observation.arena_edge) return 0;
+      break;
+    case SegmentPresence::kLand:
+      if (!scenario.current.grid || scenario.current.grid->land_nodes().empty()) return 0;
       break;
   }
   switch (segment.repeat) {
@@ -266,8 +281,9 @@ void ObservationLayout::write(const ObservationInputs& in, float* out) const {
           const double direction = in.guidance_direction;
           Vec2 d = lyapunov_guidance_field(me.position_m - target.position_m, r0, direction);
           if (in.guidance_avoids) {
-            bend_around_obstacles_and_edges(SurfaceAvoidance{}, s.obstacles, safety,
-                                            s.arena_half_width_m, me.position_m, direction, d);
+            bend_around_obstacles_and_edges(SurfaceAvoidance{}, s.obstacles, s.current.grid.get(),
+                                            safety, s.arena_half_width_m, me.position_m, direction,
+                                            d);
             repel_from_auvs(world.auvs, i, 2.0 * safety, kAuvRepulsionDistanceM, kAuvRepulsionGain,
                             d);
           }
@@ -308,6 +324,17 @@ void ObservationLayout::write(const ObservationInputs& in, float* out) const {
             *o++ = tanh_as_float((norm(rel) - obstacle.radius_m - safety) / r0);
           }
           break;
+        case SegmentWriterKind::kLand: {
+          // Present only with land, so the search finds a node.
+          const GriddedCurrent& grid = *s.current.grid;
+          int nearest = 0;
+          grid.nearest_land_nodes(me.position_m, std::numeric_limits<double>::infinity(),
+                                  {&nearest, 1});
+          const Vec2 rel = grid.land_nodes()[nearest] - me.position_m;
+          o = put(o, inv_scale * frame(rel));
+          *o = tanh_as_float((norm(rel) - grid.land_radius_m() - safety) / r0);
+          break;
+        }
       }
     }
   }
@@ -323,6 +350,8 @@ std::string_view presence_text(SegmentPresence presence) {
       return "`guidance` ≠ `\"off\"`";
     case SegmentPresence::kArenaEdge:
       return "`arena_edge = true`";
+    case SegmentPresence::kLand:
+      return "the current grid has land";
   }
   return "";
 }
@@ -365,7 +394,8 @@ std::string observation_reference_markdown() {
       "(x ahead, y to port); with `\"world\"` they stay in world axes. Symbols: q_i, φ_i the "
       "AUV's position and heading, p_T the target's position, d_i = |p_T − q_i|, d_ij = "
       "|q_j − q_i|, s = `position_scale_m`, v = the AUV speed, r0 = the standoff radius, r = the "
-      "AUV safety radius, r_b an obstacle's radius, L AUVs, B obstacles. docs/model.md §6 "
+      "AUV safety radius, r_b an obstacle's radius, q_l and r_l a land node of the gridded "
+      "current and its disk's radius (docs/currents.md), L AUVs, B obstacles. docs/model.md §6 "
       "explains the features.\n\n";
   md += "| # | segment | elements | repeats | present | scale | meaning |\n";
   md += "|---|---|---|---|---|---|---|\n";
@@ -384,20 +414,32 @@ std::string observation_reference_markdown() {
                       repeat_text(segment.repeat), presence_text(segment.presence),
                       cell(segment.scale), cell(segment.meaning));
   }
-  int always = 0, guidance = 0, edge = 0;
+  int always = 0, guidance = 0, edge = 0, land = 0;
   for (const ObservationSegment& segment : kSegments) {
     if (segment.repeat != SegmentRepeat::kOnce) continue;
-    (segment.presence == SegmentPresence::kAlways     ? always
-     : segment.presence == SegmentPresence::kGuidance ? guidance
-                                                      : edge) += segment.width;
+    switch (segment.presence) {
+      case SegmentPresence::kAlways:
+        always += segment.width;
+        break;
+      case SegmentPresence::kGuidance:
+        guidance += segment.width;
+        break;
+      case SegmentPresence::kArenaEdge:
+        edge += segment.width;
+        break;
+      case SegmentPresence::kLand:
+        land += segment.width;
+        break;
+    }
   }
   int per_auv = 0, per_obstacle = 0;
   for (const ObservationSegment& segment : kSegments) {
     if (segment.repeat == SegmentRepeat::kPerOtherAuv) per_auv += segment.width;
     if (segment.repeat == SegmentRepeat::kPerObstacle) per_obstacle += segment.width;
   }
-  md += fmt::format("\nSize: {} + {}·[guidance] + {}·[arena_edge] + {}(L − 1) + {}·B.\n\n", always,
-                    guidance, edge, per_auv, per_obstacle);
+  md += fmt::format(
+      "\nSize: {} + {}·[guidance] + {}·[arena_edge] + {}·[land] + {}(L − 1) + {}·B.\n\n", always,
+      guidance, edge, land, per_auv, per_obstacle);
   md += "| preset | L | B | size | with guidance | with guidance and arena edge |\n";
   md += "|---|---|---|---|---|---|\n";
   for (const PresetInfo& preset : scenario_presets()) {

@@ -1,6 +1,7 @@
 // The per-agent observation of TrackingEnv (docs/model.md#observed-quantities), declared once: a
 // list of segments, each with its element labels, how often it repeats (once, per other AUV, per
-// obstacle), when it is present (always, with the guidance feature, with the arena edge), its scale
+// obstacle), when it is present (always, with the guidance feature, with the arena edge, with
+// land), its scale
 // and meaning, and the writer that writes it. The observation size, the labels, the writer and the
 // reference table docs/reference/observation.md (observation_reference_markdown()) all derive from
 // it.
@@ -42,6 +43,7 @@ enum class SegmentPresence {
   kAlways,
   kGuidance,   // ObservationConfig::guidance is not kOff
   kArenaEdge,  // ObservationConfig::arena_edge
+  kLand,       // the scenario's gridded current has land nodes (GriddedCurrent::land_nodes)
 };
 
 // Which writer writes a segment (one per segment; ObservationLayout::write() has a case for
@@ -59,6 +61,7 @@ enum class SegmentWriterKind {
   kEdgeClearance,
   kOtherAuv,
   kObstacle,
+  kLand,
 };
 
 struct ObservationSegment {

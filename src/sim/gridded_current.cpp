@@ -8,6 +8,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <filesystem>
 #include <limits>
 #include <optional>
@@ -210,6 +211,116 @@ GriddedCurrent::GriddedCurrent(std::vector<double> x_m, std::vector<double> y_m,
   for (std::size_t k = 0; k < u_.size(); ++k) {
     max_speed_mps_ = std::max(max_speed_mps_, std::hypot(u_[k], v_[k]));
   }
+  index_land();
+}
+
+void GriddedCurrent::index_land() {
+  land_bucket_start_.clear();
+  land_bucket_nodes_.clear();
+  land_buckets_x_ = land_buckets_y_ = 0;
+  if (land_nodes_.empty()) return;
+  // Every spacing is at most 2·land_radius, so a bucket holds at most 3 × 3 nodes and there are
+  // at most about a quarter as many buckets as grid nodes.
+  land_bucket_m_ = 4.0 * land_radius_m_;
+  Vec2 low = land_nodes_.front(), high = low;
+  for (const Vec2 node : land_nodes_) {
+    low = {std::min(low.x, node.x), std::min(low.y, node.y)};
+    high = {std::max(high.x, node.x), std::max(high.y, node.y)};
+  }
+  land_origin_ = low;
+  land_buckets_x_ = static_cast<int>((high.x - low.x) / land_bucket_m_) + 1;
+  land_buckets_y_ = static_cast<int>((high.y - low.y) / land_bucket_m_) + 1;
+  const auto bucket_of = [&](Vec2 node) {
+    const int bx =
+        std::min(static_cast<int>((node.x - low.x) / land_bucket_m_), land_buckets_x_ - 1);
+    const int by =
+        std::min(static_cast<int>((node.y - low.y) / land_bucket_m_), land_buckets_y_ - 1);
+    return static_cast<std::size_t>(by) * land_buckets_x_ + bx;
+  };
+  // Counting sort of the node indices by bucket (ascending indices within each bucket).
+  land_bucket_start_.assign(static_cast<std::size_t>(land_buckets_x_) * land_buckets_y_ + 1, 0);
+  for (const Vec2 node : land_nodes_) ++land_bucket_start_[bucket_of(node) + 1];
+  for (std::size_t b = 1; b < land_bucket_start_.size(); ++b) {
+    land_bucket_start_[b] += land_bucket_start_[b - 1];
+  }
+  land_bucket_nodes_.resize(land_nodes_.size());
+  std::vector<int> next(land_bucket_start_.begin(), land_bucket_start_.end() - 1);
+  for (int k = 0; k < static_cast<int>(land_nodes_.size()); ++k) {
+    land_bucket_nodes_[next[bucket_of(land_nodes_[k])]++] = k;
+  }
+}
+
+int GriddedCurrent::nearest_land_nodes(Vec2 p, double max_distance_m, std::span<int> out) const {
+  const int want = static_cast<int>(std::min<std::size_t>(out.size(), kMaxNearestLandNodes));
+  if (want == 0 || land_nodes_.empty() || !std::isfinite(p.x) || !std::isfinite(p.y) ||
+      !(max_distance_m >= 0.0)) {
+    return 0;
+  }
+  // p's bucket (bx, by), possibly outside the bucket grid (kept in range of an int64).
+  const double side = land_bucket_m_;
+  constexpr double kFar = 1e15;
+  const auto bucket_coordinate = [&](double value, double origin) {
+    return static_cast<std::int64_t>(std::floor(std::clamp((value - origin) / side, -kFar, kFar)));
+  };
+  const std::int64_t bx = bucket_coordinate(p.x, land_origin_.x);
+  const std::int64_t by = bucket_coordinate(p.y, land_origin_.y);
+  const std::int64_t nx = land_buckets_x_, ny = land_buckets_y_;
+  // The buckets at Chebyshev distance k from (bx, by) form ring k; rings below `first` miss
+  // the bucket grid, rings above `last` too.
+  const std::int64_t first = std::max({std::int64_t{0}, -bx, bx - (nx - 1), -by, by - (ny - 1)});
+  const std::int64_t last = std::max({bx, nx - 1 - bx, by, ny - 1 - by});
+  const double max_squared = max_distance_m * max_distance_m;
+  // The best so far in out[0 … found), their squared distances in d2s; sorted by (squared
+  // distance, index).
+  int found = 0;
+  std::array<double, kMaxNearestLandNodes> d2s{};
+  const auto consider = [&](int k) {
+    const double d2 = norm_squared(land_nodes_[k] - p);
+    if (d2 > max_squared) return;
+    const auto before = [&](int n) { return d2 < d2s[n] || (d2 == d2s[n] && k < out[n]); };
+    if (found == want && !before(want - 1)) return;
+    int n = found < want ? found++ : want - 1;
+    for (; n > 0 && before(n - 1); --n) {
+      d2s[n] = d2s[n - 1];
+      out[n] = out[n - 1];
+    }
+    d2s[n] = d2;
+    out[n] = k;
+  };
+  const auto visit = [&](std::int64_t x, std::int64_t y) {
+    if (x < 0 || x >= nx || y < 0 || y >= ny) return;
+    const std::size_t b = static_cast<std::size_t>(y * nx + x);
+    for (int n = land_bucket_start_[b]; n < land_bucket_start_[b + 1]; ++n) {
+      consider(land_bucket_nodes_[n]);
+    }
+  };
+  for (std::int64_t k = first; k <= last; ++k) {
+    if (k > 0) {
+      // A node in ring k or beyond lies outside the square of the rings below k: at least
+      // this far from p (less a rounding allowance).
+      const double inner = static_cast<double>(k - 1);
+      const double reach =
+          std::min({p.x - (land_origin_.x + (static_cast<double>(bx) - inner) * side),
+                    land_origin_.x + (static_cast<double>(bx) + inner + 1.0) * side - p.x,
+                    p.y - (land_origin_.y + (static_cast<double>(by) - inner) * side),
+                    land_origin_.y + (static_cast<double>(by) + inner + 1.0) * side - p.y});
+      const double bound = std::max(0.0, reach - 1e-9 * side);
+      if (bound > max_distance_m) break;
+      if (found == want && bound * bound > d2s[want - 1]) break;
+    }
+    const std::int64_t x0 = std::max(bx - k, std::int64_t{0}), x1 = std::min(bx + k, nx - 1);
+    for (std::int64_t x = x0; x <= x1; ++x) {
+      visit(x, by - k);
+      if (k > 0) visit(x, by + k);
+    }
+    const std::int64_t y0 = std::max(by - k + 1, std::int64_t{0});
+    const std::int64_t y1 = std::min(by + k - 1, ny - 1);
+    for (std::int64_t y = y0; y <= y1; ++y) {
+      visit(bx - k, y);
+      if (k > 0) visit(bx + k, y);
+    }
+  }
+  return found;
 }
 
 GriddedCurrent::TimeWeights GriddedCurrent::at_time(double time_s) const {
@@ -763,6 +874,7 @@ std::shared_ptr<const GriddedCurrent> GriddedCurrent::load(const GriddedCurrentR
   const double reach = h + request.land_margin_m + grid->land_radius_m_;
   std::erase_if(grid->land_nodes_,
                 [&](Vec2 p) { return std::abs(p.x) > reach || std::abs(p.y) > reach; });
+  grid->index_land();
   return grid;
 }
 

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -49,6 +50,8 @@ CfTimeUnits parse_cf_time_units(std::string_view units);
 
 class GriddedCurrent {
  public:
+  static constexpr std::size_t kMaxNearestLandNodes = 16;
+
   // Reads `request.path`; throws GriddedCurrentError for every malformed case.
   static std::shared_ptr<const GriddedCurrent> load(const GriddedCurrentRequest& request);
 
@@ -82,6 +85,12 @@ class GriddedCurrent {
   // zero, and each is an obstacle disk of radius land_radius_m() (docs/currents.md, land).
   const std::vector<Vec2>& land_nodes() const { return land_nodes_; }
   double land_radius_m() const { return land_radius_m_; }
+  // The indices into land_nodes() of the up to out.size() (at most kMaxNearestLandNodes) land nodes
+  // nearest to p with centres within max_distance_m of it, nearest first (equal distances: the
+  // lower index first); returns how many it wrote. The nodes are bucketed at load on a coarse grid
+  // (buckets two grid spacings wide), searched ring by ring outward from p's bucket until no closer
+  // node can remain: the cost is that of the buckets within the distance found.
+  int nearest_land_nodes(Vec2 p, double max_distance_m, std::span<int> out) const;
 
   const std::vector<double>& x_m() const { return x_; }
   const std::vector<double>& y_m() const { return y_; }
@@ -102,8 +111,20 @@ class GriddedCurrent {
   std::vector<double> u_, v_;
   int frames_ = 1;
   double max_speed_mps_ = 0.0;
+  // Buckets the land nodes (after every change to land_nodes_).
+  void index_land();
+
   std::vector<Vec2> land_nodes_;
   double land_radius_m_ = 0.0;
+  // The land buckets: square, land_bucket_m_ wide, from land_origin_ (the nodes' lower left);
+  // bucket (bx, by) holds land_bucket_nodes_[land_bucket_start_[b] … land_bucket_start_[b + 1])
+  // with b = by·land_buckets_x_ + bx.
+  Vec2 land_origin_{};
+  double land_bucket_m_ = 1.0;
+  int land_buckets_x_ = 0;
+  int land_buckets_y_ = 0;
+  std::vector<int> land_bucket_start_;
+  std::vector<int> land_bucket_nodes_;
   std::string description_;
 };
 

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <vector>
 
+#include "sim/gridded_current.h"
+
 namespace auvtrack {
 namespace {
 
@@ -124,7 +126,7 @@ TEST(BendAroundSurfaceTest, ObstaclesThenEdges) {
   // direction straight at the obstacle: clearance 0.55 m, weight (1.5 − 0.55)/1.1.
   const std::vector<Obstacle> obstacles{Obstacle{.centre_m = {0.0, 0.0}, .radius_m = 1.0}};
   Vec2 d{1.0, 0.0};
-  EXPECT_TRUE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, obstacles, 0.05, 20.0,
+  EXPECT_TRUE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, obstacles, nullptr, 0.05, 20.0,
                                               {-1.6, 0.0}, 1.0, d));
   const double w = (1.5 - 0.55) / 1.1;
   const Vec2 expected = normalized_or(Vec2{1.0 - w, -w}, {0.0, 1.0});  // tangent (0, −1)
@@ -133,15 +135,62 @@ TEST(BendAroundSurfaceTest, ObstaclesThenEdges) {
   // 0.1 m from the west edge heading west, far from the obstacle: the edge's margin 0.15 m
   // gives the full tangent plus a push of 1/3 back inside.
   d = {-1.0, 0.0};
-  EXPECT_TRUE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, obstacles, 0.05, 20.0,
+  EXPECT_TRUE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, obstacles, nullptr, 0.05, 20.0,
                                               {-19.9, 5.0}, 1.0, d));
   const Vec2 edge = normalized_or(Vec2{1.0 / 3.0, 1.0}, {0.0, 1.0});  // tangent (0, 1)
   EXPECT_NEAR(d.x, edge.x, 1e-12);
   EXPECT_NEAR(d.y, edge.y, 1e-12);
   // Nothing near: untouched.
   d = {-1.0, 0.0};
-  EXPECT_FALSE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, obstacles, 0.05, 20.0,
+  EXPECT_FALSE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, obstacles, nullptr, 0.05, 20.0,
                                                {5.0, 5.0}, 1.0, d));
+}
+
+// A steady still grid on |x|, |y| <= 20 m every metre (land disks of radius 0.5 m) with land
+// at the given nodes (metres).
+GriddedCurrent land_grid(const std::vector<Vec2>& land) {
+  std::vector<double> axis;
+  for (int k = -20; k <= 20; ++k) axis.push_back(k);
+  std::vector<double> u(axis.size() * axis.size(), 0.0);
+  for (const Vec2 node : land) {
+    u[static_cast<std::size_t>(node.y + 20.0) * axis.size() +
+      static_cast<std::size_t>(node.x + 20.0)] = std::nan("");
+  }
+  return GriddedCurrent(axis, axis, {}, u, u, "land");
+}
+
+TEST(BendAroundSurfaceTest, ALandDiskBendsLikeAnObstacle) {
+  const GriddedCurrent grid = land_grid({{0.0, 0.0}});
+  const std::vector<Obstacle> disk{Obstacle{.centre_m = {0.0, 0.0}, .radius_m = 0.5}};
+  for (const Vec2 q : {Vec2{-1.1, 0.0}, Vec2{-0.7, 0.3}, Vec2{0.2, -1.5}, Vec2{3.0, 3.0}}) {
+    Vec2 as_land{1.0, 0.0}, as_obstacle{1.0, 0.0};
+    EXPECT_EQ(
+        bend_around_obstacles_and_edges(SurfaceAvoidance{}, {}, &grid, 0.05, 20.0, q, 1.0, as_land),
+        bend_around_obstacles_and_edges(SurfaceAvoidance{}, disk, nullptr, 0.05, 20.0, q, 1.0,
+                                        as_obstacle));
+    // (The blended normal is the disk's unit offset, renormalised.)
+    EXPECT_NEAR(as_land.x, as_obstacle.x, 1e-15) << q.x << ", " << q.y;
+    EXPECT_NEAR(as_land.y, as_obstacle.y, 1e-15) << q.x << ", " << q.y;
+  }
+}
+
+TEST(BendAroundSurfaceTest, NearbyLandDisksActAsOneSurface) {
+  // Land at (0, 0) and (0, 1), the AUV midway in front at (−1, 0.5) heading +x: the blended
+  // normal is (−1, 0), the clearance √1.25 − 0.5 − 0.05, the tangent (0, −1) (the tie's side).
+  const GriddedCurrent grid = land_grid({{0.0, 0.0}, {0.0, 1.0}});
+  Vec2 d{1.0, 0.0};
+  EXPECT_TRUE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, {}, &grid, 0.05, 20.0,
+                                              {-1.0, 0.5}, 1.0, d));
+  const double w = (1.5 - (std::sqrt(1.25) - 0.55)) / 1.1;
+  const Vec2 expected = normalized_or(Vec2{1.0 - w, -w}, {0.0, 1.0});
+  EXPECT_NEAR(d.x, expected.x, 1e-12);
+  EXPECT_NEAR(d.y, expected.y, 1e-12);
+  // Beyond the influence (1.5 m of clearance): untouched; no grid: untouched.
+  d = {1.0, 0.0};
+  EXPECT_FALSE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, {}, &grid, 0.05, 20.0,
+                                               {-2.1, 0.5}, 1.0, d));
+  EXPECT_FALSE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, {}, nullptr, 0.05, 20.0,
+                                               {-1.0, 0.5}, 1.0, d));
 }
 
 TEST(RepelFromAuvsTest, PushesAwayFromCloseAuvsOnly) {

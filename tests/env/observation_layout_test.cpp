@@ -4,11 +4,13 @@
 #include <gtest/gtest.h>
 
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <string>
@@ -18,6 +20,7 @@
 #include "control/policy.h"
 #include "core/atomic_file.h"
 #include "env/tracking_env.h"
+#include "sim/gridded_current.h"
 
 namespace auvtrack {
 namespace {
@@ -181,6 +184,69 @@ TEST(ObservationLayoutTest, EverySegmentIsDeclaredCompletely) {
     EXPECT_FALSE(segment.scale.empty()) << segment.name;
     EXPECT_FALSE(segment.meaning.empty()) << segment.name;
   }
+}
+
+// A steady, still grid over the arena |x|, |y| <= 20 m, nodes every 10 m (land disks of radius
+// 5 m), with land at the given (i, j) nodes.
+std::shared_ptr<const GriddedCurrent> still_grid(std::vector<std::pair<int, int>> land) {
+  const std::vector<double> axis{-20.0, -10.0, 0.0, 10.0, 20.0};
+  std::vector<double> u(25, 0.0);
+  for (const auto& [i, j] : land) u[j * 5 + i] = std::nan("");
+  return std::make_shared<const GriddedCurrent>(axis, axis, std::vector<double>{}, u, u, "still");
+}
+
+Scenario on_grid(std::shared_ptr<const GriddedCurrent> grid) {
+  Scenario s;
+  s.auv.starts_m = {{2.0, 1.0}, {-15.0, -12.0}};
+  s.auv.heading_min_rad = s.auv.heading_max_rad = 0.5 * kPi;
+  s.current.source = CurrentSource::kNetcdf;
+  s.current.grid = std::move(grid);
+  return s;
+}
+
+TEST(ObservationLayoutTest, TheNearestLandDiskIsObservedOnlyWithLand) {
+  Scenario analytic;
+  analytic.auv.starts_m = {{2.0, 1.0}, {-15.0, -12.0}};
+  const ObservationLayout plain(analytic);
+  // A grid without land: the same segments and size as no grid at all.
+  const ObservationLayout dry(on_grid(still_grid({})));
+  EXPECT_EQ(dry.size(), plain.size());
+  EXPECT_EQ(dry.labels(), plain.labels());
+  EXPECT_EQ(dry.offset_of("land"), -1);
+  // Land at (10, 10) and (−20, −20): three more elements, last.
+  Scenario s = on_grid(still_grid({{3, 3}, {0, 0}}));
+  s.observation.frame = ObservationFrame::kWorld;
+  const ObservationLayout wet(s);
+  ASSERT_EQ(wet.size(), plain.size() + 3);
+  EXPECT_EQ(wet.offset_of("land"), plain.size());
+  const std::vector<std::string> labels = wet.labels();
+  EXPECT_EQ(std::vector<std::string>(labels.end() - 3, labels.end()),
+            (std::vector<std::string>{"land_rel_x", "land_rel_y", "land_clearance"}));
+
+  TrackingEnv env(s);
+  env.reset(1);
+  std::vector<float> obs(env.num_agents() * env.observation_size());
+  env.write_observations(obs.data());
+  const int at = wet.offset_of("land");
+  const double s_m = s.observation.position_scale_m, r0 = s.reward.standoff_radius_m;
+  const double r = s.auv.safety_radius_m, r_l = 5.0;
+  // AUV 0 at (2, 1): the node (10, 10), 8 m east and 9 m north.
+  EXPECT_FLOAT_EQ(obs[at], static_cast<float>(8.0 / s_m));
+  EXPECT_FLOAT_EQ(obs[at + 1], static_cast<float>(9.0 / s_m));
+  EXPECT_FLOAT_EQ(obs[at + 2], static_cast<float>(std::tanh((std::sqrt(145.0) - r_l - r) / r0)));
+  // AUV 1 at (−15, −12): the node (−20, −20).
+  const float* other = obs.data() + env.observation_size();
+  EXPECT_FLOAT_EQ(other[at], static_cast<float>(-5.0 / s_m));
+  EXPECT_FLOAT_EQ(other[at + 1], static_cast<float>(-8.0 / s_m));
+  EXPECT_FLOAT_EQ(other[at + 2], static_cast<float>(std::tanh((std::sqrt(89.0) - r_l - r) / r0)));
+  // In the body frame (heading north) the offset (8, 9) is 9 ahead and 8 to starboard.
+  s.observation.frame = ObservationFrame::kBody;
+  TrackingEnv body(s);
+  body.reset(1);
+  body.write_observations(obs.data());
+  EXPECT_NEAR(obs[at], 9.0 / s_m, 1e-6);
+  EXPECT_NEAR(obs[at + 1], -8.0 / s_m, 1e-6);
+  EXPECT_FLOAT_EQ(obs[at + 2], static_cast<float>(std::tanh((std::sqrt(145.0) - r_l - r) / r0)));
 }
 
 // The repository's root: AUVTRACK_SOURCE_DIR, or the first folder above the test executable

@@ -4,8 +4,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "config/scenario_loader.h"
@@ -103,6 +107,48 @@ TEST(GriddedCurrentTest, MissingValuesAreLandWithZeroVelocity) {
   EXPECT_EQ(grid.velocity({3.0, 0.0}, grid.at_time(1.0)).x, 0.0);
   EXPECT_EQ(grid.velocity({1.0, 2.0}, grid.at_time(0.0)).x, 0.0);
   EXPECT_EQ(grid.velocity({0.0, 0.0}, grid.at_time(0.0)).x, 1.0);
+}
+
+TEST(GriddedCurrentTest, NearestLandNodesAgreeWithABruteForceSearch) {
+  // A non-uniform 30 × 25 grid, land at a pseudo-random third of its nodes.
+  std::vector<double> x, y;
+  for (int i = 0; i < 30; ++i) x.push_back(-15.0 + i + 0.02 * i * i);
+  for (int j = 0; j < 25; ++j) y.push_back(-12.0 + 1.1 * j);
+  std::vector<double> u(x.size() * y.size(), 0.0);
+  std::uint32_t state = 12345;
+  const auto next = [&state] { return (state = state * 1664525u + 1013904223u) >> 8; };
+  for (double& value : u) {
+    if (next() % 3 == 0) value = std::nan("");
+  }
+  const GriddedCurrent grid(x, y, {}, u, u, "speckled");
+  const std::vector<Vec2>& land = grid.land_nodes();
+  ASSERT_GT(land.size(), 100u);
+  for (int query = 0; query < 400; ++query) {
+    // Inside and well outside the grid.
+    const Vec2 p{-40.0 + 80.0 * (next() % 10000) / 10000.0,
+                 -30.0 + 60.0 * (next() % 10000) / 10000.0};
+    for (const double max_distance : {std::numeric_limits<double>::infinity(), 2.5}) {
+      std::vector<std::pair<double, int>> all;
+      for (int k = 0; k < static_cast<int>(land.size()); ++k) {
+        const double d2 = norm_squared(land[k] - p);
+        if (d2 <= max_distance * max_distance) all.push_back({d2, k});
+      }
+      std::sort(all.begin(), all.end());
+      for (const std::size_t want : {1u, 3u, 8u}) {
+        std::vector<int> out(want, -1);
+        const int found = grid.nearest_land_nodes(p, max_distance, out);
+        ASSERT_EQ(found, static_cast<int>(std::min(want, all.size())));
+        for (int n = 0; n < found; ++n) {
+          EXPECT_EQ(out[n], all[n].second) << p.x << ", " << p.y << " #" << n;
+        }
+      }
+    }
+  }
+  // No land: nothing found.
+  const GriddedCurrent dry(x, y, {}, std::vector<double>(u.size(), 0.0),
+                           std::vector<double>(u.size(), 0.0), "dry");
+  int out = -1;
+  EXPECT_EQ(dry.nearest_land_nodes({0.0, 0.0}, 1e9, {&out, 1}), 0);
 }
 
 TEST(CfTimeTest, ParsesDatesAndTimesOfDay) {
