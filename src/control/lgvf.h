@@ -17,7 +17,9 @@
 //  3. Avoidance, on the ground direction d = g/|g|: within obstacle_influence_m of an
 //     obstacle's surface, and while d points toward the obstacle, d is blended with the
 //     tangent of the circle around the obstacle centre (the side facing d), the weight rising
-//     linearly to 1 at obstacle_margin_m; below the margin an outward push is added. The
+//     linearly to 1 at obstacle_margin_m; below the margin an outward push is added. Land of
+//     a gridded current counts as one such surface (the nearest land disks blended,
+//     kAvoidedLandDisks in env/guidance_field.h). The
 //     arena edges (leaving ends the episode) are treated the same way with wall_influence_m
 //     and wall_margin_m. AUVs closer than auv_repulsion_distance_m push each other apart.
 //     The ground speed σ along the new d again solves |σ·d − c| = v (fallback w = v·d).
