@@ -53,7 +53,16 @@ find_package(CLI11 REQUIRED)
 file(GLOB AUVTRACK_CORE_SOURCES CONFIGURE_DEPENDS
   src/core/*.cpp src/config/*.cpp src/sim/*.cpp src/env/*.cpp
   src/control/*.cpp src/eval/*.cpp src/report/*.cpp)
-add_library(auvtrack_core STATIC ${AUVTRACK_CORE_SOURCES})
+# The built-in scenarios are the files scenarios/*.toml, embedded as string literals
+# (cmake/embed_scenarios.cmake); a file added, removed or edited regenerates the source.
+file(GLOB AUVTRACK_SCENARIO_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/*.toml)
+set(AUVTRACK_SCENARIO_SOURCE ${CMAKE_CURRENT_BINARY_DIR}/generated/scenario_presets.cpp)
+add_custom_command(OUTPUT ${AUVTRACK_SCENARIO_SOURCE}
+  COMMAND ${CMAKE_COMMAND} -DSCENARIO_DIR=${CMAKE_CURRENT_SOURCE_DIR}/scenarios
+    -DOUTPUT=${AUVTRACK_SCENARIO_SOURCE} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_scenarios.cmake
+  DEPENDS ${AUVTRACK_SCENARIO_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_scenarios.cmake
+  COMMENT "Embedding scenarios/*.toml" VERBATIM)
+add_library(auvtrack_core STATIC ${AUVTRACK_CORE_SOURCES} ${AUVTRACK_SCENARIO_SOURCE})
 target_include_directories(auvtrack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(auvtrack_core PRIVATE ${AUVTRACK_WARNINGS})
 target_link_libraries(auvtrack_core PUBLIC tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json

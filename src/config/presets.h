@@ -1,5 +1,7 @@
-// The built-in scenarios as TOML text. They are parsed by the same loader as user files
-// (scenario_loader.cpp); scenario_presets() there lists them.
+// The built-in scenarios: the files scenarios/<name>.toml of the repository, embedded at build
+// time as TOML text (cmake/embed_scenarios.cmake generates the definition of preset_sources()).
+// They are parsed by the same loader as user files (scenario_loader.cpp), a top-level
+// `base = "NAME"` included; scenario_presets() there lists them.
 #pragma once
 
 #include <span>
@@ -8,14 +10,11 @@
 namespace auvtrack {
 
 struct PresetSource {
-  std::string_view name;
-  // Empty for a complete file; otherwise the preset whose TOML `toml` is layered on: its tables
-  // are merged key by key, and any other value (arrays of tables included) replaces the base's.
-  std::string_view base;
-  std::string_view toml;
+  std::string_view name;  // the file name without .toml
+  std::string_view toml;  // the file's text
 };
 
-// Default (`paper`) first; a preset's base comes before it.
+// `paper` (the default) first, the others sorted by name.
 std::span<const PresetSource> preset_sources();
 
 }  // namespace auvtrack

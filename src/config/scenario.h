@@ -68,9 +68,14 @@ struct AuvConfig {
   double safety_radius_m = 0.05;           // r [m]
 };
 
+// A circular obstacle, fixed by default; a moving one keeps its velocity (it is not pushed by
+// the current or by contacts).
 struct Obstacle {
-  Vec2 centre_m{};        // q_b [m]
+  Vec2 centre_m{};        // q_b at t = 0 [m]
   double radius_m = 1.0;  // r_b [m]
+  Vec2 velocity_mps{};    // of the centre [m/s]; q_b(t) = q_b + velocity·t
+  // q_b(t) [m]; exactly centre_m for a fixed obstacle (x + 0·t is x).
+  Vec2 centre_at(double time_s) const { return centre_m + time_s * velocity_mps; }
 };
 
 enum class RewardMode {

@@ -81,18 +81,36 @@ void check_start(const Scenario& s, const Checker& check, std::string_view key, 
 
 std::string preset_source_name(std::string_view name) { return fmt::format("preset '{}'", name); }
 
-toml::table preset_table(const PresetSource& preset) {
-  toml::table table = parse_toml(preset.toml, preset_source_name(preset.name));
-  if (preset.base.empty()) return table;
-  const auto sources = preset_sources();
-  const auto base = std::find_if(sources.begin(), sources.end(),
-                                 [&](const PresetSource& p) { return p.name == preset.base; });
-  if (base == sources.end()) {
-    throw ConfigError(
-        fmt::format("preset '{}': unknown base preset '{}'", preset.name, preset.base));
+// A chain of `base` keys longer than this is refused (a preset naming itself would not end).
+constexpr int kMaxBaseDepth = 8;
+
+// `table` with its top-level `base = "NAME"` resolved: the table is layered on the preset NAME
+// (its tables merged key by key, any other value, arrays of tables included, replacing the
+// preset's), and `base` itself removed. A table without `base` is returned as it is.
+toml::table with_base_resolved(const toml::table& table, std::string_view source_name,
+                               int depth = 0) {
+  if (!table.contains("base")) return table;
+  SourceMap sources(source_name);
+  TableReader reader(table, "", table.source().begin, sources);
+  std::vector<std::string_view> names;
+  for (const PresetSource& preset : preset_sources()) names.push_back(preset.name);
+  std::string base_name;
+  reader.read_one_of("base", base_name, names);
+  if (depth >= kMaxBaseDepth) {
+    reader.fail_at_key("base", fmt::format("more than {} presets layered on each other (does a "
+                                           "preset name itself?)",
+                                           kMaxBaseDepth));
   }
-  toml::table merged = preset_table(*base);
-  merge_into(merged, table);
+  const auto sources_list = preset_sources();
+  const PresetSource& base =
+      *std::find_if(sources_list.begin(), sources_list.end(),
+                    [&](const PresetSource& p) { return p.name == base_name; });
+  const std::string base_source = preset_source_name(base.name);
+  toml::table merged =
+      with_base_resolved(parse_toml(base.toml, base_source), base_source, depth + 1);
+  toml::table overlay = table;
+  overlay.erase("base");
+  merge_into(merged, overlay);
   return merged;
 }
 
@@ -100,7 +118,8 @@ const std::vector<Scenario>& preset_scenarios() {
   static const std::vector<Scenario> presets = [] {
     std::vector<Scenario> out;
     for (const PresetSource& preset : preset_sources()) {
-      out.push_back(scenario_from_table(preset_table(preset), preset_source_name(preset.name)));
+      const std::string source = preset_source_name(preset.name);
+      out.push_back(scenario_from_table(parse_toml(preset.toml, source), source));
     }
     return out;
   }();
@@ -237,8 +256,12 @@ const std::array kAuvFields{
 const Schema<AuvConfig> kAuvSchema{kAuvFields};
 
 const std::array kObstacleFields{
-    Field<Obstacle>{"centre_m", &Obstacle::centre_m, "m", kPosition, "q_b, inside the arena", true},
+    Field<Obstacle>{"centre_m", &Obstacle::centre_m, "m", kPosition,
+                    "q_b at t = 0, inside the arena", true},
     Field<Obstacle>{"radius_m", &Obstacle::radius_m, "m", kLength, "r_b", true},
+    Field<Obstacle>{"velocity_mps", &Obstacle::velocity_mps, "m/s",
+                    closed(-kMaxSpeedMps, kMaxSpeedMps),
+                    "velocity of the centre: q_b(t) = q_b + velocity·t (it may leave the arena)"},
 };
 const Schema<Obstacle> kObstacleSchema{kObstacleFields};
 
@@ -402,13 +425,26 @@ Scenario parse_scenario(std::string_view toml_text, std::string_view source_name
   return scenario_from_table(parse_toml(toml_text, source_name), source_name);
 }
 
-Scenario scenario_from_table(const toml::table& table, std::string_view source_name) {
+namespace {
+
+// Reads and checks a whole scenario table (its `base` already resolved).
+Scenario read_scenario_document(const toml::table& table, std::string_view source_name) {
   SourceMap sources(source_name);
   TableReader root(table, "", table.source().begin, sources);
   Scenario scenario = config_detail::read_scenario_table(root);
   root.reject_unknown_keys();
   config_detail::check_scenario(scenario, Checker(&sources));
   return scenario;
+}
+
+}  // namespace
+
+Scenario scenario_from_table(const toml::table& file_table, std::string_view source_name) {
+  // Resolved only when there is a `base`: a copied table loses its nodes' source positions.
+  if (file_table.contains("base")) {
+    return read_scenario_document(with_base_resolved(file_table, source_name), source_name);
+  }
+  return read_scenario_document(file_table, source_name);
 }
 
 void validate_scenario(const Scenario& scenario) {

@@ -2,8 +2,11 @@
 // keys, generated from the field lists of scenario_loader.cpp).
 //
 // A scenario file starts from the default-constructed Scenario: every key is optional except
-// auv.starts_m. Unknown keys, wrong types, non-finite numbers and out-of-range values are errors
-// whose message names the file, line, column and key, e.g.
+// auv.starts_m. A top-level `base = "NAME"` layers the file on the preset NAME instead (its
+// tables merged key by key onto the preset's, any other value, arrays of tables included,
+// replacing the preset's); scenarios/strong-currents.toml is such a file. Unknown keys, wrong
+// types, non-finite numbers and out-of-range values are errors whose message names the file, line,
+// column and key, e.g.
 //   my.toml:12:15: auv.speed_mps: must be in (0, 100] (got -1)
 // scenario_to_toml writes every field, so that parse_scenario(scenario_to_toml(s)) == s exactly.
 #pragma once

@@ -26,6 +26,28 @@ std::optional<double> speed_along(Vec2 base, Vec2 dir, double speed) {
   return root;
 }
 
+std::optional<Vec2> exact_water_velocity(Vec2 drift, Vec2 dir, double speed) {
+  const std::optional<double> sigma = speed_along(-1.0 * drift, dir, speed);
+  if (!sigma) return std::nullopt;
+  return *sigma * dir - drift;
+}
+
+Vec2 water_velocity_toward(Vec2 drift, Vec2 dir, double speed) {
+  if (const std::optional<Vec2> exact = exact_water_velocity(drift, dir, speed)) return *exact;
+  const double along = dot(drift, dir);
+  if (speed + along <= 0.0) return speed * dir;  // no heading makes way along dir
+  // Here |e| > speed (else a solution would exist) and e⊥ > 0 (with e⊥ = 0 and
+  // speed + e∥ > 0, σ = speed + e∥ solves it).
+  const Vec2 across = drift - along * dir;
+  const double e_perp = norm(across);
+  const Vec2 n = (1.0 / e_perp) * across;
+  const double e = norm(drift);
+  const double angle = std::atan2(e_perp, along) - std::asin(speed / e);
+  const Vec2 ground =
+      std::sqrt(e * e - speed * speed) * (std::cos(angle) * dir + std::sin(angle) * n);
+  return ground - drift;
+}
+
 double wrap_angle(double a) {
   a = std::remainder(a, 2.0 * kPi);  // [−π, π]
   return a <= -kPi ? a + 2.0 * kPi : a;
@@ -101,6 +123,7 @@ void LgvfPolicy::reset(const TrackingEnv& env, std::uint64_t) {
   const std::size_t n = static_cast<std::size_t>(env.num_agents());
   radii_.assign(n, standoff_);
   water_velocity_.assign(n, Vec2{});
+  current_.assign(n, Vec2{});
   desired_heading_.assign(n, 0.0);
   outrun_.assign(n, 0);
   direction_ = gains_.orbit_direction;
@@ -159,14 +182,17 @@ struct FieldCommand {
   bool outrun = false;     // no non-negative α: w = v·f
 };
 
-FieldCommand field_command(Vec2 relative_m, double radius_m, double direction, Vec2 b,
-                           double speed) {
+// `best_effort`: lgvf-current's fallback (lgvf::water_velocity_toward) instead of w = v·f.
+FieldCommand field_command(Vec2 relative_m, double radius_m, double direction, Vec2 b, double speed,
+                           bool best_effort) {
   FieldCommand cmd;
   cmd.field = lgvf::guidance_field(relative_m, radius_m, direction);
   if (const std::optional<double> alpha = lgvf::speed_along(b, cmd.field, speed)) {
     cmd.water = b + *alpha * cmd.field;
   } else {
-    cmd.water = speed * cmd.field;
+    // In the target's frame the drift is c − v_T = −b.
+    cmd.water =
+        best_effort ? lgvf::water_velocity_toward(-1.0 * b, cmd.field, speed) : speed * cmd.field;
     cmd.outrun = true;
   }
   cmd.relative_velocity = cmd.water - b;  // w + c − v_T
@@ -207,6 +233,10 @@ void LgvfPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) 
   const double v = sc.auv.speed_mps;
   const double s = direction_;
   const double dt = sc.decision_dt_s();
+  const bool aware = gains_.current_aware;
+  // lgvf-current: the current at the decision's midpoint (a).
+  const CurrentField::Snapshot midpoint =
+      aware ? field.at(w.time_s + 0.5 * dt) : CurrentField::Snapshot{};
   const Vec2 target_velocity = w.target.ground_velocity_mps;
   const double auv_contact = 2.0 * sc.auv.safety_radius_m;
 
@@ -214,11 +244,15 @@ void LgvfPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) 
     const VehicleState& auv = w.auvs[i];
     const Vec2 q = auv.position_m;
     const Vec2 rel = q - w.target.position_m;
-    const Vec2 c = field.drift(snapshot.velocity(q));
+    Vec2 c = field.drift(snapshot.velocity(q));
+    if (aware) {
+      const FieldCommand now = field_command(rel, radii_[i], s, target_velocity - c, v, true);
+      c = field.drift(midpoint.velocity(q + (0.5 * dt) * (now.water + c)));
+    }
 
     // 1–2. The field and g = v_T + α·f with |g − c| = v; b = v_T − c.
     const Vec2 b = target_velocity - c;
-    const FieldCommand cmd = field_command(rel, radii_[i], s, b, v);
+    const FieldCommand cmd = field_command(rel, radii_[i], s, b, v, aware);
     Vec2 water = cmd.water;
     bool outrun = cmd.outrun;
 
@@ -229,18 +263,18 @@ void LgvfPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) 
                                      .edge_influence_m = gains_.wall_influence_m,
                                      .edge_margin_m = gains_.wall_margin_m,
                                      .push = gains_.obstacle_push};
-    bool modified = bend_around_obstacles_and_edges(avoidance, sc.obstacles, sc.auv.safety_radius_m,
-                                                    h, q, s, d);
+    bool modified = bend_around_obstacles_and_edges(avoidance, sc.obstacles, w.time_s,
+                                                    sc.auv.safety_radius_m, h, q, s, d);
     if (gains_.auv_repulsion_gain > 0.0) {
       modified |= repel_from_auvs(w.auvs, i, auv_contact, gains_.auv_repulsion_distance_m,
                                   gains_.auv_repulsion_gain, d);
     }
     if (modified) {
       // Ground speed σ along d with |σ·d − c| = v.
-      if (const std::optional<double> sigma = lgvf::speed_along(-1.0 * c, d, v)) {
-        water = *sigma * d - c;
+      if (const std::optional<Vec2> exact = lgvf::exact_water_velocity(c, d, v)) {
+        water = *exact;
       } else {
-        water = v * d;
+        water = aware ? lgvf::water_velocity_toward(c, d, v) : v * d;
         outrun = true;
       }
     }
@@ -250,9 +284,9 @@ void LgvfPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) 
     double feedforward = 0.0;
     if (gains_.heading_feedforward != 0.0) {
       const Vec2 mid = rel + (0.5 * dt) * cmd.relative_velocity;
-      const FieldCommand at_mid = field_command(mid, radii_[i], s, b, v);
+      const FieldCommand at_mid = field_command(mid, radii_[i], s, b, v, aware);
       const FieldCommand at_end =
-          field_command(rel + dt * at_mid.relative_velocity, radii_[i], s, b, v);
+          field_command(rel + dt * at_mid.relative_velocity, radii_[i], s, b, v, aware);
       feedforward = gains_.heading_feedforward *
                     lgvf::wrap_angle(heading_of(at_end.water) - heading_of(cmd.water)) / dt;
     }
@@ -269,6 +303,7 @@ void LgvfPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) 
     const double omega = heading_gain_ * error + feedforward;
     yaw_rates_radps[i] = std::clamp(omega, sc.auv.yaw_rate_min_radps, sc.auv.yaw_rate_max_radps);
     water_velocity_[i] = water;
+    current_[i] = c;
     desired_heading_[i] = psi;
     outrun_[i] = outrun ? 1 : 0;
   }

@@ -51,6 +51,23 @@
 // radius v/ω_max) replaces the spread modulation, so that each reversal U-turn carries an
 // AUV from one lane onto the other instead of out of the band.
 //
+// "lgvf-current" (LgvfGains::current_aware) is the same controller with two changes to how it
+// uses the current; the heading solve of steps 2–3 (the wind triangle: the heading whose own
+// velocity plus the current lies along the wanted direction, with positive speed) is common.
+//  a. The current c is the one predicted at the middle of the coming decision: at the
+//     position q + (Δt/2)·g (g from a first solve with the current now) and time t + Δt/2,
+//     instead of at (q, t). In a drifting or sheared field this is the midpoint estimate of
+//     the current the AUV actually meets while it holds the command.
+//  b. Where the wind triangle has no solution (steps 2 and 3: the current, or the current
+//     minus the target's velocity, is too strong across or against the wanted direction d),
+//     the heading is best effort (water_velocity_toward): the one whose resulting velocity
+//     makes the smallest angle with d, and where no heading gives any speed along d, w = v·d
+//     (the least ground lost). lgvf instead swims straight along d (w = v·d) in every such
+//     case, which lets a cross-current stronger than the AUV sweep it sideways at full
+//     strength, and whose heading jumps by up to 90° where |c⊥| crosses v; the smallest-angle
+//     heading is continuous there (at |c⊥| = v both are w = −c⊥) and at the switch to w = v·d.
+// With zero current, a and b change nothing: lgvf-current's command is lgvf's.
+//
 // Everything is deterministic (no random numbers): reset() only clears the state (orbit
 // direction, diagnostics); the seed is unused.
 #pragma once
@@ -116,6 +133,9 @@ struct LgvfGains {
   // ≤ 0 selects the turning radius v/max(|ω_min|, |ω_max|) (0.095 m in the paper). Clamped
   // to the modulation interval.
   double wall_lane_offset_m = 0.0;
+  // "lgvf-current": predict the current over the decision and steer best effort where the
+  // wind triangle has no solution (a and b above). false is the plain "lgvf".
+  bool current_aware = false;
 };
 
 namespace lgvf {
@@ -128,6 +148,19 @@ Vec2 guidance_field(Vec2 relative_m, double radius_m, double direction);
 // The largest α ≥ 0 with |base + α·dir| = speed (dir a unit vector), or nullopt when no
 // real non-negative root exists.
 std::optional<double> speed_along(Vec2 base, Vec2 dir, double speed);
+
+// The wind triangle: the own velocity w (|w| = speed) with w + drift = σ·dir, σ ≥ 0 (dir a
+// unit vector; drift the current, or the current minus the target's velocity in the target's
+// frame), i.e. w = −drift + speed_along(−drift, dir, speed)·dir; nullopt without a solution.
+std::optional<Vec2> exact_water_velocity(Vec2 drift, Vec2 dir, double speed);
+
+// Best effort where exact_water_velocity has no solution (used by "lgvf-current"): with
+// e = drift = e∥·dir + e⊥·n (e⊥ ≥ 0), if speed + e∥ > 0 the w whose w + e makes the smallest
+// angle with dir: w + e on the tangent from the origin to the circle |w| = speed around e,
+// at the angle atan2(e⊥, e∥) − asin(speed/|e|) from dir toward n, of length √(|e|² − speed²),
+// w ⊥ (w + e); otherwise (no heading gives any speed along dir) w = speed·dir. Where an exact
+// solution exists it returns that.
+Vec2 water_velocity_toward(Vec2 drift, Vec2 dir, double speed);
 
 // wrap to (−π, π].
 double wrap_angle(double a);
@@ -152,6 +185,9 @@ class LgvfPolicy final : public Policy {
   const std::vector<double>& radii_m() const { return radii_; }
   const std::vector<Vec2>& water_velocities_mps() const { return water_velocity_; }
   const std::vector<double>& desired_headings_rad() const { return desired_heading_; }
+  // The current the command compensated, per AUV [m/s]: at (q, t) for lgvf, predicted at the
+  // decision's midpoint for lgvf-current.
+  const std::vector<Vec2>& currents_mps() const { return current_; }
   // Whether the α (or σ) quadratic had no non-negative root (the fallback was used).
   const std::vector<unsigned char>& outrun() const { return outrun_; }
   // Orbit direction in use (±1) and how often the team reversed it at the arena edge.
@@ -176,6 +212,7 @@ class LgvfPolicy final : public Policy {
   int reversals_ = 0;
   std::vector<double> radii_;
   std::vector<Vec2> water_velocity_;
+  std::vector<Vec2> current_;
   std::vector<double> desired_heading_;
   std::vector<unsigned char> outrun_;
   std::vector<double> phase_;  // scratch

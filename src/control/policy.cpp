@@ -22,7 +22,7 @@ void RandomPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps
 }
 
 const std::vector<std::string>& builtin_policy_names() {
-  static const std::vector<std::string> names = {"straight", "random", "lgvf"};
+  static const std::vector<std::string> names = {"straight", "random", "lgvf", "lgvf-current"};
   return names;
 }
 
@@ -30,6 +30,9 @@ std::unique_ptr<Policy> make_builtin_policy(const std::string& name, const Scena
   if (name == "straight") return std::make_unique<StraightPolicy>();
   if (name == "random") return std::make_unique<RandomPolicy>();
   if (name == "lgvf") return std::make_unique<LgvfPolicy>(scenario);
+  if (name == "lgvf-current") {
+    return std::make_unique<LgvfPolicy>(scenario, LgvfGains{.current_aware = true});
+  }
   throw std::invalid_argument(fmt::format("unknown policy '{}' (choose one of: {})", name,
                                           fmt::join(builtin_policy_names(), ", ")));
 }

@@ -89,11 +89,12 @@ bool repel_from_auvs(std::span<const VehicleState> auvs, int i, double contact_d
 }
 
 bool bend_around_obstacles_and_edges(const SurfaceAvoidance& gains,
-                                     std::span<const Obstacle> obstacles, double safety_radius_m,
-                                     double half_width_m, Vec2 q, double tie_sign, Vec2& d) {
+                                     std::span<const Obstacle> obstacles, double time_s,
+                                     double safety_radius_m, double half_width_m, Vec2 q,
+                                     double tie_sign, Vec2& d) {
   bool modified = false;
   for (const Obstacle& ob : obstacles) {
-    const Vec2 offset = q - ob.centre_m;
+    const Vec2 offset = q - ob.centre_at(time_s);
     const double clearance = norm(offset) - ob.radius_m - safety_radius_m;
     modified |= bend_around_surface(normalized_or(offset, Vec2{1.0, 0.0}), clearance,
                                     gains.obstacle_influence_m, gains.obstacle_margin_m, gains.push,

@@ -87,10 +87,12 @@ struct SurfaceAvoidance {
   double push = kSurfacePush;
 };
 
-// bend_around_surface for every obstacle, then for every edge of the arena |x|, |y| ≤
-// half_width_m, at the AUV position q. Returns whether d changed.
+// bend_around_surface for every obstacle (at its position at time_s [s]: Obstacle::centre_at),
+// then for every edge of the arena |x|, |y| ≤ half_width_m, at the AUV position q. Returns
+// whether d changed.
 bool bend_around_obstacles_and_edges(const SurfaceAvoidance& gains,
-                                     std::span<const Obstacle> obstacles, double safety_radius_m,
-                                     double half_width_m, Vec2 q, double tie_sign, Vec2& d);
+                                     std::span<const Obstacle> obstacles, double time_s,
+                                     double safety_radius_m, double half_width_m, Vec2 q,
+                                     double tie_sign, Vec2& d);
 
 }  // namespace auvtrack

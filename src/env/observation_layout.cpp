@@ -266,7 +266,7 @@ void ObservationLayout::write(const ObservationInputs& in, float* out) const {
           const double direction = in.guidance_direction;
           Vec2 d = lyapunov_guidance_field(me.position_m - target.position_m, r0, direction);
           if (in.guidance_avoids) {
-            bend_around_obstacles_and_edges(SurfaceAvoidance{}, s.obstacles, safety,
+            bend_around_obstacles_and_edges(SurfaceAvoidance{}, s.obstacles, world.time_s, safety,
                                             s.arena_half_width_m, me.position_m, direction, d);
             repel_from_auvs(world.auvs, i, 2.0 * safety, kAuvRepulsionDistanceM, kAuvRepulsionGain,
                             d);
@@ -303,7 +303,7 @@ void ObservationLayout::write(const ObservationInputs& in, float* out) const {
         case SegmentWriterKind::kObstacle:
           for (int b = 0; b < p.count; ++b) {
             const Obstacle& obstacle = s.obstacles[b];
-            const Vec2 rel = obstacle.centre_m - me.position_m;
+            const Vec2 rel = obstacle.centre_at(world.time_s) - me.position_m;
             o = put(o, inv_scale * frame(rel));
             *o++ = tanh_as_float((norm(rel) - obstacle.radius_m - safety) / r0);
           }

@@ -140,7 +140,8 @@ double target_yaw_rate(const Scenario& s, WorldState& state) {
 // drift per unit time (CurrentField::max_drift_mps), so over the decision it stays within
 // reach = decision time × (speed + max drift) of where it started; a test whose distance at
 // the start exceeds the contact distance plus both reaches cannot fail in any step, and
-// skipping it leaves the result unchanged. The slack covers rounding: 1e-6 relative (the
+// skipping it leaves the result unchanged. A moving obstacle's centre moves |velocity| ×
+// decision time, which adds to the AUV's reach. The slack covers rounding: 1e-6 relative (the
 // bound and the distances are computed to ~1e-15) plus far more than the positions' rounding
 // over the decision (~1e-16 of their magnitude per step).
 void plan_contact_checks(const WorldModel& model, WorldState& state) {
@@ -155,6 +156,11 @@ void plan_contact_checks(const WorldModel& model, WorldState& state) {
       std::max(std::abs(state.target.position_m.x), std::abs(state.target.position_m.y));
   for (const VehicleState& auv : state.auvs) {
     extent = std::max({extent, std::abs(auv.position_m.x), std::abs(auv.position_m.y)});
+  }
+  for (const Obstacle& o : s.obstacles) {
+    if (o.velocity_mps.x == 0.0 && o.velocity_mps.y == 0.0) continue;  // a fixed centre is exact
+    const Vec2 centre = o.centre_at(state.time_s);
+    extent = std::max({extent, std::abs(centre.x), std::abs(centre.y)});
   }
   double rounding = 1e-12 * steps * (1.0 + extent + auv_reach + target_reach);
   if (!(rounding < std::numeric_limits<double>::infinity())) {
@@ -180,7 +186,9 @@ void plan_contact_checks(const WorldModel& model, WorldState& state) {
     for (int b = 0; b < static_cast<int>(s.obstacles.size()); ++b) {
       const Obstacle& o = s.obstacles[b];
       const double reach = o.radius_m + r;
-      if (possible(norm_squared(p - o.centre_m), reach, auv_reach)) {
+      // A moving obstacle closes in by up to |velocity|·duration as well.
+      const double relative_reach = auv_reach + duration * norm(o.velocity_mps);
+      if (possible(norm_squared(p - o.centre_at(state.time_s)), reach, relative_reach)) {
         state.contact_checks.push_back({ContactCheck::Kind::kObstacle, i, b, reach * reach});
       }
     }
@@ -212,7 +220,8 @@ void record_contacts(const Scenario& s, WorldState& state) {
         }
         break;
       case ContactCheck::Kind::kObstacle:
-        if (norm_squared(p - s.obstacles[c.other].centre_m) < c.reach_squared_m2) {
+        // Positions and obstacle centres at the end of the step (state.time_s).
+        if (norm_squared(p - s.obstacles[c.other].centre_at(state.time_s)) < c.reach_squared_m2) {
           state.contacts[c.auv].with_obstacle = true;
         }
         break;

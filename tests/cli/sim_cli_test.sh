@@ -6,9 +6,21 @@ source "$(dirname "$0")/common.sh"
 
 # scenarios
 "$bin" scenarios >"$dir/list" || fail "scenarios exit"
-for name in paper paper-literal strong-currents; do
+for name in paper paper-literal strong-currents drifting-vortices evasive-target five-auvs obstacle-field; do
   grep -q "^$name " "$dir/list" || fail "scenarios lacks $name"
 done
+
+# the current-aware baseline on a suite task, and a copied preset file (its `base` included)
+"$bin" eval --policy lgvf-current --scenario obstacle-field --episodes 2 --seed 777 >"$dir/e.json" ||
+  fail "eval --policy lgvf-current"
+grep -q '"system_success"' "$dir/e.json" || fail "eval lgvf-current JSON lacks system_success"
+scenarios_dir="$(dirname "$0")/../../scenarios"
+cp "$scenarios_dir/strong-currents.toml" "$dir/mine.toml" || fail "copy a preset file"
+"$bin" simulate --scenario "$dir/mine.toml" --policy lgvf --seed 3 --out "$dir/m.csv" >"$dir/m.json" ||
+  fail "simulate a copied preset file"
+"$bin" simulate --scenario strong-currents --policy lgvf --seed 3 --out "$dir/p.csv" >"$dir/p.json" ||
+  fail "simulate strong-currents"
+cmp -s "$dir/m.csv" "$dir/p.csv" || fail "a copied preset file does not run as the preset"
 
 # field: header, N×N rows, edges included, SI values
 "$bin" field --scenario paper --grid 5 --out "$dir/f.csv" || fail "field exit"

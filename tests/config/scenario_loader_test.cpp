@@ -3,14 +3,17 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "error_cases.h"
 
@@ -25,6 +28,24 @@ using ::testing::StartsWith;
 constexpr std::string_view kMinimal = R"([auv]
 starts_m = [[16.0, 16.0]]
 )";
+
+// scenarios/ of the repository above the working directory or the test executable.
+std::optional<std::filesystem::path> FindScenarioDirectory() {
+  std::error_code error;
+  std::vector<std::filesystem::path> starts = {std::filesystem::current_path(error)};
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", error);
+  if (!error) starts.push_back(exe.parent_path());
+  for (std::filesystem::path dir : starts) {
+    for (; !dir.empty(); dir = dir.parent_path()) {
+      if (std::filesystem::exists(dir / "scenarios/paper.toml", error) &&
+          std::filesystem::exists(dir / "src/config/field_list.h", error)) {
+        return dir / "scenarios";
+      }
+      if (dir == dir.root_path()) break;
+    }
+  }
+  return std::nullopt;
+}
 
 // The message of the ConfigError that parsing `text` as "cfg.toml" throws, or "" if none.
 std::string ParseError(std::string_view text) {
@@ -192,11 +213,19 @@ Scenario UnusualScenario() {
 
 TEST(ScenarioPresets, ListsThePresetsDefaultFirst) {
   const std::vector<PresetInfo>& presets = scenario_presets();
-  ASSERT_EQ(presets.size(), 3u);
+  ASSERT_GE(presets.size(), 7u);
   EXPECT_EQ(presets[0].name, "paper");
   EXPECT_EQ(presets[0].name, kDefaultScenarioName);
-  EXPECT_EQ(presets[1].name, "paper-literal");
-  EXPECT_EQ(presets[2].name, "strong-currents");
+  // The others sorted by name (the files scenarios/*.toml).
+  for (std::size_t i = 2; i < presets.size(); ++i) {
+    EXPECT_LT(presets[i - 1].name, presets[i].name);
+  }
+  for (const char* name : {"paper-literal", "strong-currents", "drifting-vortices",
+                           "evasive-target", "five-auvs", "obstacle-field"}) {
+    EXPECT_TRUE(std::any_of(presets.begin(), presets.end(), [&](const PresetInfo& p) {
+      return p.name == name;
+    })) << name;
+  }
   for (const PresetInfo& preset : presets) {
     EXPECT_FALSE(preset.description.empty()) << preset.name;
     EXPECT_EQ(preset.description.find('\n'), std::string::npos) << preset.name;
@@ -282,6 +311,55 @@ TEST(ScenarioPresets, StrongCurrentsHasFigureTwoVortices) {
     expected.current.vortices[i].strength_m2ps = strengths[i];
   }
   ExpectSameScenario(expected, strong);
+}
+
+// A preset is the file scenarios/<name>.toml: its `name` key is the file name.
+TEST(ScenarioPresets, AreTheScenarioFilesOfTheRepository) {
+  const std::optional<std::filesystem::path> dir = FindScenarioDirectory();
+  if (!dir) GTEST_SKIP() << "scenarios/ not found above the build directory";
+  std::vector<std::string> files;
+  for (const auto& entry : std::filesystem::directory_iterator(*dir)) {
+    if (entry.path().extension() == ".toml") files.push_back(entry.path().stem().string());
+  }
+  std::vector<std::string> names;
+  for (const PresetInfo& preset : scenario_presets()) names.push_back(preset.name);
+  std::sort(files.begin(), files.end());
+  std::sort(names.begin(), names.end());
+  EXPECT_EQ(files, names);
+  for (const std::string& name : names) {
+    SCOPED_TRACE(name);
+    // The file read as a user file is the preset, bit for bit.
+    ExpectSameScenario(load_scenario(name), load_scenario((*dir / (name + ".toml")).string()));
+  }
+}
+
+TEST(ScenarioBase, LayersAFileOnAPreset) {
+  const Scenario s = parse_scenario(R"(base = "strong-currents"
+name = "mine"
+[target]
+speed_mps = 0.02
+)",
+                                    "mine.toml");
+  Scenario expected = load_scenario("strong-currents");
+  expected.name = "mine";
+  expected.target.speed_mps = 0.02;
+  ExpectSameScenario(expected, s);
+  // Arrays of tables replace the preset's.
+  const Scenario no_obstacle = parse_scenario("base = \"paper\"\nobstacle = []\n", "x.toml");
+  EXPECT_TRUE(no_obstacle.obstacles.empty());
+  EXPECT_EQ(no_obstacle.current.vortices.size(), 3u);
+}
+
+TEST(ScenarioBase, ErrorsNameTheKey) {
+  EXPECT_THAT(ParseError("base = \"paper\"\n[auv]\nspeed_mps = -1\n"),
+              AllOf(StartsWith("cfg.toml"), HasSubstr("auv.speed_mps: must be in (0, 100]")));
+}
+
+TEST(ScenarioBase, RefusesAnUnknownOrMistypedBase) {
+  const std::string unknown = ParseError("base = \"nope\"\n");
+  EXPECT_THAT(unknown, AllOf(StartsWith("cfg.toml:1:"), HasSubstr("base"), HasSubstr("nope"),
+                             HasSubstr("\"paper\"")));
+  EXPECT_THAT(ParseError("base = 3\n"), AllOf(StartsWith("cfg.toml:1:"), HasSubstr("base")));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -993,10 +1071,10 @@ TEST(ScenarioLoad, DirectoryIsNotAFile) {
 }
 
 TEST(ScenarioLoad, UnknownNameListsThePresets) {
-  EXPECT_THAT(LoadError("papr"),
-              AllOf(HasSubstr("unknown scenario 'papr'"),
-                    HasSubstr("\"paper\", \"paper-literal\", \"strong-currents\""),
-                    HasSubstr("did you mean 'paper'?")));
+  EXPECT_THAT(LoadError("papr"), AllOf(HasSubstr("unknown scenario 'papr'"),
+                                       HasSubstr("(\"paper\", \"drifting-vortices\", "),
+                                       HasSubstr("\"paper-literal\", \"strong-currents\")"),
+                                       HasSubstr("did you mean 'paper'?")));
 }
 
 }  // namespace

@@ -415,5 +415,146 @@ TEST(LgvfPresetTest, IsDeterministic) {
   }
 }
 
+// ---- lgvf-current ---------------------------------------------------------------------------
+
+TEST(LgvfCurrentTest, WindTriangleCompensatesACrossCurrentExactly) {
+  // d = east, a 0.05 m/s current from the south, v = 0.1: w = (√(0.01 − 0.0025), −0.05),
+  // and w + c = (0.0866…, 0) exactly along d.
+  const Vec2 w = lgvf::water_velocity_toward({0.0, 0.05}, {1.0, 0.0}, 0.1);
+  EXPECT_NEAR(w.x, std::sqrt(0.0075), 1e-15);
+  EXPECT_NEAR(w.y, -0.05, 1e-15);
+  const std::optional<Vec2> exact = lgvf::exact_water_velocity({0.0, 0.05}, {1.0, 0.0}, 0.1);
+  ASSERT_TRUE(exact.has_value());
+  EXPECT_NEAR(exact->x, w.x, 1e-15);
+  EXPECT_NEAR(exact->y, w.y, 1e-15);
+}
+
+TEST(LgvfCurrentTest, ACrossCurrentStrongerThanTheAuvGivesTheSmallestAngle) {
+  // e = (0, 0.2) across d = east, v = 0.1: no exact solution. |e| = 0.2, atan2(e⊥, e∥) = π/2,
+  // asin(v/|e|) = π/6: the ground velocity at π/3 from d, of length √(0.04 − 0.01) = √0.03;
+  // w = that − e = (√0.03/2, √0.03·√3/2 − 0.2) = (0.0866…, −0.05): heading −π/6 (30° into
+  // the current), where lgvf swims along d (heading 0).
+  EXPECT_FALSE(lgvf::exact_water_velocity({0.0, 0.2}, {1.0, 0.0}, 0.1).has_value());
+  const Vec2 w = lgvf::water_velocity_toward({0.0, 0.2}, {1.0, 0.0}, 0.1);
+  EXPECT_NEAR(std::atan2(w.y, w.x), -kPi / 6.0, 1e-12);
+  EXPECT_NEAR(norm(w), 0.1, 1e-15);
+  const Vec2 ground = w + Vec2{0.0, 0.2};
+  EXPECT_NEAR(std::atan2(ground.y, ground.x), kPi / 3.0, 1e-12);
+  EXPECT_NEAR(dot(w, ground), 0.0, 1e-15);  // the tangent: no heading gives a smaller angle
+  for (double psi = -kPi; psi < kPi; psi += 0.001) {
+    const Vec2 g = 0.1 * Vec2{std::cos(psi), std::sin(psi)} + Vec2{0.0, 0.2};
+    EXPECT_GE(std::atan2(g.y, g.x), kPi / 3.0 - 1e-12);
+  }
+  // At |c⊥| = v exactly the two branches meet: w = −c⊥ (continuity).
+  const Vec2 edge = lgvf::water_velocity_toward({0.01, 0.1}, {1.0, 0.0}, 0.1);
+  EXPECT_NEAR(edge.x, 0.0, 1e-9);
+  EXPECT_NEAR(edge.y, -0.1, 1e-9);
+}
+
+TEST(LgvfCurrentTest, NoHeadwayAlongDSwimsAlongD) {
+  // A head current of 0.2 m/s with a cross part: v + e∥ = −0.1 ≤ 0, no heading moves along d:
+  // w = v·d, the least ground lost.
+  const Vec2 w = lgvf::water_velocity_toward({-0.2, 0.05}, {1.0, 0.0}, 0.1);
+  EXPECT_EQ(w.x, 0.1);
+  EXPECT_EQ(w.y, 0.0);
+  // Behind the AUV but weaker than v + … : the head current 0.06 with a 0.09 cross part:
+  // e∥ + √(v² − e⊥²) = −0.06 + 0.0436 < 0, v + e∥ > 0: the smallest angle (atan2 > π/2).
+  const Vec2 e{-0.06, 0.09};
+  EXPECT_FALSE(lgvf::exact_water_velocity(e, {1.0, 0.0}, 0.1).has_value());
+  const Vec2 t = lgvf::water_velocity_toward(e, {1.0, 0.0}, 0.1);
+  const Vec2 g = t + e;
+  EXPECT_NEAR(norm(t), 0.1, 1e-15);
+  EXPECT_NEAR(dot(t, g), 0.0, 1e-15);
+  const double expected = std::atan2(0.09, -0.06) - std::asin(0.1 / norm(e));
+  EXPECT_NEAR(std::atan2(g.y, g.x), expected, 1e-12);
+}
+
+TEST(LgvfCurrentTest, IsRegisteredAndEqualsLgvfWithoutCurrent) {
+  const std::vector<std::string>& names = builtin_policy_names();
+  EXPECT_NE(std::find(names.begin(), names.end(), "lgvf-current"), names.end());
+  Scenario s = load_scenario("paper");
+  s.current.vortices.clear();
+  ASSERT_NE(dynamic_cast<LgvfPolicy*>(make_builtin_policy("lgvf-current", s).get()), nullptr);
+  TrackingEnv a(s), b(s);
+  a.reset(7);
+  b.reset(7);
+  LgvfPolicy plain(s);
+  LgvfPolicy aware(s, LgvfGains{.current_aware = true});
+  plain.reset(a, 7);
+  aware.reset(b, 7);
+  std::vector<double> wa(a.num_agents()), wb(b.num_agents());
+  for (int k = 0; k < 2000 && !a.done(); ++k) {
+    plain.act(a, wa);
+    aware.act(b, wb);
+    for (int i = 0; i < a.num_agents(); ++i) {
+      ASSERT_EQ(wa[i], wb[i]) << k << " " << i;
+      ASSERT_EQ(plain.desired_headings_rad()[i], aware.desired_headings_rad()[i]);
+    }
+    a.step(std::span<const double>(wa));
+    b.step(std::span<const double>(wb));
+  }
+}
+
+// A vortex east of one AUV, far from the still target, sets a cross-current: the ground
+// velocity relative to the target, w + c − v_T (c the current lgvf-current compensated), lies
+// exactly along the field f, at the AUV's speed.
+TEST(LgvfCurrentTest, CompensatesTheMeasuredCurrentAlongTheField) {
+  Scenario s = still_target({{-10.0, 0.0}}, 0.0);
+  s.current.vortices = {{{-8.5, 0.0}, 1.0, 0.5, {}, 0.0}};  // 0.047 m/s south at the AUV
+  TrackingEnv env(s);
+  env.reset(1);
+  LgvfPolicy p(s, LgvfGains{.current_aware = true});
+  p.reset(env, 1);
+  std::vector<double> w(1);
+  p.act(env, w);
+  ASSERT_FALSE(p.outrun()[0]);
+  const Vec2 c = p.currents_mps()[0];
+  EXPECT_GT(norm(c), 0.03);
+  const Vec2 rel = env.world().auvs[0].position_m - env.world().target.position_m;
+  const Vec2 f = lgvf::guidance_field(rel, 2.0, 1.0);
+  const Vec2 relative = p.water_velocities_mps()[0] + c - env.world().target.ground_velocity_mps;
+  EXPECT_NEAR(cross(relative, f), 0.0, 1e-15);
+  EXPECT_GT(dot(relative, f), 0.0);
+  EXPECT_NEAR(norm(p.water_velocities_mps()[0]), 0.1, 1e-15);
+  // The current is the one predicted at the decision's midpoint, not the one at the AUV.
+  const Vec2 here = env.model().current.velocity(env.world().auvs[0].position_m, 0.0);
+  EXPECT_GT(norm(c - here), 1e-4);
+}
+
+// A vortex stronger than the AUV at its position: lgvf swims along f, lgvf-current takes the
+// heading of the smallest angle between the resulting velocity and f.
+TEST(LgvfCurrentTest, ACurrentStrongerThanTheAuvGivesTheBestEffortHeading) {
+  Scenario s = still_target({{-10.0, 0.0}}, 0.0);
+  s.current.vortices = {{{-8.9, 0.0}, 1.0, 2.0, {}, 0.0}};  // 0.2 m/s south at the AUV
+  TrackingEnv env(s);
+  env.reset(1);
+  LgvfPolicy plain(s);
+  LgvfPolicy aware(s, LgvfGains{.current_aware = true});
+  plain.reset(env, 1);
+  aware.reset(env, 1);
+  std::vector<double> w(1);
+  plain.act(env, w);
+  aware.act(env, w);
+  ASSERT_TRUE(plain.outrun()[0]);
+  ASSERT_TRUE(aware.outrun()[0]);
+  const Vec2 rel = env.world().auvs[0].position_m - env.world().target.position_m;
+  const Vec2 f = lgvf::guidance_field(rel, 2.0, 1.0);
+  EXPECT_NEAR(plain.desired_headings_rad()[0], std::atan2(f.y, f.x), 1e-12);
+  // e = c − v_T in the target's frame; the tangent condition and the angle by hand.
+  const Vec2 e = aware.currents_mps()[0] - env.world().target.ground_velocity_mps;
+  const Vec2 water = aware.water_velocities_mps()[0];
+  const Vec2 g = water + e;
+  EXPECT_NEAR(norm(water), 0.1, 1e-15);
+  EXPECT_NEAR(dot(water, g), 0.0, 1e-15);
+  const double e_along = dot(e, f);
+  const double e_across = std::abs(cross(f, e));
+  ASSERT_GT(e_across, 0.1);
+  const double angle = std::atan2(e_across, e_along) - std::asin(0.1 / norm(e));
+  EXPECT_NEAR(std::abs(std::atan2(cross(f, g), dot(f, g))), angle, 1e-12);
+  EXPECT_GT(
+      std::abs(lgvf::wrap_angle(aware.desired_headings_rad()[0] - plain.desired_headings_rad()[0])),
+      0.3);
+}
+
 }  // namespace
 }  // namespace auvtrack

@@ -124,7 +124,7 @@ TEST(BendAroundSurfaceTest, ObstaclesThenEdges) {
   // direction straight at the obstacle: clearance 0.55 m, weight (1.5 − 0.55)/1.1.
   const std::vector<Obstacle> obstacles{Obstacle{.centre_m = {0.0, 0.0}, .radius_m = 1.0}};
   Vec2 d{1.0, 0.0};
-  EXPECT_TRUE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, obstacles, 0.05, 20.0,
+  EXPECT_TRUE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, obstacles, 0.0, 0.05, 20.0,
                                               {-1.6, 0.0}, 1.0, d));
   const double w = (1.5 - 0.55) / 1.1;
   const Vec2 expected = normalized_or(Vec2{1.0 - w, -w}, {0.0, 1.0});  // tangent (0, −1)
@@ -133,14 +133,14 @@ TEST(BendAroundSurfaceTest, ObstaclesThenEdges) {
   // 0.1 m from the west edge heading west, far from the obstacle: the edge's margin 0.15 m
   // gives the full tangent plus a push of 1/3 back inside.
   d = {-1.0, 0.0};
-  EXPECT_TRUE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, obstacles, 0.05, 20.0,
+  EXPECT_TRUE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, obstacles, 0.0, 0.05, 20.0,
                                               {-19.9, 5.0}, 1.0, d));
   const Vec2 edge = normalized_or(Vec2{1.0 / 3.0, 1.0}, {0.0, 1.0});  // tangent (0, 1)
   EXPECT_NEAR(d.x, edge.x, 1e-12);
   EXPECT_NEAR(d.y, edge.y, 1e-12);
   // Nothing near: untouched.
   d = {-1.0, 0.0};
-  EXPECT_FALSE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, obstacles, 0.05, 20.0,
+  EXPECT_FALSE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, obstacles, 0.0, 0.05, 20.0,
                                                {5.0, 5.0}, 1.0, d));
 }
 

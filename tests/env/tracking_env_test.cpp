@@ -246,7 +246,7 @@ TEST(TrackingEnvTest, AvoidingGuidanceBendsAroundTheObstacle) {
   const WorldState& w = env.world();
   const Vec2 plain = lyapunov_guidance_field(w.auvs[0].position_m - w.target.position_m, 2.0, 1.0);
   Vec2 bent = plain;
-  ASSERT_TRUE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, s.obstacles,
+  ASSERT_TRUE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, s.obstacles, w.time_s,
                                               s.auv.safety_radius_m, s.arena_half_width_m,
                                               w.auvs[0].position_m, 1.0, bent));
   EXPECT_NEAR(obs[13], bent.x, 1e-6);

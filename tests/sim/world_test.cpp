@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -157,6 +158,71 @@ TEST(WorldTest, ContactsAreDetected) {
   EXPECT_FALSE(state.left_arena);
 }
 
+// An AUV at (−10, 0) heading east at 0.1 m/s and an obstacle of radius 0.5 m at (10, 0) moving
+// west at 0.9 m/s close at 1 m/s: contact (distance < 0.5 + 0.05 m) when 20 − t < 0.55, i.e.
+// t > 19.45 s, first seen at the end of the physics step ending at 19.5 s, in decision 19
+// (t ∈ [19, 20] s). At the start of that decision they are 1 m apart, farther than the AUV
+// alone can close in a decision: the broad phase must count the obstacle's motion.
+TEST(WorldTest, MovingObstacleMeetsAnAuvOnACollisionCourse) {
+  Scenario s;
+  s.auv.starts_m = {{-10.0, 0.0}};
+  s.auv.heading_min_rad = s.auv.heading_max_rad = 0.0;
+  s.target.start_m = {0.0, -15.0};
+  s.target.speed_mps = 0.0;
+  s.current.vortices.clear();
+  s.obstacles = {{{10.0, 0.0}, 0.5, {-0.9, 0.0}}};
+  const WorldModel model(s);
+  WorldState state;
+  reset_world(model, 1, state);
+  const std::vector<double> rates{0.0};
+  int first_contact = -1;
+  for (int decision = 0; decision < 30 && first_contact < 0; ++decision) {
+    step_world(model, state, rates);
+    if (state.contacts[0].with_obstacle) first_contact = decision;
+  }
+  EXPECT_EQ(first_contact, 19);
+  // At the end of decision 19 (t = 20 s): the AUV at −8, the obstacle at 10 − 18 = −8.
+  EXPECT_NEAR(state.auvs[0].position_m.x, -8.0, 1e-9);
+  EXPECT_NEAR(s.obstacles[0].centre_at(state.time_s).x, -8.0, 1e-12);
+
+  // The same obstacle fixed: contact only when 20 − 0.1·t < 0.55, t > 194.5 s (decision 194).
+  s.obstacles[0].velocity_mps = {};
+  const WorldModel fixed(s);
+  reset_world(fixed, 1, state);
+  first_contact = -1;
+  for (int decision = 0; decision < 300 && first_contact < 0; ++decision) {
+    step_world(fixed, state, rates);
+    if (state.contacts[0].with_obstacle) first_contact = decision;
+  }
+  EXPECT_EQ(first_contact, 194);
+}
+
+// An obstacle at (1.1, 10) moving south at 0.1 m/s and the AUV from (−10, 0) east at 0.1 m/s:
+// their offset (0.1t − 11.1, 0.1t − 10) runs along x − y = −1.1, at least 1.1/√2 = 0.78 m
+// (at t ≈ 105.5 s), more than the contact distance 0.55 m: no contact, even though both
+// cross (1.1, 0) within 11 s of each other.
+TEST(WorldTest, MovingObstacleThatPassesByDoesNotTouch) {
+  Scenario s;
+  s.auv.starts_m = {{-10.0, 0.0}};
+  s.auv.heading_min_rad = s.auv.heading_max_rad = 0.0;
+  s.target.start_m = {0.0, -15.0};
+  s.target.speed_mps = 0.0;
+  s.current.vortices.clear();
+  s.obstacles = {{{1.1, 10.0}, 0.5, {0.0, -0.1}}};
+  const WorldModel model(s);
+  WorldState state;
+  reset_world(model, 1, state);
+  const std::vector<double> rates{0.0};
+  double closest = 1e9;
+  for (int decision = 0; decision < 200; ++decision) {
+    step_world(model, state, rates);
+    ASSERT_FALSE(state.contacts[0].with_obstacle) << decision;
+    closest =
+        std::min(closest, norm(state.auvs[0].position_m - s.obstacles[0].centre_at(state.time_s)));
+  }
+  EXPECT_NEAR(closest, 1.1 / std::sqrt(2.0), 5e-3);  // sampled once a decision
+}
+
 TEST(WorldTest, LeavingTheArenaIsFlagged) {
   Scenario s;
   s.auv.starts_m = {{19.95, 0.0}};
@@ -254,7 +320,9 @@ void reference_step(const WorldModel& model, WorldState& w, const std::vector<do
       }
       for (const Obstacle& o : s.obstacles) {
         const double reach = o.radius_m + r;
-        if (norm_squared(p - o.centre_m) < reach * reach) w.contacts[i].with_obstacle = true;
+        if (norm_squared(p - o.centre_at(w.time_s)) < reach * reach) {
+          w.contacts[i].with_obstacle = true;
+        }
       }
       const double reach = r + s.target.safety_radius_m;
       if (norm_squared(p - w.target.position_m) < reach * reach) w.contacts[i].with_target = true;
@@ -295,6 +363,8 @@ TEST(WorldTest, StepWorldMatchesTheReferenceBitForBit) {
       if (!steady) {
         s.current.vortices[0].drift_mps = {-0.01, 0.003};
         s.current.vortices[2].viscosity_m2ps = 0.002;
+        // An obstacle faster than the AUVs sweeps through them.
+        s.obstacles.push_back({{-3.0, 0.1}, 0.4, {0.25, 0.02}});
       }
       const WorldModel model(s);
       WorldState fast, reference;
