@@ -4,7 +4,8 @@
 // A scenario file starts from the default-constructed Scenario: every key is optional except
 // auv.starts_m. A top-level `base = "NAME"` layers the file on the preset NAME instead (its
 // tables merged key by key onto the preset's, any other value, arrays of tables included,
-// replacing the preset's); scenarios/strong-currents.toml is such a file. Unknown keys, wrong
+// replacing the preset's); scenarios/strong-currents.toml is such a file. (The merged table has
+// no source positions: errors in such a file name the file and key, not the line.) Unknown keys, wrong
 // types, non-finite numbers and out-of-range values are errors whose message names the file, line,
 // column and key, e.g.
 //   my.toml:12:15: auv.speed_mps: must be in (0, 100] (got -1)
@@ -62,7 +63,8 @@ struct PresetInfo {
 
 inline constexpr std::string_view kDefaultScenarioName = "paper";
 
-// The built-in scenarios, default first (src/config/presets.cpp).
+// The built-in scenarios: the files scenarios/*.toml, `paper` (the default) first, the others
+// by name (src/config/presets.h).
 const std::vector<PresetInfo>& scenario_presets();
 
 }  // namespace auvtrack

@@ -144,6 +144,22 @@ TEST(BendAroundSurfaceTest, ObstaclesThenEdges) {
                                                {5.0, 5.0}, 1.0, d));
 }
 
+// A moving obstacle bends d where it is at time_s: the obstacle of the test above, moving at
+// (0.1, 0) m/s from (−10, 0), reaches the origin at t = 100 s.
+TEST(BendAroundSurfaceTest, AMovingObstacleBendsWhereItIsNow) {
+  const std::vector<Obstacle> obstacles{
+      Obstacle{.centre_m = {-10.0, 0.0}, .radius_m = 1.0, .velocity_mps = {0.1, 0.0}}};
+  Vec2 d{1.0, 0.0};
+  EXPECT_FALSE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, obstacles, 0.0, 0.05, 20.0,
+                                               {-1.6, 0.0}, 1.0, d));
+  EXPECT_TRUE(bend_around_obstacles_and_edges(SurfaceAvoidance{}, obstacles, 100.0, 0.05, 20.0,
+                                              {-1.6, 0.0}, 1.0, d));
+  const double w = (1.5 - 0.55) / 1.1;
+  const Vec2 expected = normalized_or(Vec2{1.0 - w, -w}, {0.0, 1.0});
+  EXPECT_NEAR(d.x, expected.x, 1e-12);
+  EXPECT_NEAR(d.y, expected.y, 1e-12);
+}
+
 TEST(RepelFromAuvsTest, PushesAwayFromCloseAuvsOnly) {
   // AUV 1 0.25 m east of AUV 0: weight (0.4 − 0.25)/(0.4 − 0.1) = 1/2 along −x, times gain 2.
   std::vector<VehicleState> auvs{VehicleState{.position_m = {0.0, 0.0}},

@@ -232,6 +232,33 @@ TEST(TrackingEnvTest, ReversingGuidanceFlipsAtTheArenaEdgeAndResets) {
   EXPECT_EQ(off.observation_size(), 13 + 3);
 }
 
+// A moving obstacle is observed where it is at the current time: q_b + velocity·t.
+TEST(TrackingEnvTest, ObservesAMovingObstacleWhereItIsNow) {
+  Scenario s = placed({{-5.0, -5.0}});
+  s.current.vortices.clear();
+  s.obstacles = {Obstacle{.centre_m = {5.0, 5.0}, .radius_m = 1.0, .velocity_mps = {0.1, -0.05}}};
+  s.observation.frame = ObservationFrame::kWorld;
+  TrackingEnv env(s);
+  env.reset(1);
+  const std::vector<std::string> labels = env.observation_labels();
+  const auto at = [&](const std::string& label) {
+    return static_cast<std::size_t>(std::find(labels.begin(), labels.end(), label) -
+                                    labels.begin());
+  };
+  const std::size_t x = at("obstacle0_rel_x"), y = at("obstacle0_rel_y");
+  ASSERT_LT(y, labels.size());
+  std::vector<float> obs(env.observation_size());
+  const std::vector<double> a{0.0};
+  for (int k = 0; k < 10; ++k) env.step(std::span<const double>(a));
+  env.write_observations(obs.data());
+  const double t = env.world().time_s;
+  EXPECT_DOUBLE_EQ(t, 10.0);
+  const Vec2 q = env.world().auvs[0].position_m;
+  const double scale = s.observation.position_scale_m;
+  EXPECT_NEAR(obs[x], (5.0 + 0.1 * t - q.x) / scale, 1e-6);  // 6 − q.x, not 5 − q.x
+  EXPECT_NEAR(obs[y], (5.0 - 0.05 * t - q.y) / scale, 1e-6);
+}
+
 TEST(TrackingEnvTest, AvoidingGuidanceBendsAroundTheObstacle) {
   // The target far east, an obstacle between it and AUV 0: the field points at the obstacle.
   Scenario s = placed({{-1.6, 0.0}, {-10.0, 10.0}});
