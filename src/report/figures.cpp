@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
+#include <vector>
 
 #include "report/csv.h"
 #include "report/gnuplot.h"
@@ -122,16 +123,34 @@ constexpr std::string_view kArrowsHeader = "# x [m]  y [m]  dx [m]  dy [m]  spee
 // Room around the arena for the standoff circle of a target that has just left it.
 double view_margin(const Scenario& scenario) { return scenario.reward.standoff_radius_m + 0.5; }
 
-// Obstacles as filled circles (data F.obstacles.dat), when there are any.
-void add_obstacles(FigureFiles& files, const Scenario& scenario,
-                   std::vector<std::string>& clauses) {
+// Obstacles as filled circles (data F.obstacles.dat), when there are any: where they are at
+// `times` [s], one block per time (a replay's frames: `frame_index` selects the block), or one
+// block at their fixed places when none moves.
+void add_obstacles(FigureFiles& files, const Scenario& scenario, const std::vector<double>& times,
+                   const std::string& frame_index, std::vector<std::string>& clauses) {
   if (scenario.obstacles.empty()) return;
+  const bool moving = std::any_of(
+      scenario.obstacles.begin(), scenario.obstacles.end(),
+      [](const Obstacle& o) { return o.velocity_mps.x != 0.0 || o.velocity_mps.y != 0.0; });
   std::string data = "# x [m]  y [m]  radius [m]\n";
-  for (const Obstacle& o : scenario.obstacles) {
-    fmt::format_to(std::back_inserter(data), "{} {} {}\n", data_number(o.centre_m.x),
-                   data_number(o.centre_m.y), data_number(o.radius_m));
+  const auto rows = [&](double time_s) {
+    for (const Obstacle& o : scenario.obstacles) {
+      const Vec2 centre = o.centre_at(time_s);
+      fmt::format_to(std::back_inserter(data), "{} {} {}\n", data_number(centre.x),
+                     data_number(centre.y), data_number(o.radius_m));
+    }
+  };
+  std::string index;
+  if (!moving) {
+    rows(0.0);
+  } else {
+    for (double t : times) {
+      rows(t);
+      data += "\n\n";
+    }
+    if (times.size() > 1) index = frame_index;
   }
-  clauses.push_back(gnuplot_quote(files.add_data("obstacles", data)) +
+  clauses.push_back(gnuplot_quote(files.add_data("obstacles", data)) + index +
                     " using 1:2:3 with circles lc rgb '#636363' fillstyle solid 0.7 border lc "
                     "rgb 'black' title 'obstacle'");
 }
@@ -328,7 +347,7 @@ void draw_field_figure(const Scenario& scenario, double time_s, int grid, const 
                       " using 1:2:3:4 with vectors head filled size screen 0.008,25 lc rgb "
                       "'#252525' notitle");
   }
-  add_obstacles(files, scenario, clauses);
+  add_obstacles(files, scenario, {time_s}, "", clauses);
   add_vortices(files, scenario, vortex_block(scenario.current, time_s), "", clauses);
   const std::string title =
       fmt::format("Ocean current of scenario '{}' at t = {} s (max {:.3g} m/s)", scenario.name,
@@ -364,7 +383,7 @@ void draw_trajectory_figure(const Scenario& scenario, const Trajectory& trajecto
               speed_grid_block(snapshot, scenario.arena_half_width_m, kBackgroundGrid,
                                max_speed))) +
       " using 1:2:3 with image notitle"};
-  add_obstacles(files, scenario, clauses);
+  add_obstacles(files, scenario, {end_time}, "", clauses);
   add_vortices(files, scenario, vortex_block(scenario.current, end_time), "", clauses);
 
   const std::string paths = gnuplot_quote(files.add_data("paths", paths_data(trajectory)));
@@ -455,7 +474,9 @@ void render_episode_gif(const Scenario& scenario, const Trajectory& trajectory,
                       " using 1:2:3:4 with vectors head filled size screen 0.004,30 lc rgb "
                       "'#b8b8b8' notitle");
   }
-  add_obstacles(files, scenario, clauses);
+  std::vector<double> frame_times(frames);
+  for (int k = 0; k < frames; ++k) frame_times[k] = trajectory.target[frame_step(k)].time_s;
+  add_obstacles(files, scenario, frame_times, " index k", clauses);
   add_vortices(files, scenario, vortex_blocks, frame_index, clauses);
 
   const std::string paths = gnuplot_quote(files.add_data("paths", paths_data(trajectory)));

@@ -157,6 +157,13 @@ viscosity_m2ps = 0.01
   EXPECT_EQ(data_rows(out("f.field.dat")).size(), 9u);
 }
 
+TEST_F(ReportFiguresTest, FieldFigureDrawsAMovingObstacleWhereItIsThen) {
+  Scenario s = load_scenario("paper");
+  s.obstacles[0].velocity_mps = {0.1, -0.2};
+  draw_field_figure(s, 10.0, 3, out("f.png"));
+  EXPECT_EQ(data_rows(out("f.obstacles.dat")), (std::vector<std::string>{"8 6 1.85"}));
+}
+
 TEST_F(ReportFiguresTest, FieldFigureArguments) {
   const Scenario paper = load_scenario("paper");
   EXPECT_THROW(draw_field_figure(paper, 0.0, 1, out("f.png")), std::invalid_argument);
