@@ -4,11 +4,12 @@
 // A scenario file starts from the default-constructed Scenario: every key is optional except
 // auv.starts_m. A top-level `base = "NAME"` layers the file on the preset NAME instead (its
 // tables merged key by key onto the preset's, any other value, arrays of tables included,
-// replacing the preset's); scenarios/strong-currents.toml is such a file. (The merged table has
-// no source positions: errors in such a file name the file and key, not the line.) Unknown keys, wrong
-// types, non-finite numbers and out-of-range values are errors whose message names the file, line,
-// column and key, e.g.
+// replacing the preset's); scenarios/strong-currents.toml is such a file. Unknown keys, wrong
+// types, non-finite numbers and out-of-range values are errors whose message names the file,
+// line, column and key, e.g.
 //   my.toml:12:15: auv.speed_mps: must be in (0, 100] (got -1)
+// (a file with `base` is read as the merged table, which has no positions: its errors name the
+// file and the key, not the line).
 // scenario_to_toml writes every field, so that parse_scenario(scenario_to_toml(s)) == s exactly.
 #pragma once
 
