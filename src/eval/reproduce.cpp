@@ -82,7 +82,7 @@ std::string machine_description() {
 }
 
 const std::vector<std::string>& classical_baseline_names() {
-  static const std::vector<std::string> names = {"lgvf"};
+  static const std::vector<std::string> names = {"lgvf", "lgvf-current"};
   return names;
 }
 

@@ -23,7 +23,9 @@ namespace auvtrack {
 namespace fs = std::filesystem;
 
 const std::vector<std::string>& suite_task_names() {
-  static const std::vector<std::string> names = {"paper", "strong-currents"};
+  static const std::vector<std::string> names = {
+      "paper",     "strong-currents", "drifting-vortices", "evasive-target",
+      "five-auvs", "obstacle-field",  "double-gyre",       "range-only-sonar"};
   return names;
 }
 
