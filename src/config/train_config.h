@@ -13,7 +13,7 @@
 
 namespace auvtrack {
 
-enum class Algorithm { kMasac, kMaddpg, kMappo };
+enum class Algorithm { kMasac, kMaddpg, kMatd3, kMappo };
 
 // The learners' names as every input and output spells them, in the order commands list them:
 // the one table that parsing, printing and CLI choices derive from.
@@ -24,6 +24,7 @@ struct AlgorithmName {
 inline constexpr AlgorithmName kAlgorithmNames[] = {
     {"masac", Algorithm::kMasac},
     {"maddpg", Algorithm::kMaddpg},
+    {"matd3", Algorithm::kMatd3},
     {"mappo", Algorithm::kMappo},
 };
 
@@ -121,7 +122,19 @@ struct TrainConfig {
   double grad_clip_norm = 0.0;  // max global gradient norm per network (0 = off)
   int checkpoint_every = 10;    // episodes between checkpoints
 
-  // Off-policy (MASAC, MADDPG).
+  // Evaluation during training, like Stable-Baselines3's EvalCallback: every eval_every env
+  // decisions the current deterministic policy plays eval_episodes episodes of its own env
+  // (episode k seeded by evaluation_episode_seed(eval_seed, k), the same episodes every time;
+  // the training's random streams are untouched, so training goes exactly as without). Rows go
+  // to evaluations.csv, the policy with the best mean per-AUV success to best_policy.pt.
+  std::int64_t eval_every = 0;    // env decisions between evaluations (0 = off)
+  int eval_episodes = 10;         // episodes per evaluation
+  std::int64_t eval_seed = 1000;  // seed of the evaluation episodes
+  // Ends the run (normally: checkpoint, policy.pt) once an evaluation's mean per-AUV success
+  // reaches this. 0 = off; needs eval_every.
+  double stop_at_success = 0.0;
+
+  // Off-policy (MASAC, MADDPG, MATD3).
   double tau = 0.005;  // Polyak rate of the target networks
   double actor_lr = 1e-3;
   double critic_lr = 1e-3;
@@ -136,10 +149,18 @@ struct TrainConfig {
   double alpha_lr = 3e-4;
   double target_entropy = -1.0;  // per agent; −|A_i| = −1 for the yaw rate
 
-  // MADDPG exploration: Gaussian noise σ decays linearly from start to end over decay steps.
+  // MADDPG and MATD3 exploration: Gaussian noise σ (in normalised action units, 1 = half the
+  // yaw-rate range) decays linearly from start to end over decay steps.
   double noise_start = 0.3;
   double noise_end = 0.05;
   std::int64_t noise_decay_steps = 100000;
+
+  // MATD3 (TD3's three changes to DDPG, Fujimoto et al. 2018, "Addressing Function
+  // Approximation Error in Actor-Critic Methods"): twin critics with the min in the target,
+  // target-policy smoothing, delayed actor and target updates.
+  double policy_noise = 0.2;  // σ of the target-policy smoothing noise (normalised action units)
+  double noise_clip = 0.5;    // the smoothing noise is clipped to ±noise_clip (same units)
+  int policy_delay = 2;       // critic updates per actor (and target) update
 
   // MAPPO.
   int rollout_steps = 2048;  // decisions per env copy between updates

@@ -242,6 +242,16 @@ const std::array kTrainFields{
           "max global gradient norm per network (0 = off)"},
     Field{"checkpoint_every", &T::checkpoint_every, "episodes", closed(1, 1e9),
           "episodes between checkpoints"},
+    Field{"eval_every", &T::eval_every, "decisions", closed(0, kMaxSteps),
+          "evaluate the deterministic policy every this many env decisions (evaluations.csv, "
+          "best_policy.pt; 0 = off)"},
+    Field{"eval_episodes", &T::eval_episodes, "episodes", closed(1, 1e6),
+          "episodes per evaluation during training"},
+    Field{"eval_seed", &T::eval_seed, "-", closed(0, kMaxSteps),
+          "seed of the evaluation episodes during training (their own seed domain)"},
+    Field{"stop_at_success", &T::stop_at_success, "-", closed(0, 1),
+          "end the run once an evaluation's mean per-AUV success reaches this (0 = off; needs "
+          "eval_every)"},
 
     Field{"tau", &T::tau, "-", above_up_to(0, 1), "Polyak rate of the target networks (τ)"},
     Field{"actor_lr", &T::actor_lr, "-", above_up_to(0, 1), "actor learning rate (Adam)"},
@@ -262,11 +272,19 @@ const std::array kTrainFields{
           "MASAC: target entropy per agent (−|A_i| = −1 for the yaw rate)"},
 
     Field{"noise_start", &T::noise_start, "-", closed(0, 100),
-          "MADDPG: Gaussian exploration σ at the start, >= noise_end"},
+          "MADDPG, MATD3: Gaussian exploration σ at the start (1 = half the yaw-rate range), "
+          ">= noise_end"},
     Field{"noise_end", &T::noise_end, "-", closed(0, 100),
-          "MADDPG: σ after noise_decay_steps (linear decay)"},
+          "MADDPG, MATD3: σ after noise_decay_steps (linear decay)"},
     Field{"noise_decay_steps", &T::noise_decay_steps, "decisions", closed(1, kMaxSteps),
-          "MADDPG: decisions over which σ decays"},
+          "MADDPG, MATD3: decisions over which σ decays"},
+
+    Field{"policy_noise", &T::policy_noise, "-", closed(0, 100),
+          "MATD3: σ of the target-policy smoothing noise (1 = half the yaw-rate range)"},
+    Field{"noise_clip", &T::noise_clip, "-", closed(0, 100),
+          "MATD3: the smoothing noise is clipped to ±noise_clip (same units)"},
+    Field{"policy_delay", &T::policy_delay, "updates", closed(1, 1e6),
+          "MATD3: critic updates per actor and target update"},
 
     Field{"rollout_steps", &T::rollout_steps, "decisions", closed(1, 1e6),
           "MAPPO: decisions per env copy between updates"},
@@ -322,6 +340,12 @@ void check_train(const TrainConfig& c, const Checker& check) {
     check.fail_at(
         {"train.noise_end", "train.noise_start"}, "train.noise_end",
         fmt::format("must be <= train.noise_start (got {} > {})", c.noise_end, c.noise_start));
+  }
+  if (c.stop_at_success > 0.0 && c.eval_every == 0) {
+    check.fail_at({"train.stop_at_success", "train.eval_every"}, "train.stop_at_success",
+                  fmt::format("needs evaluations: set train.eval_every > 0 (got stop_at_success "
+                              "{} with eval_every 0)",
+                              c.stop_at_success));
   }
   const std::int64_t samples = std::int64_t{c.rollout_steps} * c.num_envs;
   if (static_cast<double>(samples) > kMaxSamples) {

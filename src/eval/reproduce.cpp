@@ -7,10 +7,12 @@
 #include <algorithm>
 #include <charconv>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <ctime>
 #include <fstream>
 #include <iterator>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <set>
@@ -27,6 +29,7 @@
 #include "core/subprocess.h"
 #include "eval/experiment.h"
 #include "eval/job_runner.h"
+#include "report/csv.h"
 #include "report/figures.h"
 #include "report/gnuplot.h"
 
@@ -79,6 +82,20 @@ fs::path log_path(const fs::path& dir, const ExperimentRun& run) {
   return dir / "logs" / (run.name + ".log");
 }
 
+// Why a training that ended by itself stopped, from its files: "stop_at_success" when its
+// config stops at a success its last evaluation reached, else "budget" (its episodes or env
+// decisions).
+std::string training_stop_reason(const fs::path& run_dir) {
+  const RunConfig run = load_run_config(run_dir.string());
+  if (run.train.stop_at_success > 0.0) {
+    const auto points = read_training_evaluations(run_dir);
+    if (points && !points->empty() && points->back().mean_success >= run.train.stop_at_success) {
+      return "stop_at_success";
+    }
+  }
+  return "budget";
+}
+
 }  // namespace
 
 std::vector<std::string> experiment_algorithm_names() {
@@ -117,6 +134,7 @@ std::int64_t quick_budget_steps(Algorithm algorithm) {
     case Algorithm::kMappo:
       return 200000;  // on-policy: cheap updates, many samples
     case Algorithm::kMaddpg:
+    case Algorithm::kMatd3:
       return 60000;
   }
   throw std::invalid_argument("quick_budget_steps: unknown algorithm");
@@ -394,8 +412,10 @@ bool train_runs(const std::vector<ExperimentRun>& runs, const ExperimentPlan& pl
     }
     if (!stopped) {
       const TrainingProgress p = read_training_progress(run.dir);
-      const nlohmann::json marker = {
-          {"env_steps", p.env_steps}, {"episodes", p.episodes}, {"wall_s_last_session", wall}};
+      const nlohmann::json marker = {{"env_steps", p.env_steps},
+                                     {"episodes", p.episodes},
+                                     {"wall_s_last_session", wall},
+                                     {"stop_reason", training_stop_reason(run.dir)}};
       write_file_atomically(run.dir / "trained.json", marker.dump() + "\n");
     }
     board.ended(run.name, !stopped);
@@ -455,6 +475,85 @@ void evaluate_runs(const std::vector<ExperimentRun>& runs, const Scenario& scena
       fmt::format("evaluated {} policies × {} episodes", pending.size(), plan.eval_episodes));
 }
 
+// ---------------------------------------------------------------------------------------------
+// Time to success
+
+std::optional<std::vector<TrainingEvaluationPoint>> read_training_evaluations(
+    const fs::path& run_dir) {
+  const fs::path path = run_dir / kTrainingEvaluationsFile;
+  if (!fs::exists(path)) return std::nullopt;
+  std::ifstream in(path);
+  std::string line;
+  if (!in || !std::getline(in, line)) {
+    throw std::runtime_error(fmt::format("{}: cannot be read or is empty", path.string()));
+  }
+  const std::vector<std::string_view> header = report::split_csv_line(line);
+  const auto column = [&](std::string_view name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    if (it == header.end()) {
+      throw std::runtime_error(fmt::format("{}:1: no '{}' column", path.string(), name));
+    }
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  const std::size_t decisions = column("decisions"), wall = column("wall_s"),
+                    success = column("mean_success");
+  std::vector<TrainingEvaluationPoint> points;
+  for (int number = 2; std::getline(in, line); ++number) {
+    if (line.empty()) continue;
+    const std::vector<std::string_view> fields = report::split_csv_line(line);
+    if (fields.size() != header.size()) {
+      throw std::runtime_error(fmt::format("{}:{}: {} fields, the header has {}", path.string(),
+                                           number, fields.size(), header.size()));
+    }
+    const std::optional<double> d = report::parse_number(fields[decisions]);
+    const std::optional<double> w = report::parse_number(fields[wall]);
+    const std::optional<double> m = report::parse_number(fields[success]);
+    if (!d || !w || !m || !std::isfinite(*d) || !std::isfinite(*w) || !std::isfinite(*m)) {
+      throw std::runtime_error(fmt::format(
+          "{}:{}: decisions, wall_s and mean_success must be numbers", path.string(), number));
+    }
+    points.push_back({static_cast<std::int64_t>(*d), *w, *m});
+  }
+  return points;
+}
+
+std::optional<TrainingEvaluationPoint> first_success(
+    const std::vector<TrainingEvaluationPoint>& points, double threshold) {
+  for (const TrainingEvaluationPoint& p : points) {
+    if (p.mean_success >= threshold) return p;
+  }
+  return std::nullopt;
+}
+
+TimeSpread time_spread(const std::vector<std::optional<double>>& times) {
+  TimeSpread spread;
+  spread.runs = static_cast<int>(times.size());
+  std::vector<double> reached;
+  for (const std::optional<double>& t : times) {
+    if (t) reached.push_back(*t);
+  }
+  std::sort(reached.begin(), reached.end());
+  spread.reached = static_cast<int>(reached.size());
+  if (reached.empty()) return spread;
+  spread.min = reached.front();
+  if (spread.reached == spread.runs) spread.max = reached.back();
+  // Sorted with the unreached last: the median's one or two middle entries must be reached.
+  const std::size_t n = times.size(), upper = n / 2, lower = (n - 1) / 2;
+  if (upper < reached.size()) spread.median = 0.5 * (reached[lower] + reached[upper]);
+  return spread;
+}
+
+nlohmann::json time_spread_json(const TimeSpread& spread) {
+  const auto value = [](const std::optional<double>& v) {
+    return v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+  };
+  return {{"runs", spread.runs},
+          {"reached", spread.reached},
+          {"median", value(spread.median)},
+          {"min", value(spread.min)},
+          {"max", value(spread.max)}};
+}
+
 nlohmann::json experiment_report_json(const ExperimentPlan& plan, const fs::path& dir,
                                       const std::vector<ExperimentRun>& runs,
                                       const Scenario& scenario, const ReportContext& context) {
@@ -462,6 +561,7 @@ nlohmann::json experiment_report_json(const ExperimentPlan& plan, const fs::path
   nlohmann::json runs_json = nlohmann::json::array();
   for (const std::string& algorithm : plan.algorithms) {
     AlgorithmEvaluation evaluation{algorithm, {}};
+    std::vector<std::optional<double>> success_wall_s, success_decisions;
     for (const ExperimentRun& run : runs) {
       if (run.algorithm != algorithm) continue;
       evaluation.seeds.push_back(
@@ -483,9 +583,27 @@ nlohmann::json experiment_report_json(const ExperimentPlan& plan, const fs::path
         training["episodes"] = progress.episodes;
         entry["training"] = training;
       }
+      if (const auto points = read_training_evaluations(run.dir)) {
+        const std::optional<TrainingEvaluationPoint> reached =
+            first_success(*points, kTimeToSuccessThreshold);
+        success_wall_s.push_back(reached ? std::optional<double>(reached->wall_s) : std::nullopt);
+        success_decisions.push_back(
+            reached ? std::optional<double>(static_cast<double>(reached->decisions))
+                    : std::nullopt);
+        entry["time_to_success"] = {
+            {"wall_s", reached ? nlohmann::json(reached->wall_s) : nlohmann::json(nullptr)},
+            {"decisions", reached ? nlohmann::json(reached->decisions) : nlohmann::json(nullptr)}};
+      }
       runs_json.push_back(entry);
     }
-    algorithms.push_back(algorithm_report_json(evaluation));
+    nlohmann::json algorithm_json = algorithm_report_json(evaluation);
+    if (!success_wall_s.empty()) {
+      algorithm_json["time_to_success"] = {
+          {"threshold", kTimeToSuccessThreshold},
+          {"wall_s", time_spread_json(time_spread(success_wall_s))},
+          {"decisions", time_spread_json(time_spread(success_decisions))}};
+    }
+    algorithms.push_back(algorithm_json);
   }
   nlohmann::json report = plan.to_json();
   report["scenario_name"] = scenario.name;
@@ -534,15 +652,51 @@ Figure3Choice choose_figure3_run(const nlohmann::json& report,
   return choice;
 }
 
+namespace {
+
+// "12m 5s [8m 1s, not reached]" from a time_spread_json of seconds, or of decisions.
+std::string spread_text(const nlohmann::json& spread, bool seconds) {
+  const auto one = [&](const nlohmann::json& v) {
+    if (v.is_null()) return std::string("not reached");
+    return seconds ? ProgressReporter::format_duration(v.get<double>())
+                   : fmt::format("{:.0f}", v.get<double>());
+  };
+  if (spread.at("reached").get<int>() == 0) return "not reached";
+  return fmt::format("{} [{}, {}]", one(spread.at("median")), one(spread.at("min")),
+                     one(spread.at("max")));
+}
+
+std::string time_to_success_markdown(const nlohmann::json& algorithms) {
+  std::string rows;
+  for (const nlohmann::json& a : algorithms) {
+    if (!a.contains("time_to_success")) continue;
+    const nlohmann::json& t = a["time_to_success"];
+    rows += fmt::format("| {} | {}/{} | {} | {} |\n", a.at("name").get<std::string>(),
+                        t["wall_s"]["reached"].get<int>(), t["wall_s"]["runs"].get<int>(),
+                        spread_text(t["wall_s"], true), spread_text(t["decisions"], false));
+  }
+  if (rows.empty()) return {};
+  return fmt::format(
+             "\n## Time to success\n\nTraining until the mean per-AUV success of an evaluation "
+             "during training (evaluations.csv) first reached {}: median [min, max] over the "
+             "seeds with evaluations; a seed that never reached it counts as later than any "
+             "that did. Wall time excludes the evaluations themselves.\n\n"
+             "| algorithm | seeds reaching {} | wall time | env decisions |\n|---|---|---|---|\n",
+             kTimeToSuccessThreshold, kTimeToSuccessThreshold) +
+         rows;
+}
+
+}  // namespace
+
 std::string experiment_report_markdown(const nlohmann::json& report, const ExperimentPlan& plan) {
   std::string budget_line;
   if (plan.total_steps > 0) {
     budget_line = fmt::format("{} env decisions per run", plan.total_steps);
   } else if (plan.budget == "quick") {
     budget_line =
-        fmt::format("env decisions per run: MASAC {}, MADDPG {}, MAPPO {}",
+        fmt::format("env decisions per run: MASAC {}, MADDPG {}, MATD3 {}, MAPPO {}",
                     quick_budget_steps(Algorithm::kMasac), quick_budget_steps(Algorithm::kMaddpg),
-                    quick_budget_steps(Algorithm::kMappo));
+                    quick_budget_steps(Algorithm::kMatd3), quick_budget_steps(Algorithm::kMappo));
   } else {
     budget_line = fmt::format("{} episodes per run", kPaperEpisodes);
   }
@@ -570,6 +724,7 @@ std::string experiment_report_markdown(const nlohmann::json& report, const Exper
                       t["env_steps"].get<std::int64_t>(), t["episodes"].get<int>(),
                       ProgressReporter::format_duration(t["wall_s_last_session"].get<double>()));
   }
+  md += time_to_success_markdown(report.at("algorithms"));
   return md;
 }
 
@@ -584,11 +739,88 @@ std::string draw_experiment_figures(const fs::path& dir, const Scenario& scenari
   }
   if (any_learning) report::draw_training_curves(dir, "return", figures / "fig4_curves.png");
   report::draw_success_bars(dir / "report.json", figures / "fig5_success.png");
+  const bool success_time =
+      any_learning && draw_success_time_figure(dir, figures / "fig6_success_time.png");
   return fmt::format(
       "\n## Figures\n\n![Fig. 2 current field](figures/fig2_field.png)\n\n"
       "![Fig. 3 trajectories ({})](figures/fig3_trajectory.png)\n\n{}"
-      "![Fig. 5 success rates](figures/fig5_success.png)\n",
-      figure3.label, any_learning ? "![Fig. 4 training curves](figures/fig4_curves.png)\n\n" : "");
+      "![Fig. 5 success rates](figures/fig5_success.png)\n{}",
+      figure3.label, any_learning ? "![Fig. 4 training curves](figures/fig4_curves.png)\n\n" : "",
+      success_time ? "\n![Evaluated success against training wall time]"
+                     "(figures/fig6_success_time.png)\n"
+                   : "");
+}
+
+bool draw_success_time_figure(const fs::path& dir, const fs::path& out_png) {
+  // Runs "<algo>-seed<K>" with evaluations, grouped by algorithm (sorted by name).
+  std::map<std::string, std::vector<std::pair<std::string, std::vector<TrainingEvaluationPoint>>>>
+      by_algorithm;
+  const fs::path runs_dir = dir / "runs";
+  if (!fs::is_directory(runs_dir)) return false;
+  std::vector<fs::path> run_dirs;
+  for (const fs::directory_entry& entry : fs::directory_iterator(runs_dir)) {
+    if (entry.is_directory()) run_dirs.push_back(entry.path());
+  }
+  std::sort(run_dirs.begin(), run_dirs.end());
+  for (const fs::path& run_dir : run_dirs) {
+    const std::string name = run_dir.filename().string();
+    const std::size_t at = name.rfind("-seed");
+    if (at == std::string::npos || at == 0) continue;
+    std::optional<std::vector<TrainingEvaluationPoint>> points = read_training_evaluations(run_dir);
+    if (!points || points->empty()) continue;
+    by_algorithm[name.substr(0, at)].emplace_back(name, std::move(*points));
+  }
+  if (by_algorithm.empty()) return false;
+
+  report::FigureFiles files(out_png, ".png");
+  static constexpr const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e",
+                                             "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+  std::string data, styles;
+  std::vector<std::string> clauses;
+  int index = 0;
+  std::size_t colour = 0;
+  for (const auto& [algorithm, runs] : by_algorithm) {
+    styles += fmt::format("set linetype {} lc rgb '{}' lw 2  # {}\n", colour + 1,
+                          kColours[colour % std::size(kColours)], algorithm);
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+      fmt::format_to(std::back_inserter(data), "# {}: wall_s  mean_success  decisions\n",
+                     runs[r].first);
+      for (const TrainingEvaluationPoint& p : runs[r].second) {
+        fmt::format_to(std::back_inserter(data), "{} {} {}\n", report::data_number(p.wall_s),
+                       report::data_number(p.mean_success), p.decisions);
+      }
+      data += "\n\n";
+      // One legend entry per algorithm, on its first seed's line.
+      const std::string title = r == 0 ? "title " + report::gnuplot_quote(fmt::format(
+                                                        "{} ({} seed{})", algorithm, runs.size(),
+                                                        runs.size() == 1 ? "" : "s"))
+                                       : "notitle";
+      clauses.push_back(fmt::format("DATA index {} using 1:2 with linespoints lt {} pt 7 ps 0.5 {}",
+                                    index, colour + 1, title));
+      ++index;
+    }
+    ++colour;
+  }
+  const std::string data_file = report::gnuplot_quote(files.add_data("runs", data));
+  for (std::string& clause : clauses) clause.replace(0, 4, data_file);
+  clauses.push_back(fmt::format("{} with lines dt 2 lc rgb '#555555' title {}",
+                                kTimeToSuccessThreshold,
+                                report::gnuplot_quote(fmt::format("{}", kTimeToSuccessThreshold))));
+  std::string script =
+      report::script_header(files, "evaluated mean per-AUV success against training wall time",
+                            "auvtrack reproduce", "the PNG and SVG");
+  script += "set encoding utf8\nset grid\nset key below horizontal\n";
+  script += "set xlabel 'training wall time [s] (evaluations excluded)'\n";
+  script += "set ylabel 'evaluated mean per-AUV success'\nset yrange [0:1]\n";
+  script += "set title " +
+            report::gnuplot_quote(
+                "evaluations during training (evaluations.csv), one line per "
+                "seed") +
+            "\n";
+  script += styles;
+  script += report::png_and_svg(files, 900, 600, report::plot_command(clauses));
+  files.draw(script, {files.name(".png"), files.name(".svg")});
+  return true;
 }
 
 std::string reproduce_command_line(const ReproduceRequest& r) {

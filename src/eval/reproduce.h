@@ -10,17 +10,21 @@
 // DIR/scenario.toml        the resolved scenario every run trains and is evaluated on
 // DIR/configs/<algo>.toml  the resolved training config of each algorithm
 // DIR/runs/<algo>-seed<K>/ the run directories (config.toml, metrics.csv, checkpoints,
-//                          policy.pt), plus trained.json once training finished,
+//                          policy.pt; evaluations.csv when the config evaluates during
+//                          training), plus trained.json once training finished,
 //                          eval.csv (per-episode metrics) and trajectory.csv (episode 0)
 // DIR/runs/lgvf/           eval.csv and trajectory.csv of the guidance-law baseline
 // DIR/logs/<run>.log       each training process's output
-// DIR/figures/             Fig. 2–5 (PNG, SVG, the gnuplot scripts and their data)
+// DIR/figures/             Fig. 2–5 (PNG, SVG, the gnuplot scripts and their data), and the
+//                          evaluated success against wall time when runs evaluated during
+//                          training
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -139,15 +143,53 @@ struct EvaluationOptions {
 void evaluate_runs(const std::vector<ExperimentRun>& runs, const Scenario& scenario,
                    const ExperimentPlan& plan, const EvaluationOptions& options);
 
+// ---------------------------------------------------------------------------------------------
+// Time to success: from the evaluations during training (train.eval_every > 0), when the
+// evaluated mean per-AUV success first reached kTimeToSuccessThreshold.
+
+// The file a training run writes its evaluations to (rl/training_evaluation.h).
+inline constexpr std::string_view kTrainingEvaluationsFile = "evaluations.csv";
+// The success the time-to-success report waits for (the paper reports 0.83 for MASAC).
+inline constexpr double kTimeToSuccessThreshold = 0.83;
+
+struct TrainingEvaluationPoint {
+  std::int64_t decisions = 0;
+  double wall_s = 0.0;  // training wall time, evaluations excluded
+  double mean_success = 0.0;
+};
+// The rows of RUN_DIR/evaluations.csv (columns decisions, wall_s, mean_success by name), or
+// nothing when the run has no such file. Errors name the file and line.
+std::optional<std::vector<TrainingEvaluationPoint>> read_training_evaluations(
+    const std::filesystem::path& run_dir);
+// The first point whose mean_success reaches `threshold`, or nothing.
+std::optional<TrainingEvaluationPoint> first_success(
+    const std::vector<TrainingEvaluationPoint>& points, double threshold);
+
+// Median and range over runs of a time that some runs never reached (nothing = not reached).
+// A run that did not reach it counts as later than any that did, so the median is "not
+// reached" when half of the runs or more (the upper middle one) did not; the maximum is "not
+// reached" when any run did not; the minimum when none did.
+struct TimeSpread {
+  int runs = 0;
+  int reached = 0;
+  std::optional<double> median, min, max;
+};
+TimeSpread time_spread(const std::vector<std::optional<double>>& times);
+// {"runs", "reached", "median", "min", "max"}, null for "not reached".
+nlohmann::json time_spread_json(const TimeSpread& spread);
+
 // The fields of a report that describe its making rather than its results.
 struct ReportContext {
   std::string command;
   std::string date;
   std::string machine;
 };
-// report.json from the runs' eval.csv, trained.json and metrics.csv: the plan, the context,
-// "algorithms" (algorithm_report_json per algorithm of the plan), "runs", "scenario_name",
-// "statistics" and "figure3_policy". Errors name the file at fault.
+// report.json from the runs' eval.csv, trained.json, metrics.csv and evaluations.csv: the plan,
+// the context, "algorithms" (algorithm_report_json per algorithm of the plan, plus
+// "time_to_success" {"threshold", "wall_s": time_spread_json, "decisions": ...} when any of its
+// runs has evaluations.csv), "runs" (with "time_to_success" {"wall_s", "decisions"}, null when
+// not reached, for a run with evaluations.csv), "scenario_name", "statistics" and
+// "figure3_policy". Errors name the file at fault.
 nlohmann::json experiment_report_json(const ExperimentPlan& plan, const std::filesystem::path& dir,
                                       const std::vector<ExperimentRun>& runs,
                                       const Scenario& scenario, const ReportContext& context);
@@ -163,9 +205,15 @@ Figure3Choice choose_figure3_run(const nlohmann::json& report,
 
 // report.md without its figures section.
 std::string experiment_report_markdown(const nlohmann::json& report, const ExperimentPlan& plan);
-// Draws Fig. 2–5 into DIR/figures (gnuplot) and returns report.md's section showing them.
+// Draws Fig. 2–5 into DIR/figures (gnuplot), and fig6_success_time when a run has
+// evaluations.csv, and returns report.md's section showing them.
 std::string draw_experiment_figures(const std::filesystem::path& dir, const Scenario& scenario,
                                     const Figure3Choice& figure3, bool any_learning);
+// The evaluated mean per-AUV success against training wall time of every run in DIR/runs with
+// evaluations.csv (one line per run, a colour per algorithm) and the threshold line, as
+// out_png and its SVG. Returns false, drawing nothing, when no run has evaluations.csv.
+bool draw_success_time_figure(const std::filesystem::path& dir,
+                              const std::filesystem::path& out_png);
 
 // What `auvtrack reproduce` was asked, as given on its command line.
 struct ReproduceRequest {

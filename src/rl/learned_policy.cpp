@@ -17,12 +17,13 @@ LearnedPolicy::LearnedPolicy(RunConfig run, MultiAgentActor actor, int num_agent
       observation_size_(observation_size),
       observation_scratch_(static_cast<std::size_t>(num_agents) * observation_size) {}
 
-std::unique_ptr<LearnedPolicy> LearnedPolicy::load(const std::filesystem::path& run_dir) {
+std::unique_ptr<LearnedPolicy> LearnedPolicy::load(const std::filesystem::path& run_dir,
+                                                   const std::string& policy_file) {
   RunConfig run = read_run_config(run_dir);
   const TrackingEnv probe(run.scenario);
   MultiAgentActor actor = make_actor(run.train, probe.num_agents(), probe.observation_size(),
                                      actor_head_of(run.train.algorithm));
-  const std::filesystem::path path = run_dir / kPolicyFile;
+  const std::filesystem::path path = run_dir / policy_file;
   torch::serialize::InputArchive archive;
   load_archive(archive, path);
   check_header(archive, policy_header(run, probe), path);
@@ -32,6 +33,12 @@ std::unique_ptr<LearnedPolicy> LearnedPolicy::load(const std::filesystem::path& 
     throw std::runtime_error(fmt::format("checkpoint '{}': {}", path.string(), e.what()));
   }
   actor->eval();
+  return std::unique_ptr<LearnedPolicy>(
+      new LearnedPolicy(std::move(run), actor, probe.num_agents(), probe.observation_size()));
+}
+
+std::unique_ptr<LearnedPolicy> LearnedPolicy::of_actor(RunConfig run, MultiAgentActor actor) {
+  const TrackingEnv probe(run.scenario);
   return std::unique_ptr<LearnedPolicy>(
       new LearnedPolicy(std::move(run), actor, probe.num_agents(), probe.observation_size()));
 }

@@ -20,8 +20,13 @@ inline double denormalise_action(double u, double lo, double hi) {
 class LearnedPolicy final : public Policy {
  public:
   // Throws std::runtime_error with a clear message when the directory, its config.toml or
-  // policy.pt is missing, damaged, or does not match the scenario.
-  static std::unique_ptr<LearnedPolicy> load(const std::filesystem::path& run_dir);
+  // the policy file (policy.pt, or best_policy.pt) is missing, damaged, or does not match the
+  // scenario.
+  static std::unique_ptr<LearnedPolicy> load(const std::filesystem::path& run_dir,
+                                             const std::string& policy_file = "policy.pt");
+  // The policy of `actor` as it is at each call (an actor in training, evaluated between
+  // updates): for agents and observations of run.scenario.
+  static std::unique_ptr<LearnedPolicy> of_actor(RunConfig run, MultiAgentActor actor);
 
   // Throws std::invalid_argument when env's agents or observation size are not the ones the
   // policy was trained on (an env of another scenario, or without the run's learner-side

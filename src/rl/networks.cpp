@@ -34,7 +34,8 @@ torch::Tensor squashed_gaussian_log_prob(const torch::Tensor& z, const torch::Te
 }
 
 ActorHead actor_head_of(Algorithm algorithm) {
-  return algorithm == Algorithm::kMaddpg ? ActorHead::kDeterministic : ActorHead::kSquashedGaussian;
+  const bool deterministic = algorithm == Algorithm::kMaddpg || algorithm == Algorithm::kMatd3;
+  return deterministic ? ActorHead::kDeterministic : ActorHead::kSquashedGaussian;
 }
 
 MultiAgentActorImpl::MultiAgentActorImpl(const ActorShape& shape)

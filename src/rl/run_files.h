@@ -3,6 +3,9 @@
 //   metrics.csv     one row per finished episode
 //   checkpoint.pt   everything needed to resume (networks, optimisers, replay, RNGs)
 //   policy.pt       the actor alone, for eval / load_policy
+//   evaluations.csv one row per evaluation during training (train.eval_every > 0)
+//   best_policy.pt  the actor of the evaluation with the best mean per-AUV success (policy.pt's
+//                   format)
 #pragma once
 
 #include <filesystem>
@@ -18,6 +21,9 @@ inline constexpr const char* kConfigFile = "config.toml";
 inline constexpr const char* kMetricsFile = "metrics.csv";
 inline constexpr const char* kCheckpointFile = "checkpoint.pt";
 inline constexpr const char* kPolicyFile = "policy.pt";
+// Not eval.csv: `auvtrack reproduce` writes its final per-episode evaluation there.
+inline constexpr const char* kEvaluationsFile = "evaluations.csv";
+inline constexpr const char* kBestPolicyFile = "best_policy.pt";
 
 // Reads DIR/config.toml with clear errors for a missing directory or file.
 RunConfig read_run_config(const std::filesystem::path& run_dir);

@@ -24,9 +24,11 @@
 #include "rl/maddpg.h"
 #include "rl/mappo.h"
 #include "rl/masac.h"
+#include "rl/matd3.h"
 #include "rl/run_files.h"
 #include "rl/torch_threads.h"
 #include "rl/trainer.h"
+#include "rl/training_evaluation.h"
 
 namespace auvtrack::rl {
 
@@ -137,6 +139,7 @@ struct TrainingRun::State {
   int reward_heads;
   std::unique_ptr<Learning> learning;
   EpisodeLog log;
+  TrainingEvaluation evaluation;  // train.eval_every > 0: evaluations.csv, best_policy.pt
 
   std::int64_t env_steps = 0;
   std::int64_t updates = 0;  // gradient steps
@@ -181,6 +184,8 @@ std::unique_ptr<OffPolicyAgent> make_off_policy_agent(const State& s) {
       return std::make_unique<Masac>(c, agents, obs, s.reward_heads, seed);
     case Algorithm::kMaddpg:
       return std::make_unique<Maddpg>(c, agents, obs, s.reward_heads, seed);
+    case Algorithm::kMatd3:
+      return std::make_unique<Matd3>(c, agents, obs, s.reward_heads, seed);
     case Algorithm::kMappo:
       break;
   }
@@ -216,16 +221,18 @@ class OffPolicyLearning final : public Learning {
       update_debt_ -= 1.0;
       const UpdateStats stats = agent_->update(replay_.sample(c.batch_size, rng_));
       s.count_gradient_step(stats);
-      for (const auto& [name, value] : stats) stat_sums_[name] += value;
-      ++stat_count_;
+      for (const auto& [name, value] : stats) {
+        stat_sums_[name] += value;
+        ++stat_counts_[name];
+      }
     }
   }
 
   UpdateStats episode_stats() override {
     UpdateStats means;
-    for (const auto& [name, sum] : stat_sums_) means[name] = sum / std::max(1, stat_count_);
+    for (const auto& [name, sum] : stat_sums_) means[name] = sum / stat_counts_[name];
     stat_sums_.clear();
-    stat_count_ = 0;
+    stat_counts_.clear();
     return means;
   }
 
@@ -275,8 +282,10 @@ class OffPolicyLearning final : public Learning {
   Rng rng_;  // warm-up actions and replay sampling
   std::vector<float> previous_observations_;
   double update_debt_ = 0.0;
-  UpdateStats stat_sums_;  // loss sums over the current episode's updates
-  int stat_count_ = 0;
+  // Loss sums over the current episode's updates, and how many updates gave each (MATD3's
+  // actor loss comes every policy_delay-th update only).
+  UpdateStats stat_sums_;
+  std::map<std::string, int> stat_counts_;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -405,7 +414,8 @@ TrainingRun::State::State(RunConfig run_config, std::filesystem::path run_dir,
       buffers(venv.allocate_buffers()),
       reward_heads(reward_heads_of(run, venv.num_agents())),
       learning(learning_kinds::make_learning(*this)),
-      log(dir / kMetricsFile, venv.num_envs(), venv.num_agents()) {
+      log(dir / kMetricsFile, venv.num_envs(), venv.num_agents()),
+      evaluation(run, dir) {
   venv.bind(buffers.view());
   venv.reset();
 }
@@ -463,7 +473,8 @@ TrainSummary TrainingRun::State::train() {
   ProgressReporter progress("episode", c.episodes, plain_progress);
   TrainSummary summary;
   start = std::chrono::steady_clock::now();
-  while (episodes < c.episodes && (c.total_steps == 0 || env_steps < c.total_steps)) {
+  while (episodes < c.episodes && (c.total_steps == 0 || env_steps < c.total_steps) &&
+         !evaluation.success_reached()) {
     if (g_stop_requested.load()) {
       summary.interrupted = true;
       break;
@@ -476,27 +487,40 @@ TrainSummary TrainingRun::State::train() {
     env_steps += venv.num_envs();
     learning->learn(*this, normalised, step_outcome());
     log.add_step(buffers);
+    // Before this step's checkpoints, so that a checkpoint covers the evaluations up to it.
+    if (evaluation.due(env_steps)) evaluation.evaluate(learning->actor(), env_steps, wall_s());
     for (int k = 0; k < venv.num_envs(); ++k) {
       if (!venv.finished_episode(k)) continue;
       finish_episode(k);
       if (episodes % c.checkpoint_every == 0) save_checkpoint();
     }
     if (env_steps % 50 == 0 || !progress.interactive()) {
-      progress.update(episodes, log.status(env_steps, wall_s()));
+      const std::string evaluated = evaluation.status();
+      progress.update(
+          episodes, log.status(env_steps, wall_s()) + (evaluated.empty() ? "" : " | " + evaluated));
     }
   }
   save_checkpoint();
+  summary.stop_reason = summary.interrupted            ? StopReason::kSignal
+                        : evaluation.success_reached() ? StopReason::kSuccess
+                        : episodes >= c.episodes       ? StopReason::kEpisodes
+                                                       : StopReason::kTotalSteps;
+  summary.evaluated_success = evaluation.last_success();
   summary.episodes = episodes;
   summary.env_steps = env_steps;
   summary.updates = updates;
   summary.wall_s = wall_s();
   const std::string detail = learning->counters();
-  progress.finish(
-      fmt::format("{} after {} episodes, {} env steps, {} updates{}, {}; checkpoint in "
-                  "'{}'",
-                  summary.interrupted ? "interrupted: saved" : "finished", episodes, env_steps,
-                  updates, detail.empty() ? "" : " (" + detail + ")",
-                  ProgressReporter::format_duration(summary.wall_s), dir.string()));
+  progress.finish(fmt::format(
+      "{} after {} episodes, {} env steps, {} updates{}, {}{}; checkpoint in "
+      "'{}'",
+      summary.interrupted ? "interrupted: saved" : "finished", episodes, env_steps, updates,
+      detail.empty() ? "" : " (" + detail + ")", ProgressReporter::format_duration(summary.wall_s),
+      summary.stop_reason == StopReason::kSuccess
+          ? fmt::format(", stopped at evaluated success {:.3f} >= {}", *summary.evaluated_success,
+                        c.stop_at_success)
+          : std::string(),
+      dir.string()));
   return summary;
 }
 
@@ -511,6 +535,7 @@ void TrainingRun::State::save_checkpoint() {
   archive.write("trainer/updates", torch::tensor(updates));
   archive.write("trainer/episodes", torch::tensor(static_cast<std::int64_t>(episodes)));
   archive.write("trainer/wall_s", torch::tensor(wall_s(), torch::kDouble));
+  evaluation.save(archive);
   save_env_seeds(archive, venv);
   save_archive_atomically(archive, dir / kCheckpointFile);
   checkpoint_episodes = episodes;
@@ -532,6 +557,7 @@ void TrainingRun::State::load_checkpoint() {
     updates = read_tensor(archive, "trainer/updates").item<std::int64_t>();
     episodes = static_cast<int>(read_tensor(archive, "trainer/episodes").item<std::int64_t>());
     wall_offset_s = read_tensor(archive, "trainer/wall_s").item<double>();
+    evaluation.load(archive, learning->actor());
     restore_env_seeds(archive, venv);
   } catch (const c10::Error& e) {
     std::string reason = e.what();
@@ -553,6 +579,10 @@ constexpr const char* kLockHolder = "`auvtrack train`";
 void apply_overrides(RunConfig& run, const TrainOptions& options) {
   if (options.total_steps) run.train.total_steps = *options.total_steps;
   if (options.episodes) run.train.episodes = *options.episodes;
+  if (options.eval_every) run.train.eval_every = *options.eval_every;
+  if (options.eval_episodes) run.train.eval_episodes = *options.eval_episodes;
+  if (options.eval_seed) run.train.eval_seed = *options.eval_seed;
+  if (options.stop_at_success) run.train.stop_at_success = *options.stop_at_success;
   validate_train_config(run.train);
 }
 
@@ -577,6 +607,7 @@ std::unique_ptr<TrainingRun> TrainingRun::start(RunConfig run, const std::filesy
   auto state = std::make_unique<State>(run, dir, std::move(lock), options.force_plain_progress);
   write_run_file(dir / kConfigFile, run_config_to_toml(state->run));
   state->log.write_header();
+  state->evaluation.start_file();
   return std::unique_ptr<TrainingRun>(new TrainingRun(std::move(state)));
 }
 
@@ -602,7 +633,16 @@ std::unique_ptr<TrainingRun> TrainingRun::resume(const std::filesystem::path& di
   if (options.episodes && *options.episodes <= state->episodes) {
     refuse_limit("--episodes", *options.episodes);
   }
+  if (state->evaluation.success_reached()) {
+    throw std::runtime_error(fmt::format(
+        "the run in '{}' already reached stop_at_success {} (evaluated mean per-AUV success {} "
+        "at decision {}): give a larger --stop-at-success, or 0 to train on (the run's "
+        "config.toml is unchanged)",
+        dir.string(), state->run.train.stop_at_success, *state->evaluation.last_success(),
+        state->evaluation.last_decisions()));
+  }
   state->log.check_resumable(state->episodes);
+  state->evaluation.resume_file();
   state->log.keep_rows(state->episodes);
   write_run_file(dir / kConfigFile, run_config_to_toml(state->run));
   return std::unique_ptr<TrainingRun>(new TrainingRun(std::move(state)));

@@ -1,8 +1,12 @@
 // One training run, for every learner: the run directory (run_files.h) held under a lock, the
 // run's seeds, the vectorized env interaction with its learning rewards (Eq. 15) and episode-end
-// rule, one metrics.csv row per finished episode, checkpoints, resume, and a clean stop on
-// SIGINT/SIGTERM. The algorithm comes in through one of the two learner interfaces of agent.h:
-//   OffPolicyAgent (MASAC, MADDPG): uniform random actions for warmup_steps, then the agent's
+// rule, one metrics.csv row per finished episode, evaluations during training
+// (training_evaluation.h: evaluations.csv, best_policy.pt, stop_at_success), checkpoints,
+// resume, and a clean stop on SIGINT/SIGTERM. metrics.csv's wall_s includes the time spent
+// evaluating; evaluations.csv's excludes it. The algorithm comes in through one of the two
+// learner interfaces of agent.h:
+//   OffPolicyAgent (MASAC, MADDPG, MATD3): uniform random actions for warmup_steps, then the
+//   agent's
 //     exploring actions; every transition into a replay buffer; updates_per_step gradient
 //     updates per env decision once the warm-up is over; loss columns = means over the
 //     episode's updates.
@@ -35,6 +39,19 @@ struct TrainOptions {
   std::optional<std::int64_t> total_steps;  // overrides train.total_steps
   std::optional<int> episodes;              // overrides train.episodes
   bool force_plain_progress = false;
+  // Initialised, so that {total_steps, episodes, plain} needs nothing more.
+  std::optional<std::int64_t> eval_every = std::nullopt;  // overrides train.eval_every
+  std::optional<int> eval_episodes = std::nullopt;        // overrides train.eval_episodes
+  std::optional<std::int64_t> eval_seed = std::nullopt;   // overrides train.eval_seed
+  std::optional<double> stop_at_success = std::nullopt;   // overrides train.stop_at_success
+};
+
+// Why train() returned.
+enum class StopReason {
+  kEpisodes,    // train.episodes finished
+  kTotalSteps,  // train.total_steps reached
+  kSuccess,     // an evaluation reached train.stop_at_success
+  kSignal,      // SIGINT/SIGTERM or request_stop()
 };
 
 struct TrainSummary {
@@ -43,6 +60,8 @@ struct TrainSummary {
   std::int64_t updates = 0;
   double wall_s = 0.0;
   bool interrupted = false;
+  StopReason stop_reason = StopReason::kEpisodes;
+  std::optional<double> evaluated_success;  // mean per-AUV success of the last evaluation
 };
 
 // The random streams of a run, each seeded by derive_seed(run seed, its salt) from one table

@@ -40,6 +40,22 @@ cmp -s <(grep -o '"per_auv_success".*' "$dir/eval.json") <(grep -o '"per_auv_suc
 "$bin" train --resume "$dir/run" --episodes 3 >/dev/null 2>&1 || fail "resume exit"
 [ "$(wc -l <"$dir/run/metrics.csv")" -eq 4 ] || fail "resume should add one row"
 
+# Evaluation during training, with MATD3: the flags become the run's [train] keys.
+"$bin" train --algo matd3 --scenario "$dir/tiny.toml" --config "$dir/train.toml" --seed 3 \
+  --out "$dir/ev" --episodes 2 --eval-every 10 --eval-episodes 2 --eval-seed 9 \
+  >/dev/null 2>"$dir/ev.err" || fail "train with evaluations: $(cat "$dir/ev.err")"
+for f in evaluations.csv best_policy.pt; do [ -f "$dir/ev/$f" ] || fail "run lacks $f"; done
+grep -q '^decisions,wall_s,success_auv0' "$dir/ev/evaluations.csv" || fail "evaluations.csv header"
+for key in 'eval_every = 10' 'eval_episodes = 2' 'eval_seed = 9' 'algorithm = "matd3"'; do
+  grep -qF "$key" "$dir/ev/config.toml" || fail "config.toml lacks $key"
+done
+expect_error "stop without eval" "train.stop_at_success: needs evaluations" \
+  "$bin" train --scenario "$dir/tiny.toml" --seed 1 --out "$dir/x" --stop-at-success 0.5
+expect_error "stop above 1" "train.stop_at_success: must be in [0, 1]" \
+  "$bin" train --scenario "$dir/tiny.toml" --seed 1 --out "$dir/x" --eval-every 5 --stop-at-success 2
+expect_error "eval episodes 0" "--eval-episodes" \
+  "$bin" train --scenario "$dir/tiny.toml" --seed 1 --out "$dir/x" --eval-every 5 --eval-episodes 0
+
 # SIGINT: checkpoint, message, exit 0.
 cat >"$dir/long.toml" <<'TOML'
 [train]

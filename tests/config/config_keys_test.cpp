@@ -126,7 +126,8 @@ TEST(ConfigKeyDocs, EveryKeyHasARowWithItsRangeAndMeaning) {
   EXPECT_THAT(train, HasSubstr("| `actor_lr` | float | `0.001` | `0.0003` | - | `(0, 1]` |"));
   EXPECT_THAT(train,
               HasSubstr("| `threads` | integer (32-bit) | `2` | `2` | threads | `1 or 2` |"));
-  EXPECT_THAT(train, HasSubstr("| `algorithm` | \"masac\" \\| \"maddpg\" \\| \"mappo\" |"));
+  EXPECT_THAT(train,
+              HasSubstr("| `algorithm` | \"masac\" \\| \"maddpg\" \\| \"matd3\" \\| \"mappo\" |"));
   EXPECT_THAT(scenario, HasSubstr("\n## [[current.vortex]]\n"));
   EXPECT_THAT(scenario, HasSubstr("\n## [current.drag]\n"));
   EXPECT_THAT(scenario, HasSubstr("| `centre_m` | [x, y] floats | required | m |"));
@@ -627,16 +628,22 @@ critic_lr = 0.001
 critic_view = "agent-centred"
 entropy_coef = 0.0
 episodes = 500
+eval_episodes = 10
+eval_every = 0
+eval_seed = 1000
 gae_lambda = 0.95
 gamma = 0.95
 grad_clip_norm = 0.0
 guidance_observation = "reversing-avoiding"
 hidden_sizes = [64, 64]
 minibatches = 8
+noise_clip = 0.5
 noise_decay_steps = 100000
 noise_end = 0.05
 noise_start = 0.3
 num_envs = 1
+policy_delay = 2
+policy_noise = 0.2
 ppo_epochs = 10
 ppo_lr = 0.0003
 reward_decomposition = "per-agent"
@@ -646,6 +653,7 @@ separation_distance_m = 1.0
 separation_penalty = 10.0
 shared_actor = true
 standoff_penalty_per_m = 1.0
+stop_at_success = 0.0
 target_entropy = -1.0
 tau = 0.005
 termination_penalty = 100.0
@@ -678,16 +686,22 @@ critic_lr = 0.0003
 critic_view = "joint"
 entropy_coef = 0.0
 episodes = 500
+eval_episodes = 10
+eval_every = 0
+eval_seed = 1000
 gae_lambda = 0.95
 gamma = 0.99
 grad_clip_norm = 0.0
 guidance_observation = "scenario"
 hidden_sizes = [256, 256]
 minibatches = 8
+noise_clip = 0.5
 noise_decay_steps = 100000
 noise_end = 0.05
 noise_start = 0.3
 num_envs = 1
+policy_delay = 2
+policy_noise = 0.2
 ppo_epochs = 10
 ppo_lr = 0.0003
 reward_decomposition = "scenario"
@@ -697,6 +711,7 @@ separation_distance_m = 0.5
 separation_penalty = 0.0
 shared_actor = false
 standoff_penalty_per_m = 0.0
+stop_at_success = 0.0
 target_entropy = -1.0
 tau = 0.005
 termination_penalty = 0.0

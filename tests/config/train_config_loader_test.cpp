@@ -94,6 +94,14 @@ void ExpectSameTrain(const TrainConfig& e, const TrainConfig& a) {
   ExpectSame(e.noise_end, a.noise_end, "noise_end");
   EXPECT_EQ(e.noise_decay_steps, a.noise_decay_steps);
 
+  EXPECT_EQ(e.eval_every, a.eval_every);
+  EXPECT_EQ(e.eval_episodes, a.eval_episodes);
+  EXPECT_EQ(e.eval_seed, a.eval_seed);
+  ExpectSame(e.stop_at_success, a.stop_at_success, "stop_at_success");
+  ExpectSame(e.policy_noise, a.policy_noise, "policy_noise");
+  ExpectSame(e.noise_clip, a.noise_clip, "noise_clip");
+  EXPECT_EQ(e.policy_delay, a.policy_delay);
+
   EXPECT_EQ(e.rollout_steps, a.rollout_steps);
   EXPECT_EQ(e.ppo_epochs, a.ppo_epochs);
   EXPECT_EQ(e.minibatches, a.minibatches);
@@ -147,6 +155,13 @@ TrainConfig UnusualTrainConfig() {
   c.noise_start = 0.9;
   c.noise_end = 1e-17;
   c.noise_decay_steps = 1;
+  c.eval_every = 9000000000123;
+  c.eval_episodes = 1000000;
+  c.eval_seed = 1000000000000000;  // the limit
+  c.stop_at_success = 0.1 + 0.7;
+  c.policy_noise = 1.0 / 7.0;
+  c.noise_clip = 100.0;
+  c.policy_delay = 1000000;
   c.rollout_steps = 1;
   c.ppo_epochs = 99;
   c.minibatches = 4096;
@@ -240,8 +255,13 @@ TEST(TrainConfigPresets, PaperHasTableOneAndSacsUsualValues) {
 TEST(TrainConfigPresets, AlgorithmNames) {
   EXPECT_STREQ(algorithm_name(Algorithm::kMasac), "masac");
   EXPECT_STREQ(algorithm_name(Algorithm::kMaddpg), "maddpg");
+  EXPECT_STREQ(algorithm_name(Algorithm::kMatd3), "matd3");
   EXPECT_STREQ(algorithm_name(Algorithm::kMappo), "mappo");
-  for (const Algorithm algorithm : {Algorithm::kMasac, Algorithm::kMaddpg, Algorithm::kMappo}) {
+  EXPECT_EQ(algorithm_from_name("matd3"), Algorithm::kMatd3);
+  EXPECT_EQ(learner_algorithm_names(),
+            (std::vector<std::string>{"masac", "maddpg", "matd3", "mappo"}));
+  for (const Algorithm algorithm :
+       {Algorithm::kMasac, Algorithm::kMaddpg, Algorithm::kMatd3, Algorithm::kMappo}) {
     const std::string text =
         std::string("[train]\nalgorithm = \"") + algorithm_name(algorithm) + "\"\n";
     EXPECT_EQ(parse_train_config(text, "cfg.toml").algorithm, algorithm);
@@ -454,7 +474,7 @@ constexpr ErrorCase kErrorCases[] = {
     {"NumberForAlgorithm", "[train]\nalgorithm = 1\n", "cfg.toml:2:", "train.algorithm",
      "expected a string, got an integer"},
     {"UnknownAlgorithm", "[train]\nalgorithm = \"sac\"\n", "cfg.toml:2:", "train.algorithm",
-     "unknown value \"sac\" (allowed: \"masac\", \"maddpg\", \"mappo\")"},
+     "unknown value \"sac\" (allowed: \"masac\", \"maddpg\", \"matd3\", \"mappo\")"},
     {"NumberForHiddenSizes", "[train]\nhidden_sizes = 256\n", "cfg.toml:2:", "train.hidden_sizes",
      "expected an array of integers, got an integer"},
     {"FloatInHiddenSizes", "[train]\nhidden_sizes = [256, 1.5]\n",
@@ -580,6 +600,26 @@ constexpr ErrorCase kErrorCases[] = {
      "must be in (0, 1000] (got 0)"},
     {"PpoLrZero", "[train]\nppo_lr = 0\n", "cfg.toml:2:", "train.ppo_lr",
      "must be in (0, 1] (got 0)"},
+    // Evaluation during training.
+    {"EvalEveryNegative", "[train]\neval_every = -1\n", "cfg.toml:2:", "train.eval_every",
+     "must be in [0, 1000000000000000] (got -1)"},
+    {"EvalEpisodesZero", "[train]\neval_every = 100\neval_episodes = 0\n",
+     "cfg.toml:3:", "train.eval_episodes", "must be in [1, 1000000] (got 0)"},
+    {"EvalSeedNegative", "[train]\neval_seed = -1\n", "cfg.toml:2:", "train.eval_seed",
+     "must be in [0, 1000000000000000] (got -1)"},
+    {"StopAtSuccessAboveOne", "[train]\neval_every = 100\nstop_at_success = 1.5\n",
+     "cfg.toml:3:", "train.stop_at_success", "must be in [0, 1] (got 1.5)"},
+    {"StopAtSuccessNegative", "[train]\neval_every = 100\nstop_at_success = -0.1\n",
+     "cfg.toml:3:", "train.stop_at_success", "must be in [0, 1] (got -0.1)"},
+    {"StopAtSuccessWithoutEvaluations", "[train]\nstop_at_success = 0.8\n",
+     "cfg.toml:2:", "train.stop_at_success", "needs evaluations: set train.eval_every > 0"},
+    // MATD3.
+    {"PolicyDelayZero", "[train]\npolicy_delay = 0\n", "cfg.toml:2:", "train.policy_delay",
+     "must be in [1, 1000000] (got 0)"},
+    {"PolicyNoiseNegative", "[train]\npolicy_noise = -0.2\n", "cfg.toml:2:", "train.policy_noise",
+     "must be in [0, 100] (got -0.2)"},
+    {"NoiseClipNegative", "[train]\nnoise_clip = -0.5\n", "cfg.toml:2:", "train.noise_clip",
+     "must be in [0, 100] (got -0.5)"},
     // The base's values take part in the checks.
     {"BatchAbovePaperBuffer", "base = \"paper\"\n[train]\nbatch_size = 2000000\n",
      "cfg.toml:3:", "train.buffer_size", "must be >= train.batch_size (got 1000000 < 2000000)"},

@@ -55,7 +55,7 @@ TEST(ExperimentAlgorithms, AreTheLearnersThenTheBaseline) {
   EXPECT_EQ(parse_algorithm_list("mappo,lgvf"), (std::vector<std::string>{"mappo", "lgvf"}));
   EXPECT_NE(error_of([] {
               parse_algorithm_list("masac,foo");
-            }).find("unknown algorithm 'foo' (known: masac, maddpg, mappo, lgvf)"),
+            }).find("unknown algorithm 'foo' (known: masac, maddpg, matd3, mappo, lgvf)"),
             std::string::npos);
   EXPECT_NE(error_of([] { parse_algorithm_list("lgvf,lgvf"); }).find("'lgvf' is listed twice"),
             std::string::npos);
@@ -275,6 +275,86 @@ TEST(ExperimentReportTest, DamagedFilesAreNamed) {
   write_text(eval, "episode\n");
   error = error_of([&] { x.report(); });
   EXPECT_NE(error.find(eval.string() + ":1:"), std::string::npos) << error;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Time to success
+
+TEST(TimeToSuccessTest, MedianAndRangeCountUnreachedRunsAsLatest) {
+  const std::optional<double> never;
+  TimeSpread s = time_spread({30.0, 10.0, 20.0});
+  EXPECT_EQ(s.runs, 3);
+  EXPECT_EQ(s.reached, 3);
+  EXPECT_EQ(s.median, 20.0);
+  EXPECT_EQ(s.min, 10.0);
+  EXPECT_EQ(s.max, 30.0);
+  s = time_spread({40.0, 10.0, 20.0, 30.0});
+  EXPECT_EQ(s.median, 25.0);  // the mean of the middle two
+  // One of three never reached: it is the latest, the median is the middle reached one.
+  s = time_spread({never, 10.0, 20.0});
+  EXPECT_EQ(s.reached, 2);
+  EXPECT_EQ(s.median, 20.0);
+  EXPECT_EQ(s.min, 10.0);
+  EXPECT_FALSE(s.max);
+  // Half never reached: the median's upper middle is "not reached".
+  s = time_spread({10.0, never});
+  EXPECT_FALSE(s.median);
+  EXPECT_EQ(s.min, 10.0);
+  s = time_spread({never, never, 5.0});
+  EXPECT_FALSE(s.median);
+  s = time_spread({never, never});
+  EXPECT_EQ(s.reached, 0);
+  EXPECT_FALSE(s.median || s.min || s.max);
+  EXPECT_EQ(
+      time_spread_json(s),
+      nlohmann::json(
+          {{"runs", 2}, {"reached", 0}, {"median", nullptr}, {"min", nullptr}, {"max", nullptr}}));
+  EXPECT_EQ(time_spread({}).runs, 0);
+}
+
+TEST(TimeToSuccessTest, FirstSuccessIsTheFirstRowAtTheThreshold) {
+  const std::vector<TrainingEvaluationPoint> points = {
+      {100, 1.0, 0.5}, {200, 2.0, 0.83}, {300, 3.0, 0.9}, {400, 4.0, 0.2}};
+  ASSERT_TRUE(first_success(points, 0.83));
+  EXPECT_EQ(first_success(points, 0.83)->decisions, 200);
+  EXPECT_EQ(first_success(points, 0.85)->wall_s, 3.0);
+  EXPECT_FALSE(first_success(points, 0.95));
+  EXPECT_FALSE(first_success({}, 0.1));
+}
+
+TEST(TimeToSuccessTest, ReportHasEachAlgorithmsTimeToSuccess) {
+  const FinishedExperiment x;
+  // Without evaluations.csv there is nothing to report.
+  EXPECT_FALSE(x.report()["algorithms"][0].contains("time_to_success"));
+  const std::string header =
+      "decisions,wall_s,success_auv0,success_auv1,mean_success,system_success,"
+      "collisions_per_auv_episode,formation_error,evaluation_s\n";
+  write_text(x.runs[0].dir / "evaluations.csv",
+             header + "100,10.5,0.5,0.5,0.5,0.6,0,,0.1\n200,20.5,0.9,0.8,0.85,0.9,0,0.2,0.1\n");
+  write_text(x.runs[1].dir / "evaluations.csv", header + "100,9,0.1,0.1,0.1,0.2,0,,0.1\n");
+  const nlohmann::json report = x.report();
+  const nlohmann::json& t = report["algorithms"][0]["time_to_success"];
+  EXPECT_EQ(t["threshold"], 0.83);
+  EXPECT_EQ(t["wall_s"]["runs"], 2);
+  EXPECT_EQ(t["wall_s"]["reached"], 1);
+  EXPECT_EQ(t["wall_s"]["min"], 20.5);
+  EXPECT_TRUE(t["wall_s"]["median"].is_null());
+  EXPECT_TRUE(t["wall_s"]["max"].is_null());
+  EXPECT_EQ(t["decisions"]["min"], 200.0);
+  EXPECT_EQ(report["runs"][0]["time_to_success"]["decisions"], 200);
+  EXPECT_TRUE(report["runs"][1]["time_to_success"]["wall_s"].is_null());
+  EXPECT_FALSE(report["algorithms"][1].contains("time_to_success"));  // lgvf does not train
+  const std::string md = experiment_report_markdown(report, x.plan);
+  EXPECT_NE(md.find("## Time to success"), std::string::npos) << md;
+  EXPECT_NE(md.find("| masac | 1/2 | not reached [21s, not reached] | not reached [200, not "
+                    "reached] |"),
+            std::string::npos)
+      << md;
+  // A damaged file is named with its line.
+  write_text(x.runs[1].dir / "evaluations.csv", header + "100,9,0.1\n");
+  const std::string error = error_of([&] { x.report(); });
+  EXPECT_NE(error.find((x.runs[1].dir / "evaluations.csv").string() + ":2:"), std::string::npos)
+      << error;
 }
 
 TEST(JobRunnerTest, OneAtATimeRunsInListOrder) {
