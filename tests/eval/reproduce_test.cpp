@@ -14,6 +14,7 @@
 #include "episode_fixtures.h"
 #include "eval/experiment.h"
 #include "eval/job_runner.h"
+#include "report/gnuplot.h"
 
 namespace auvtrack {
 namespace {
@@ -350,6 +351,25 @@ TEST(TimeToSuccessTest, ReportHasEachAlgorithmsTimeToSuccess) {
                     "reached] |"),
             std::string::npos)
       << md;
+  // The figure: one line per run with evaluations, PNG and SVG.
+  bool have_gnuplot = true;
+  try {
+    report::find_gnuplot();
+  } catch (const std::exception&) {
+    have_gnuplot = false;
+  }
+  if (have_gnuplot) {
+    fs::create_directories(x.dir / "figures");
+    ASSERT_TRUE(draw_success_time_figure(x.dir, x.dir / "figures" / "fig6.png"));
+    EXPECT_TRUE(fs::file_size(x.dir / "figures" / "fig6.png") > 0);
+    EXPECT_TRUE(fs::file_size(x.dir / "figures" / "fig6.svg") > 0);
+    std::ifstream data(x.dir / "figures" / "fig6.runs.dat");
+    const std::string text(std::istreambuf_iterator<char>(data), {});
+    EXPECT_NE(text.find("# masac-seed1: wall_s  mean_success  decisions\n10.5 0.5 100\n"),
+              std::string::npos)
+        << text;
+  }
+  EXPECT_FALSE(draw_success_time_figure(fresh_temp_dir("no_runs"), x.dir / "figures" / "f.png"));
   // A damaged file is named with its line.
   write_text(x.runs[1].dir / "evaluations.csv", header + "100,9,0.1\n");
   const std::string error = error_of([&] { x.report(); });
