@@ -103,6 +103,17 @@ TEST(LearningTest, MaddpgClearlyBeatsRandomOnAnEasyScenario) {
   EXPECT_GT(o.learned_return, o.random_return);
 }
 
+// MADDPG's budget and exploration schedule: TD3's changes must not stop it learning.
+TEST(LearningTest, Matd3ClearlyBeatsRandomOnAnEasyScenario) {
+  const Outcome o = train_and_compare(Algorithm::kMatd3, "matd3", [](TrainConfig& c) {
+    c.episodes = 150;
+    c.noise_decay_steps = 20000;
+  });
+  EXPECT_GT(o.learned_success, o.random_success + 0.3)
+      << "learned " << o.learned_success << " random " << o.random_success;
+  EXPECT_GT(o.learned_return, o.random_return);
+}
+
 // On-policy: more env decisions than the off-policy learners, but they are cheap.
 TEST(LearningTest, MappoClearlyBeatsRandomOnAnEasyScenario) {
   const Outcome o = train_and_compare(Algorithm::kMappo, "mappo", [](TrainConfig& c) {
