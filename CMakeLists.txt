@@ -15,11 +15,11 @@ option(AUVTRACK_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(AUVTRACK_WITH_TORCH "Build the learning code (rl/, needs libtorch-dev)" ON)
 # Fuzz targets (fuzz/, docs/reliability.md): a build of its own (scripts/fuzz.sh) in which every
 # library source is instrumented for coverage, ASan and UBSan. Two engines run the same
-# LLVMFuzzerTestOneInput harnesses: libFuzzer (clang; build-fuzz) and AFL++ with its GCC plugin
-# (afl-g++-fast; build-fuzz-afl), the only way to instrument LibTorch code, whose headers clang
+# LLVMFuzzerTestOneInput harnesses: libFuzzer (clang; build-fuzz) and AFL++ in its GCC mode
+# (afl-g++; build-fuzz-afl), the only way to instrument LibTorch code, whose headers clang
 # cannot compile in C++20 (fuzz/CMakeLists.txt).
 option(AUVTRACK_FUZZ "Build the fuzz targets of fuzz/" OFF)
-set(AUVTRACK_FUZZ_ENGINE "libfuzzer" CACHE STRING "Fuzz engine: libfuzzer (clang) or afl (afl-g++-fast)")
+set(AUVTRACK_FUZZ_ENGINE "libfuzzer" CACHE STRING "Fuzz engine: libfuzzer (clang) or afl (afl-g++)")
 set_property(CACHE AUVTRACK_FUZZ_ENGINE PROPERTY STRINGS libfuzzer afl)
 
 set(AUVTRACK_WARNINGS -Wall -Wextra -Wpedantic -Werror)
@@ -40,9 +40,10 @@ if(AUVTRACK_FUZZ)
     get_filename_component(AUVTRACK_CXX_NAME ${CMAKE_CXX_COMPILER} NAME)
     if(NOT AUVTRACK_CXX_NAME MATCHES "^afl-")
       message(FATAL_ERROR "AUVTRACK_FUZZ_ENGINE=afl needs AFL++'s compiler: "
-        "CC=afl-gcc-fast CXX=afl-g++-fast cmake ... (apt install afl++ gcc-12-plugin-dev)")
+        "CC=afl-gcc CXX=afl-g++ cmake ... (apt install afl++)")
     endif()
-    # afl-g++-fast adds the coverage instrumentation; aborting sanitizers make findings crashes.
+    # afl-g++ adds the coverage instrumentation (AFL++'s assembler pass); the sanitizers abort,
+    # so that findings are crashes.
     add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
       -fno-omit-frame-pointer -g)
   else()

@@ -5,9 +5,9 @@
 # Engines. libFuzzer (clang) runs the targets without LibTorch. The checkpoint target needs
 # LibTorch, and clang (14 to 19, Debian 12) cannot compile LibTorch 1.13's headers in C++20
 # against libstdc++ 12 (std::vector's constexpr members meet the incomplete c10::IValue:
-# "arithmetic on a pointer to an incomplete type"); GCC can. So it is built by AFL++'s GCC
-# plugin (afl-g++-fast), which gives the same harness coverage feedback, with libAFLDriver
-# supplying main().
+# "arithmetic on a pointer to an incomplete type"); GCC can. So it is built by AFL++ in its GCC
+# mode (afl-g++: GCC with AFL++'s assembler pass for edge coverage; Debian 12's AFL++ GCC plugin
+# refuses the installed GCC build), with libAFLDriver supplying main().
 set(AUVTRACK_FUZZ_TARGETS scenario_fuzz train_config_fuzz cli_args_fuzz)
 if(AUVTRACK_FUZZ_ENGINE STREQUAL "afl")
   find_library(AUVTRACK_AFL_DRIVER AFLDriver PATHS /usr/lib/afl /usr/local/lib/afl NO_DEFAULT_PATH)

@@ -2,7 +2,7 @@
 # scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]
 # Builds the fuzz targets with ASan + UBSan (docs/reliability.md): ./build-fuzz with clang and
 # libFuzzer (scenario_fuzz, train_config_fuzz, cli_args_fuzz) and ./build-fuzz-afl with AFL++'s
-# GCC plugin (checkpoint_header_fuzz, which needs LibTorch, which clang cannot compile in C++20).
+# GCC mode (checkpoint_header_fuzz, which needs LibTorch, which clang cannot compile in C++20).
 # It writes the seed corpora, replays fuzz/regressions/<target>/, then runs each target (default:
 # all) for SECONDS_PER_TARGET seconds (default 60), one after another, and prints executions,
 # exec/s and findings per target. Installs clang, libFuzzer's runtime and AFL++ when missing.
@@ -24,7 +24,7 @@ afl_targets=(checkpoint_header_fuzz)
 
 scripts/install-deps.sh
 need=()
-for p in clang libclang-rt-14-dev afl++ gcc-12-plugin-dev; do
+for p in clang libclang-rt-14-dev afl++; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || need+=("$p")
 done
 if ((${#need[@]})); then
@@ -65,7 +65,7 @@ if ((${#libfuzzer_targets[@]})); then
   "$build/fuzz/fuzz_make_corpus" "$build/fuzz/seeds"
 fi
 if ((${#afl_selected[@]})); then
-  AFL_QUIET=1 CC=afl-gcc-fast CXX=afl-g++-fast cmake -S . -B "$afl_build" "${common[@]}" \
+  AFL_QUIET=1 CC=afl-gcc CXX=afl-g++ cmake -S . -B "$afl_build" "${common[@]}" \
     -DAUVTRACK_FUZZ_ENGINE=afl "${launcher[@]}" >/dev/null
   AFL_QUIET=1 cmake --build "$afl_build" -j"$jobs" --target fuzz_make_checkpoint_corpus "${afl_selected[@]}"
   rm -rf "$afl_build/fuzz/seeds"
