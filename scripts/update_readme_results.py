@@ -1,12 +1,17 @@
 #!/usr/bin/env python3
-"""Puts the results of a `auvtrack reproduce` run into README.md, untouched by hand.
+"""Puts the results of a `auvtrack reproduce` or `auvtrack suite` run into README.md, untouched
+by hand.
 
     scripts/update_readme_results.py DIR [SECTION]
 
-Copies DIR/figures/fig{3,4,5}_*.png, report.md and report.json to docs/results/ (for another
-SECTION than the default "reproduce-results": docs/results/SECTION/) and replaces the README
-text between the markers <!-- SECTION:begin --> and <!-- SECTION:end --> with the run's
-command, date, machine and DIR/report.md's tables.
+A reproduce DIR: copies DIR/figures/fig{3,4,5}_*.png, report.md and report.json to docs/results/
+(for another SECTION than the default "reproduce-results": docs/results/SECTION/) and replaces
+the README text between the markers <!-- SECTION:begin --> and <!-- SECTION:end --> with the
+run's command, date, machine and DIR/report.md's tables.
+
+A suite DIR (it has suite.json): the same with suite.json, suite.md and
+figures/suite_success.png, the default SECTION "suite-results" (docs/results/suite-results/) and
+suite.md's success tables.
 """
 import json
 import pathlib
@@ -14,6 +19,58 @@ import shutil
 import sys
 
 DEFAULT_SECTION = "reproduce-results"
+SUITE_SECTION = "suite-results"
+
+
+def replace_section(root: pathlib.Path, section_name: str, body: list) -> int:
+    BEGIN, END = f"<!-- {section_name}:begin -->", f"<!-- {section_name}:end -->"
+    readme = root / "README.md"
+    text = readme.read_text()
+    if BEGIN not in text or END not in text:
+        print(f"update_readme_results: README.md lacks the markers {BEGIN} ... {END}", file=sys.stderr)
+        return 1
+    head, rest = text.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    readme.write_text(head + "\n".join([BEGIN, *body, END]) + tail)
+    return 0
+
+
+def suite_section(run: pathlib.Path, root: pathlib.Path, section_name: str) -> int:
+    try:
+        suite = json.loads((run / "suite.json").read_text())
+        suite_md = (run / "suite.md").read_text()
+    except (OSError, ValueError) as e:
+        print(f"update_readme_results: {run}: not a finished suite directory ({e})", file=sys.stderr)
+        return 1
+    lines = suite_md.splitlines()
+    # The system and mean per-AUV success tables, with their headings.
+    start = next(i for i, l in enumerate(lines) if l.startswith("## System success"))
+    stop = next(i for i, l in enumerate(lines) if l.startswith("## Collisions"))
+    tables = "\n".join(l.replace("## ", "#### ", 1) if l.startswith("## ") else l
+                       for l in lines[start:stop]).strip()
+    rel_dir = f"docs/results/{section_name}"
+    out_dir = root / rel_dir
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for name in ("suite.json", "suite.md"):
+        shutil.copyfile(run / name, out_dir / name)
+    figure = []
+    source = run / "figures" / "suite_success.png"
+    if source.exists():
+        shutil.copyfile(source, out_dir / "suite_success.png")
+        figure = [f"![System success per task and policy]({rel_dir}/suite_success.png)", ""]
+    status = replace_section(root, section_name, [
+        f"Produced by `{suite['command']}` on {suite['date']} ({suite['machine']}); "
+        f"{suite['eval_episodes']} evaluation episodes per policy and task, evaluation seed "
+        f"{suite['eval_seed']}. Mean over seeds x episodes [95% bootstrap CI]; bold: the best of "
+        f"a row.",
+        "",
+        tables,
+        "",
+        *figure,
+    ])
+    if status == 0:
+        print(f"README.md: suite results of {run} ({len(suite['tasks'])} tasks in {rel_dir}/)")
+    return status
 
 
 def main() -> int:
@@ -21,13 +78,16 @@ def main() -> int:
         print(__doc__, file=sys.stderr)
         return 2
     run = pathlib.Path(sys.argv[1])
-    section_name = sys.argv[2] if len(sys.argv) == 3 else DEFAULT_SECTION
+    is_suite = (run / "suite.json").exists()
+    section_name = sys.argv[2] if len(sys.argv) == 3 else (SUITE_SECTION if is_suite else DEFAULT_SECTION)
     if not section_name.replace("-", "").isalnum():
         print(f"update_readme_results: SECTION must be letters, digits and '-' (got {section_name!r})",
               file=sys.stderr)
         return 2
     BEGIN, END = f"<!-- {section_name}:begin -->", f"<!-- {section_name}:end -->"
     root = pathlib.Path(__file__).resolve().parent.parent
+    if is_suite:
+        return suite_section(run, root, section_name)
     try:
         report = json.loads((run / "report.json").read_text())
         report_md = (run / "report.md").read_text()

@@ -1100,10 +1100,11 @@ TEST(ScenarioLoad, DirectoryIsNotAFile) {
 }
 
 TEST(ScenarioLoad, UnknownNameListsThePresets) {
-  EXPECT_THAT(LoadError("papr"), AllOf(HasSubstr("unknown scenario 'papr'"),
-                                       HasSubstr("(\"paper\", \"drifting-vortices\", "),
-                                       HasSubstr("\"paper-literal\", \"strong-currents\")"),
-                                       HasSubstr("did you mean 'paper'?")));
+  EXPECT_THAT(LoadError("papr"),
+              AllOf(HasSubstr("unknown scenario 'papr'"),
+                    HasSubstr("(\"paper\", \"double-gyre\", \"drifting-vortices\", "),
+                    HasSubstr("\"paper-literal\", \"range-only-sonar\", \"strong-currents\")"),
+                    HasSubstr("did you mean 'paper'?")));
 }
 
 }  // namespace

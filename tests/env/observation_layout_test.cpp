@@ -127,6 +127,16 @@ TEST(ObservationLayoutTest, ObservationsOfEveryPresetAndOptionalSegmentArePinned
       {"strong-currents", "cw+world", 0xfd55fa54a386ec75ull},
       {"strong-currents", "reversing+edge", 0xbd074d48addd2495ull},
       {"strong-currents", "avoiding+edge+world", 0x66e083ba0fa9009full},
+      {"double-gyre", "as-is", 0x2739d1132b4869cfull},
+      {"double-gyre", "ccw+edge", 0xfb2deb123bcfe6a5ull},
+      {"double-gyre", "cw+world", 0x47c507d5a60428bfull},
+      {"double-gyre", "reversing+edge", 0xfb2deb123bcfe6a5ull},
+      {"double-gyre", "avoiding+edge+world", 0x85133a9e7bbe8c9dull},
+      {"range-only-sonar", "as-is", 0xf9751fef52a7ebc3ull},
+      {"range-only-sonar", "ccw+edge", 0x14543b4a027d98ecull},
+      {"range-only-sonar", "cw+world", 0x2fa63e9325760eull},
+      {"range-only-sonar", "reversing+edge", 0x14543b4a027d98ecull},
+      {"range-only-sonar", "avoiding+edge+world", 0xd87a85805a86f488ull},
   };
   int checked = 0;
   for (const PresetInfo& preset : scenario_presets()) {
@@ -135,9 +145,15 @@ TEST(ObservationLayoutTest, ObservationsOfEveryPresetAndOptionalSegmentArePinned
       for (const Expected& x : expected) {
         if (preset.name == x.preset && std::string(variant.name) == x.variant) e = &x;
       }
-      ASSERT_NE(e, nullptr) << "no checksum for preset " << preset.name << ", " << variant.name;
-      EXPECT_EQ(observation_checksum(preset.name, variant), e->checksum)
-          << preset.name << ", " << variant.name;
+      const std::uint64_t checksum = observation_checksum(preset.name, variant);
+      if (e == nullptr) {
+        // The entry to add for a new preset.
+        ADD_FAILURE() << "no checksum for preset " << preset.name << ", " << variant.name << ": {\""
+                      << preset.name << "\", \"" << variant.name << "\", 0x" << std::hex << checksum
+                      << "ull},";
+        continue;
+      }
+      EXPECT_EQ(checksum, e->checksum) << preset.name << ", " << variant.name;
       ++checked;
     }
   }

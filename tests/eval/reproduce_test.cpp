@@ -50,14 +50,17 @@ void write_text(const fs::path& path, const std::string& text) {
 TEST(ExperimentAlgorithms, AreTheLearnersThenTheBaseline) {
   std::vector<std::string> expected = learner_algorithm_names();
   expected.emplace_back("lgvf");
+  expected.emplace_back("lgvf-current");
   EXPECT_EQ(experiment_algorithm_names(), expected);
   EXPECT_TRUE(is_learning_algorithm("maddpg"));
   EXPECT_FALSE(is_learning_algorithm("lgvf"));
+  EXPECT_FALSE(is_learning_algorithm("lgvf-current"));
   EXPECT_EQ(parse_algorithm_list("mappo,lgvf"), (std::vector<std::string>{"mappo", "lgvf"}));
-  EXPECT_NE(error_of([] {
-              parse_algorithm_list("masac,foo");
-            }).find("unknown algorithm 'foo' (known: masac, maddpg, matd3, mappo, lgvf)"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of([] {
+        parse_algorithm_list("masac,foo");
+      }).find("unknown algorithm 'foo' (known: masac, maddpg, matd3, mappo, lgvf, lgvf-current)"),
+      std::string::npos);
   EXPECT_NE(error_of([] { parse_algorithm_list("lgvf,lgvf"); }).find("'lgvf' is listed twice"),
             std::string::npos);
   EXPECT_NE(error_of([] { parse_algorithm_list("masac,,lgvf"); }).find("empty name"),
