@@ -29,11 +29,12 @@ else
   printf 'rollout_steps = 30\nminibatches = 2\nppo_epochs = 2\n' >>"$dir/train.toml"
   algos=mappo,lgvf
 fi
-common=(--tasks "$tasks" --algos "$algos" --seeds 1 --config "${dir}/train.toml" --eval-episodes 2
+common=(--tasks "$tasks" --algos "$algos" --config "${dir}/train.toml" --eval-episodes 2
   --total-steps 90 --plain-progress)
-[ -e "$dir/train.toml" ] || common=(--tasks "$tasks" --algos lgvf --seeds 1 --eval-episodes 2 --plain-progress)
+[ -e "$dir/train.toml" ] || common=(--tasks "$tasks" --algos lgvf --eval-episodes 2 --plain-progress)
+common+=(--seeds)
 
-"$bin" suite "${common[@]}" --out "$dir/s" >"$dir/s.out" 2>"$dir/s.err" ||
+"$bin" suite "${common[@]}" 1 --out "$dir/s" >"$dir/s.out" 2>"$dir/s.err" ||
   fail "suite exit: $(tail -5 "$dir/s.err")"
 for f in suite-plan.json suite.json suite.md tasks/calm/report.json tasks/drift/report.md \
   tasks/calm/runs/lgvf/eval.csv tasks/drift/runs/lgvf/eval.csv; do
@@ -65,12 +66,12 @@ grep -q 'System success' "$dir/s.out" || fail "summary not printed"
 sums() { md5sum "$dir"/s/tasks/*/runs/*/eval.csv | awk '{print $1}'; }
 before=$(sums)
 cp "$dir/s/suite.json" "$dir/suite1.json"
-"$bin" suite "${common[@]}" --out "$dir/s" >/dev/null 2>"$dir/s2.err" || fail "rerun exit"
+"$bin" suite "${common[@]}" 1 --out "$dir/s" >/dev/null 2>"$dir/s2.err" || fail "rerun exit"
 [ "$before" = "$(sums)" ] || fail "rerun changed evaluations"
 grep -q "training runs" "$dir/s2.err" && fail "rerun trained again"
 cmp -s <(grep -v '"date"' "$dir/suite1.json") <(grep -v '"date"' "$dir/s/suite.json") ||
   fail "rerun changed suite.json"
-expect_error "other plan" "seeds = 1, not 2" "$bin" suite "${common[@]}" --seeds 2 --out "$dir/s"
+expect_error "other plan" "seeds = 1, not 2" "$bin" suite "${common[@]}" 2 --out "$dir/s"
 
 if have_torch "$bin"; then
   # SIGTERM during training: the runs of both tasks checkpoint, the command exits 0, and the
