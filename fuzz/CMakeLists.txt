@@ -7,13 +7,10 @@
 # against libstdc++ 12 (std::vector's constexpr members meet the incomplete c10::IValue:
 # "arithmetic on a pointer to an incomplete type"); GCC can. So it is built by AFL++ in its GCC
 # mode (afl-g++: GCC with AFL++'s assembler pass for edge coverage; Debian 12's AFL++ GCC plugin
-# refuses the installed GCC build), with libAFLDriver supplying main().
+# refuses the installed GCC build), with afl_driver.cpp supplying main() (libAFLDriver.a needs
+# the runtime of AFL++'s compiler plugins, which that mode lacks).
 set(AUVTRACK_FUZZ_TARGETS scenario_fuzz train_config_fuzz cli_args_fuzz)
 if(AUVTRACK_FUZZ_ENGINE STREQUAL "afl")
-  find_library(AUVTRACK_AFL_DRIVER AFLDriver PATHS /usr/lib/afl /usr/local/lib/afl NO_DEFAULT_PATH)
-  if(NOT AUVTRACK_AFL_DRIVER)
-    message(FATAL_ERROR "libAFLDriver.a not found (apt install afl++)")
-  endif()
   if(AUVTRACK_WITH_TORCH)
     list(APPEND AUVTRACK_FUZZ_TARGETS checkpoint_header_fuzz)
   endif()
@@ -23,7 +20,7 @@ foreach(name ${AUVTRACK_FUZZ_TARGETS})
   add_executable(${name} ${name}.cpp)
   target_compile_options(${name} PRIVATE ${AUVTRACK_WARNINGS})
   if(AUVTRACK_FUZZ_ENGINE STREQUAL "afl")
-    target_link_libraries(${name} PRIVATE ${AUVTRACK_AFL_DRIVER})
+    target_sources(${name} PRIVATE afl_driver.cpp)
   else()
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   endif()
