@@ -11,6 +11,7 @@
 #if AUVTRACK_HAVE_TORCH
 #include "rl/learned_policy.h"
 #include "rl/torch_threads.h"
+#include "rl/trainer.h"
 #endif
 
 namespace auvtrack::cli {
@@ -95,6 +96,16 @@ LoadedPolicy load_run_or_builtin(const std::string& run_dir, const std::string& 
   const LearnedPolicyLoader load = learned_policy_loader();
   if (!load) throw std::runtime_error(no_torch_message());
   return load(run_dir);
+}
+
+ExperimentHooks experiment_hooks() {
+  ExperimentHooks hooks;
+  hooks.load_learned_policy = learned_policy_loader();
+#if AUVTRACK_HAVE_TORCH
+  rl::install_stop_handlers();
+  hooks.stop_requested = [] { return rl::stop_requested(); };
+#endif
+  return hooks;
 }
 
 }  // namespace auvtrack::cli

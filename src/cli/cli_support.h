@@ -14,6 +14,7 @@
 
 #include "core/atomic_file.h"
 #include "eval/evaluate.h"
+#include "eval/reproduce.h"
 
 namespace auvtrack::cli {
 
@@ -71,5 +72,29 @@ LearnedPolicyLoader learned_policy_loader();
 // `scenario`; throws no_torch_message() for a run without the learning code.
 LoadedPolicy load_run_or_builtin(const std::string& run_dir, const std::string& policy,
                                  const std::string& scenario);
+
+// The options `reproduce` and `suite` share, on the request fields of the same names:
+// --eval-episodes, --eval-seed, --jobs, --total-steps, --plain-progress, and --no-figures into
+// `no_figures` (the callback sets request.figures from it).
+template <typename Request>
+void add_experiment_run_options(CLI::App* cmd, Request& r, bool& no_figures) {
+  add_integer_option(cmd, "--eval-episodes", r.eval_episodes, "Evaluation episodes per policy", 1,
+                     100000)
+      ->capture_default_str();
+  add_seed_option(cmd, "--eval-seed", r.eval_seed,
+                  "Evaluation seed (episodes use their own seed domain, disjoint from training)")
+      ->capture_default_str();
+  add_integer_option(cmd, "--jobs", r.jobs, "Training runs at a time (each one thread)", 1, 64)
+      ->capture_default_str();
+  add_integer_option(cmd, "--total-steps", r.total_steps,
+                     "Env decisions per training run, instead of the budget's (smoke tests, "
+                     "custom budgets)",
+                     1, std::numeric_limits<std::int64_t>::max());
+  cmd->add_flag("--plain-progress", r.plain_progress, "Log lines instead of a progress bar");
+  cmd->add_flag("--no-figures", no_figures, "Skip the gnuplot figures");
+}
+// The hooks of an experiment command: the learned-policy loader and, with LibTorch, the
+// SIGINT/SIGTERM stop flag (its handlers installed here).
+ExperimentHooks experiment_hooks();
 
 }  // namespace auvtrack::cli
