@@ -1,6 +1,8 @@
 // Hand-made evaluation results shared by the experiment and reproduce tests.
 #pragma once
 
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -34,9 +36,11 @@ inline EvaluationResult two_episodes(double offset) {
   return r;
 }
 
-// A fresh, empty folder under the system's temporary directory.
+// A fresh, empty folder under the system's temporary directory, of this process alone (ctest
+// runs test cases in parallel processes, which must not share one).
 inline std::filesystem::path fresh_temp_dir(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / name;
+  const auto dir =
+      std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
