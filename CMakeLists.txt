@@ -245,12 +245,18 @@ if(AUVTRACK_FUZZ)
 endif()
 
 # Under AUVTRACK_SANITIZE the Python interpreter (not built with ASan) loads an ASan-built module:
-# the ASan runtime must be loaded first (LD_PRELOAD), and CPython's own allocations that live to
-# exit are not leaks of ours (detect_leaks=0 for this one test).
+# the ASan runtime must be loaded first (LD_PRELOAD), with libstdc++ right after it, so that ASan's
+# __cxa_throw interceptor finds the real function when it starts (the interpreter itself does not
+# load libstdc++; without it the first C++ exception aborts: "CHECK failed: ...
+# real___cxa_throw != 0"); CPython's own allocations that live to exit are not leaks of ours
+# (detect_leaks=0 for this one test).
 if(AUVTRACK_SANITIZE AND TEST python.auvtrack)
   execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
     OUTPUT_VARIABLE AUVTRACK_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)
-  set_property(TEST python.auvtrack APPEND PROPERTY ENVIRONMENT "LD_PRELOAD=${AUVTRACK_LIBASAN}")
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so
+    OUTPUT_VARIABLE AUVTRACK_LIBSTDCXX OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set_property(TEST python.auvtrack APPEND PROPERTY ENVIRONMENT
+    "LD_PRELOAD=${AUVTRACK_LIBASAN}:${AUVTRACK_LIBSTDCXX}")
   set_property(TEST python.auvtrack APPEND PROPERTY ENVIRONMENT_MODIFICATION
     "ASAN_OPTIONS=string_append::detect_leaks=0")
 endif()
