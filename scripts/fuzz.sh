@@ -73,7 +73,8 @@ if ((${#afl_selected[@]})); then
 fi
 
 # Sanitizers: every report aborts; third-party suppressions as explained in sanitizers/*.supp.
-# symbolize=0 under AFL++ (which requires it); findings are symbolized when replayed.
+# symbolize=0 under AFL++ (which requires it of every sanitizer); findings are symbolized when
+# replayed.
 asan_base="abort_on_error=1:detect_leaks=1:suppressions=$root/sanitizers/asan.supp"
 export LSAN_OPTIONS="suppressions=$root/sanitizers/lsan.supp${LSAN_OPTIONS:+:$LSAN_OPTIONS}"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:abort_on_error=1:suppressions=$root/sanitizers/ubsan.supp${UBSAN_OPTIONS:+:$UBSAN_OPTIONS}"
@@ -126,9 +127,11 @@ for t in "${targets[@]}"; do
   else
     # A rerun resumes from the kept queue ("-i -"); a first run starts from the seeds.
     out=$work/afl/$t
+    mkdir -p "$work/afl"
     input=$seeds
     if [ -d "$out/default/queue" ]; then input=-; fi
-    ASAN_OPTIONS="$asan_base:symbolize=0" AFL_SKIP_CPUFREQ=1 AFL_NO_UI=1 \
+    ASAN_OPTIONS="$asan_base:symbolize=0" LSAN_OPTIONS="$LSAN_OPTIONS:symbolize=0" \
+      UBSAN_OPTIONS="$UBSAN_OPTIONS:symbolize=0" AFL_SKIP_CPUFREQ=1 AFL_NO_UI=1 \
       AFL_I_DONT_CARE_ABOUT_MISSING_CRASHES=1 AFL_NO_AFFINITY=1 AFL_SKIP_BIN_CHECK=0 \
       afl-fuzz -i "$input" -o "$out" -V "$seconds" -m none -t 10000 -- "$bin" >"$log" 2>&1
     rc=$?
