@@ -379,6 +379,12 @@ std::vector<TrainingJob> training_jobs(const std::vector<ExperimentRun>& runs,
   return jobs;
 }
 
+TrainingOptions experiment_training_options(int jobs, bool plain_progress,
+                                            const ExperimentHooks& hooks, bool any_learning) {
+  return {jobs, plain_progress, hooks.stop_requested,
+          any_learning ? current_executable() : fs::path()};
+}
+
 bool train_runs(const std::vector<ExperimentRun>& runs, const ExperimentPlan& plan,
                 const fs::path& dir, const TrainingOptions& options) {
   int learning_runs = 0;
@@ -892,8 +898,8 @@ ReproduceOutcome run_reproduce(const ReproduceRequest& request, const Experiment
   write_experiment_inputs(dir, plan, scenario, base_config);
   const std::vector<ExperimentRun> runs = plan_runs(plan, dir);
 
-  const TrainingOptions training{request.jobs, request.plain_progress, hooks.stop_requested,
-                                 plan.any_learning() ? current_executable() : fs::path()};
+  const TrainingOptions training =
+      experiment_training_options(request.jobs, request.plain_progress, hooks, plan.any_learning());
   if (!train_runs(runs, plan, dir, training)) return {};
   evaluate_runs(runs, scenario, plan, {request.plain_progress, hooks.load_learned_policy});
 

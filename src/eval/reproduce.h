@@ -134,6 +134,11 @@ struct TrainingOptions {
   std::function<bool()> stop_requested;  // SIGINT/SIGTERM arrived: stop and checkpoint
   std::filesystem::path executable;      // the `auvtrack` that trains (current_executable())
 };
+// The TrainingOptions of an experiment command (reproduce, suite, sweep): `jobs` at a time,
+// the hooks' stop flag, this executable as the trainer when any run learns.
+struct ExperimentHooks;
+TrainingOptions experiment_training_options(int jobs, bool plain_progress,
+                                            const ExperimentHooks& hooks, bool any_learning);
 // A learning run with the experiment it belongs to: what a launcher hands out. Several
 // experiments (the tasks of a suite) pool their runs into one list.
 struct TrainingJob {

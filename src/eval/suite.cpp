@@ -256,8 +256,8 @@ SuiteOutcome run_suite(const SuiteRequest& request, const ExperimentHooks& hooks
     }
   }
 
-  const TrainingOptions training{request.jobs, request.plain_progress, hooks.stop_requested,
-                                 plans.front().any_learning() ? current_executable() : fs::path()};
+  const TrainingOptions training = experiment_training_options(request.jobs, request.plain_progress,
+                                                               hooks, plans.front().any_learning());
   if (!train_jobs(jobs, learning_runs, training)) return {};
 
   const std::string command = suite_command_line(request);
