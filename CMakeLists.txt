@@ -13,42 +13,23 @@ option(AUVTRACK_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(AUVTRACK_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(AUVTRACK_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(AUVTRACK_WITH_TORCH "Build the learning code (rl/, needs libtorch-dev)" ON)
-# Fuzz targets (fuzz/, docs/reliability.md): a build of its own (scripts/fuzz.sh) in which every
-# library source is instrumented for coverage, ASan and UBSan. Two engines run the same
-# LLVMFuzzerTestOneInput harnesses: libFuzzer (clang; build-fuzz) and AFL++ in its GCC mode
-# (afl-g++; build-fuzz-afl), the only way to instrument LibTorch code, whose headers clang
-# cannot compile in C++20 (fuzz/CMakeLists.txt).
-option(AUVTRACK_FUZZ "Build the fuzz targets of fuzz/" OFF)
-set(AUVTRACK_FUZZ_ENGINE "libfuzzer" CACHE STRING "Fuzz engine: libfuzzer (clang) or afl (afl-g++)")
-set_property(CACHE AUVTRACK_FUZZ_ENGINE PROPERTY STRINGS libfuzzer afl)
+# Fuzz targets (fuzz/, docs/reliability.md): a clang build of its own (scripts/fuzz.sh) in which
+# every library source is instrumented for libFuzzer's coverage, ASan and UBSan.
+option(AUVTRACK_FUZZ "Build the fuzz targets of fuzz/ (clang, libFuzzer)" OFF)
 
 set(AUVTRACK_WARNINGS -Wall -Wextra -Wpedantic -Werror)
 if(AUVTRACK_FUZZ)
   if(AUVTRACK_SANITIZE)
     message(FATAL_ERROR "AUVTRACK_FUZZ already builds with ASan and UBSan; leave AUVTRACK_SANITIZE off")
   endif()
-  if(AUVTRACK_FUZZ_ENGINE STREQUAL "libfuzzer")
-    if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-      message(FATAL_ERROR "AUVTRACK_FUZZ_ENGINE=libfuzzer needs clang: CC=clang CXX=clang++ cmake ...")
-    endif()
-    # -Werror is enforced by the GCC builds; clang's different warning set must not stop a run.
-    list(REMOVE_ITEM AUVTRACK_WARNINGS -Werror)
-    # Undefined behaviour aborts, so that libFuzzer records it as a crash with its input.
-    add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-      -fno-omit-frame-pointer -g)
-  elseif(AUVTRACK_FUZZ_ENGINE STREQUAL "afl")
-    get_filename_component(AUVTRACK_CXX_NAME ${CMAKE_CXX_COMPILER} NAME)
-    if(NOT AUVTRACK_CXX_NAME MATCHES "^afl-")
-      message(FATAL_ERROR "AUVTRACK_FUZZ_ENGINE=afl needs AFL++'s compiler: "
-        "CC=afl-gcc CXX=afl-g++ cmake ... (apt install afl++)")
-    endif()
-    # afl-g++ adds the coverage instrumentation (AFL++'s assembler pass); the sanitizers abort,
-    # so that findings are crashes.
-    add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
-      -fno-omit-frame-pointer -g)
-  else()
-    message(FATAL_ERROR "AUVTRACK_FUZZ_ENGINE must be libfuzzer or afl, not '${AUVTRACK_FUZZ_ENGINE}'")
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "AUVTRACK_FUZZ needs clang (libFuzzer): CC=clang CXX=clang++ cmake ...")
   endif()
+  # -Werror is enforced by the GCC builds; clang's different warning set must not stop a run.
+  list(REMOVE_ITEM AUVTRACK_WARNINGS -Werror)
+  # Undefined behaviour aborts, so that libFuzzer records it as a crash with its input.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
+    -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
 endif()
 if(AUVTRACK_SANITIZE)
@@ -106,6 +87,20 @@ if(AUVTRACK_WITH_TORCH)
   endif()
 endif()
 
+# MPI (libopenmpi-dev): the experiment launcher of src/cluster/ (docs/cluster.md), built when
+# MPI is found unless AUVTRACK_WITH_MPI=OFF; without it `--launcher mpi` is refused.
+find_package(MPI COMPONENTS CXX QUIET)
+option(AUVTRACK_WITH_MPI "Build the MPI experiment launcher (src/cluster/, needs libopenmpi-dev)"
+  ${MPI_CXX_FOUND})
+if(AUVTRACK_WITH_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  add_library(auvtrack_mpi STATIC src/cluster/mpi_session.cpp)
+  target_compile_options(auvtrack_mpi PRIVATE ${AUVTRACK_WARNINGS})
+  target_link_libraries(auvtrack_mpi PUBLIC auvtrack_core PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(auvtrack_mpi PUBLIC AUVTRACK_HAVE_MPI=1)
+  set_target_properties(auvtrack_mpi PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endif()
+
 file(GLOB AUVTRACK_CLI_SOURCES CONFIGURE_DEPENDS src/cli/*.cpp)
 add_executable(auvtrack ${AUVTRACK_CLI_SOURCES})
 target_compile_options(auvtrack PRIVATE ${AUVTRACK_WARNINGS})
@@ -113,6 +108,9 @@ target_link_libraries(auvtrack PRIVATE auvtrack_core CLI11::CLI11)
 target_compile_definitions(auvtrack PRIVATE AUVTRACK_VERSION="${PROJECT_VERSION}")
 if(TARGET auvtrack_rl)
   target_link_libraries(auvtrack PRIVATE auvtrack_rl)
+endif()
+if(TARGET auvtrack_mpi)
+  target_link_libraries(auvtrack PRIVATE auvtrack_mpi)
 endif()
 
 if(AUVTRACK_BUILD_TESTS)

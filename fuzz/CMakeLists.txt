@@ -1,29 +1,15 @@
-# Fuzz targets (docs/reliability.md), each an LLVMFuzzerTestOneInput harness. The library code
-# they call is instrumented by the top-level AUVTRACK_FUZZ flags; scripts/fuzz.sh builds and
-# runs them.
-#
-# Engines. libFuzzer (clang) runs the targets without LibTorch. The checkpoint target needs
-# LibTorch, and clang (14 to 19, Debian 12) cannot compile LibTorch 1.13's headers in C++20
-# against libstdc++ 12 (std::vector's constexpr members meet the incomplete c10::IValue:
-# "arithmetic on a pointer to an incomplete type"); GCC can. So it is built by AFL++ in its GCC
-# mode (afl-g++: GCC with AFL++'s assembler pass for edge coverage; Debian 12's AFL++ GCC plugin
-# refuses the installed GCC build), with afl_driver.cpp supplying main() (libAFLDriver.a needs
-# the runtime of AFL++'s compiler plugins, which that mode lacks).
+# Fuzz targets (docs/reliability.md), each an LLVMFuzzerTestOneInput harness for libFuzzer. The
+# library code they call is instrumented by the top-level AUVTRACK_FUZZ flags; scripts/fuzz.sh
+# builds and runs them.
 set(AUVTRACK_FUZZ_TARGETS scenario_fuzz train_config_fuzz cli_args_fuzz)
-if(AUVTRACK_FUZZ_ENGINE STREQUAL "afl")
-  if(AUVTRACK_WITH_TORCH)
-    list(APPEND AUVTRACK_FUZZ_TARGETS checkpoint_header_fuzz)
-  endif()
+if(AUVTRACK_WITH_TORCH)
+  list(APPEND AUVTRACK_FUZZ_TARGETS checkpoint_header_fuzz)
 endif()
 
 foreach(name ${AUVTRACK_FUZZ_TARGETS})
   add_executable(${name} ${name}.cpp)
   target_compile_options(${name} PRIVATE ${AUVTRACK_WARNINGS})
-  if(AUVTRACK_FUZZ_ENGINE STREQUAL "afl")
-    target_sources(${name} PRIVATE afl_driver.cpp)
-  else()
-    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
-  endif()
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   target_link_libraries(${name} PRIVATE auvtrack_core)
 endforeach()
 
@@ -37,13 +23,17 @@ target_link_libraries(cli_args_fuzz PRIVATE CLI11::CLI11)
 target_compile_definitions(cli_args_fuzz PRIVATE AUVTRACK_VERSION="${PROJECT_VERSION}")
 # The checkpoint code (rl/checkpoint.cpp and its zip reader) compiled into the targets that need
 # it, rather than the whole auvtrack_rl library: only these two sources are under test.
+# LibTorch 1.13's headers meet clang in C++20 only with c10::IValue complete before the archive
+# headers declare std::vector<IValue> members (clang instantiates libstdc++ 12's constexpr vector
+# members eagerly: "arithmetic on a pointer to an incomplete type 'c10::IValue'"); GCC needs no
+# such help. The forced include gives clang the complete type first.
 set(AUVTRACK_FUZZ_CHECKPOINT_SOURCES ${PROJECT_SOURCE_DIR}/src/rl/checkpoint.cpp
   ${PROJECT_SOURCE_DIR}/src/rl/zip_integrity.cpp)
 function(auvtrack_fuzz_use_checkpoints target)
   target_sources(${target} PRIVATE ${AUVTRACK_FUZZ_CHECKPOINT_SOURCES})
   target_include_directories(${target} SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
   target_link_libraries(${target} PRIVATE ${TORCH_LIBRARIES})
-  target_compile_options(${target} PRIVATE -Wno-pedantic)
+  target_compile_options(${target} PRIVATE -Wno-pedantic -include ATen/core/ivalue.h)
 endfunction()
 if(TARGET checkpoint_header_fuzz)
   auvtrack_fuzz_use_checkpoints(checkpoint_header_fuzz)
@@ -70,12 +60,9 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/targets.txt "${AUVTRACK_FUZZ_TARGET_LINES
 # whenever NDEBUG is not defined): toml++ 3.3's parse_key() asserts a precondition that its
 # parse_table_header() breaks for "[." (upstream marzer/tomlplusplus pull request #301), and a
 # known toml++ bug is excluded from UBSan (sanitizers/toml-unicode.ignorelist).
-# (GCC, for the AFL++ build, has no ignore lists; its targets fuzz no TOML text.)
 file(GLOB AUVTRACK_FUZZ_TOML_PARSER_SOURCES ${PROJECT_SOURCE_DIR}/src/config/*.cpp)
 set(AUVTRACK_FUZZ_TOML_OPTIONS "-DTOML_ASSERT(expr)=((void)0)")
-if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  list(PREPEND AUVTRACK_FUZZ_TOML_OPTIONS
-    "-fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/sanitizers/toml-unicode.ignorelist")
-endif()
+list(PREPEND AUVTRACK_FUZZ_TOML_OPTIONS
+  "-fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/sanitizers/toml-unicode.ignorelist")
 set_source_files_properties(${AUVTRACK_FUZZ_TOML_PARSER_SOURCES} TARGET_DIRECTORY auvtrack_core
   PROPERTIES COMPILE_OPTIONS "${AUVTRACK_FUZZ_TOML_OPTIONS}")

@@ -4,9 +4,19 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <iostream>
 
 #include "config/train_config_loader.h"
+#include "core/subprocess.h"
 #include "eval/integer_option.h"
+#include "eval/job_launcher.h"
+
+#if AUVTRACK_HAVE_MPI
+#include "cluster/mpi_session.h"
+constexpr bool kBuiltWithMpi = true;
+#else
+constexpr bool kBuiltWithMpi = false;
+#endif
 
 #if AUVTRACK_HAVE_TORCH
 #include "rl/learned_policy.h"
@@ -106,6 +116,65 @@ ExperimentHooks experiment_hooks() {
   hooks.stop_requested = [] { return rl::stop_requested(); };
 #endif
   return hooks;
+}
+
+std::shared_ptr<LauncherRequest> add_launcher_options(CLI::App* cmd) {
+  auto l = std::make_shared<LauncherRequest>();
+  l->command = cmd;
+  cmd->add_option("--launcher", l->launcher,
+                  "Where trainings run: auto (mpi when started by mpirun with several ranks), "
+                  "local, mpi (docs/cluster.md)")
+      ->check(CLI::IsMember(launcher_names()))
+      ->capture_default_str();
+  add_integer_option(cmd, "--threads-per-rank", l->threads_per_rank,
+                     "With --launcher mpi: trainings each rank runs at a time (each one thread)", 1,
+                     64)
+      ->capture_default_str();
+  cmd->add_option("--rank-timeout", l->rank_timeout_s,
+                  "With --launcher mpi: seconds of silence after which a rank counts as lost "
+                  "and its trainings run elsewhere")
+      ->check(CLI::Range(1.0, 86400.0))
+      ->capture_default_str();
+  return l;
+}
+
+void run_experiment_command(const LauncherRequest& launcher,
+                            const std::function<void(const ExperimentHooks&)>& body) {
+  const int world = mpi_world_size_from_environment();
+  const LauncherKind kind = choose_launcher(launcher.launcher, world, kBuiltWithMpi);
+  const auto given = [&](const char* name) {
+    return launcher.command && launcher.command->count(name) > 0;
+  };
+  if (kind == LauncherKind::local) {
+    for (const char* name : {"--threads-per-rank", "--rank-timeout"}) {
+      if (given(name)) {
+        throw std::invalid_argument(fmt::format(
+            "{}: only with the MPI launcher (--launcher mpi, under mpirun); a local run sets "
+            "its trainings at a time with --jobs",
+            name));
+      }
+    }
+    body(experiment_hooks());
+    return;
+  }
+  if (given("--jobs")) {
+    throw std::invalid_argument(
+        "--jobs: the MPI launcher runs --threads-per-rank trainings on every rank instead");
+  }
+#if AUVTRACK_HAVE_MPI
+  MpiSession session({launcher.threads_per_rank, launcher.rank_timeout_s, current_executable()});
+  if (!session.is_coordinator()) {
+    session.serve();
+    return;
+  }
+  if (!mpi_recovery_enabled_from_environment()) {
+    std::cerr << "note: Open MPI ends the whole job when a rank dies unless mpirun is given "
+                 "--enable-recovery (a rerun of the same command resumes either way)\n";
+  }
+  ExperimentHooks hooks = experiment_hooks();
+  hooks.launcher = session.launcher();
+  body(hooks);
+#endif
 }
 
 }  // namespace auvtrack::cli

@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -73,11 +74,23 @@ LearnedPolicyLoader learned_policy_loader();
 LoadedPolicy load_run_or_builtin(const std::string& run_dir, const std::string& policy,
                                  const std::string& scenario);
 
-// The options `reproduce` and `suite` share, on the request fields of the same names:
-// --eval-episodes, --eval-seed, --jobs, --total-steps, --plain-progress, and --no-figures into
-// `no_figures` (the callback sets request.figures from it).
+// Where an experiment command's trainings run: --launcher, --threads-per-rank, --rank-timeout
+// (eval/job_launcher.h, cluster/mpi_session.h).
+struct LauncherRequest {
+  std::string launcher = "auto";
+  int threads_per_rank = 1;
+  double rank_timeout_s = 60.0;
+  const CLI::App* command = nullptr;  // to tell options given from defaults
+};
+std::shared_ptr<LauncherRequest> add_launcher_options(CLI::App* cmd);
+
+// The options every experiment command (reproduce, suite, sweep) shares, on the request fields
+// of the same names: --eval-episodes, --eval-seed, --jobs, --total-steps, --plain-progress, and
+// --no-figures into `no_figures` (the callback sets request.figures from it); plus the
+// launcher's options, returned for run_experiment_command.
 template <typename Request>
-void add_experiment_run_options(CLI::App* cmd, Request& r, bool& no_figures) {
+std::shared_ptr<LauncherRequest> add_experiment_run_options(CLI::App* cmd, Request& r,
+                                                            bool& no_figures) {
   add_integer_option(cmd, "--eval-episodes", r.eval_episodes, "Evaluation episodes per policy", 1,
                      100000)
       ->capture_default_str();
@@ -92,9 +105,16 @@ void add_experiment_run_options(CLI::App* cmd, Request& r, bool& no_figures) {
                      1, std::numeric_limits<std::int64_t>::max());
   cmd->add_flag("--plain-progress", r.plain_progress, "Log lines instead of a progress bar");
   cmd->add_flag("--no-figures", no_figures, "Skip the gnuplot figures");
+  return add_launcher_options(cmd);
 }
 // The hooks of an experiment command: the learned-policy loader and, with LibTorch, the
 // SIGINT/SIGTERM stop flag (its handlers installed here).
 ExperimentHooks experiment_hooks();
+// Runs an experiment command under its launcher: locally, body(experiment_hooks()); under MPI,
+// rank 0 runs body with the MPI launcher in its hooks while the other ranks serve its jobs.
+// Refuses what choose_launcher refuses, --jobs with MPI (--threads-per-rank sets the slots)
+// and --threads-per-rank or --rank-timeout without it.
+void run_experiment_command(const LauncherRequest& launcher,
+                            const std::function<void(const ExperimentHooks&)>& body);
 
 }  // namespace auvtrack::cli

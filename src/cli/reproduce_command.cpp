@@ -31,14 +31,16 @@ void register_reproduce(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--out", r->out, "Experiment directory (rerun the same command to resume)")
       ->required();
-  add_experiment_run_options(cmd, *r, *no_figures);
-  cmd->callback([r, no_figures] {
+  const auto launcher = add_experiment_run_options(cmd, *r, *no_figures);
+  cmd->callback([r, no_figures, launcher] {
     r->figures = !*no_figures;
-    const ReproduceOutcome outcome = run_reproduce(*r, experiment_hooks());
-    if (outcome.finished) {
-      std::cout << fmt::format("{}\nwrote {}/report.md and report.json\n", outcome.results_table,
-                               r->out);
-    }
+    run_experiment_command(*launcher, [&](const ExperimentHooks& hooks) {
+      const ReproduceOutcome outcome = run_reproduce(*r, hooks);
+      if (outcome.finished) {
+        std::cout << fmt::format("{}\nwrote {}/report.md and report.json\n", outcome.results_table,
+                                 r->out);
+      }
+    });
   });
 }
 

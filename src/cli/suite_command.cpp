@@ -33,13 +33,15 @@ void register_suite(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--out", r->out, "Suite directory (rerun the same command to resume)")
       ->required();
-  add_experiment_run_options(cmd, *r, *no_figures);
-  cmd->callback([r, no_figures] {
+  const auto launcher = add_experiment_run_options(cmd, *r, *no_figures);
+  cmd->callback([r, no_figures, launcher] {
     r->figures = !*no_figures;
-    const SuiteOutcome outcome = run_suite(*r, experiment_hooks());
-    if (outcome.finished) {
-      std::cout << fmt::format("{}wrote {}/suite.md and suite.json\n", outcome.summary, r->out);
-    }
+    run_experiment_command(*launcher, [&](const ExperimentHooks& hooks) {
+      const SuiteOutcome outcome = run_suite(*r, hooks);
+      if (outcome.finished) {
+        std::cout << fmt::format("{}wrote {}/suite.md and suite.json\n", outcome.summary, r->out);
+      }
+    });
   });
 }
 

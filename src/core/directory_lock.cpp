@@ -27,4 +27,12 @@ DirectoryLock::DirectoryLock(const std::filesystem::path& dir, const std::string
 
 DirectoryLock::~DirectoryLock() { ::close(fd_); }
 
+bool DirectoryLock::is_held(const std::filesystem::path& dir) {
+  const int fd = ::open((dir / ".lock").c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool held = ::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  ::close(fd);
+  return held;
+}
+
 }  // namespace auvtrack

@@ -14,6 +14,8 @@ class DirectoryLock {
   DirectoryLock(const std::filesystem::path& dir, const std::string& holder);
   ~DirectoryLock();
   DirectoryLock(const DirectoryLock&) = delete;
+  // Whether a live process holds DIR's lock now (false when DIR or its lock file is absent).
+  static bool is_held(const std::filesystem::path& dir);
   DirectoryLock& operator=(const DirectoryLock&) = delete;
 
  private:

@@ -52,6 +52,16 @@ void ProgressReporter::update(std::int64_t done, const std::string& status) {
   }
 }
 
+void ProgressReporter::note(const std::string& message) {
+  if (interactive_) {
+    // Over the bar, which the next update() draws again below the note.
+    fmt::print(stderr, "\r{}\x1b[K\n{}", message, last_line_);
+  } else {
+    fmt::print(stderr, "{}\n", message);
+  }
+  std::fflush(stderr);
+}
+
 void ProgressReporter::finish(const std::string& message) {
   if (interactive_) {
     fmt::print(stderr, "\n{}\n", message);

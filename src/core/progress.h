@@ -18,6 +18,8 @@ class ProgressReporter {
   // to one per `plain_interval_s` in plain mode (the last update is always printed by finish()).
   void update(std::int64_t done, const std::string& status);
   void finish(const std::string& message);
+  // A line of its own (an event worth keeping in a log), printed at once above the bar.
+  void note(const std::string& message);
   bool interactive() const { return interactive_; }
 
   // "1h02m", "4m05s", "12s"

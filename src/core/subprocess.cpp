@@ -22,7 +22,8 @@ int decode_status(int status) {
 }  // namespace
 
 ChildProcess ChildProcess::start(const std::vector<std::string>& argv,
-                                 const std::filesystem::path& log_file) {
+                                 const std::filesystem::path& log_file,
+                                 const std::filesystem::path& working_dir) {
   if (argv.empty()) throw std::invalid_argument("ChildProcess: empty command");
   // Everything the child needs is prepared here: between fork and exec only async-signal-safe
   // calls are allowed (another thread may hold the allocator's lock).
@@ -30,6 +31,7 @@ ChildProcess ChildProcess::start(const std::vector<std::string>& argv,
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   const std::string log = log_file.string();
+  const std::string cwd = working_dir.string();
   // The child reports a failed exec through this pipe; a successful exec closes it.
   int report[2];
   if (::pipe2(report, O_CLOEXEC) != 0) {
@@ -52,6 +54,11 @@ ChildProcess ChildProcess::start(const std::vector<std::string>& argv,
     // prctl has already been replaced by another (init or a subreaper).
     if (::prctl(PR_SET_PDEATHSIG, SIGTERM) != 0 || ::getppid() != parent) ::_exit(127);
     int error = 0;
+    if (!cwd.empty() && ::chdir(cwd.c_str()) != 0) {
+      error = errno;
+      [[maybe_unused]] const ssize_t written = ::write(report[1], &error, sizeof error);
+      ::_exit(127);
+    }
     const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
     const int in = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
     if (out < 0 || in < 0 || ::dup2(out, STDOUT_FILENO) < 0 || ::dup2(out, STDERR_FILENO) < 0 ||

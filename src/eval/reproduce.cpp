@@ -337,6 +337,10 @@ class TrainingBoard {
     }
     redraw();
   }
+  void note(const std::string& message) {
+    std::lock_guard lock(mutex_);
+    progress_.note(message);
+  }
   void finish(const std::string& message) {
     std::lock_guard lock(mutex_);
     progress_.finish(message);
@@ -382,7 +386,7 @@ std::vector<TrainingJob> training_jobs(const std::vector<ExperimentRun>& runs,
 TrainingOptions experiment_training_options(int jobs, bool plain_progress,
                                             const ExperimentHooks& hooks, bool any_learning) {
   return {jobs, plain_progress, hooks.stop_requested,
-          any_learning ? current_executable() : fs::path()};
+          any_learning ? current_executable() : fs::path(), hooks.launcher};
 }
 
 bool train_runs(const std::vector<ExperimentRun>& runs, const ExperimentPlan& plan,
@@ -402,32 +406,35 @@ bool train_jobs(const std::vector<TrainingJob>& jobs, int total_runs,
   });
   const auto stop_requested = [&] { return options.stop_requested && options.stop_requested(); };
   for (const TrainingJob& job : pending) fs::create_directories(job.experiment_dir / "logs");
+  const std::shared_ptr<JobLauncher> launcher =
+      options.launcher ? options.launcher : local_launcher(options.jobs, options.executable);
   TrainingBoard board(total_runs, static_cast<int>(pending.size()), options.plain_progress);
-  JobRunner runner(options.jobs);
-  const auto train_one = [&](int k) {
-    const TrainingJob& job = pending[static_cast<std::size_t>(k)];
+  JobRunner runner(launcher->slots());
+  // One attempt of a job; nothing when its slot was lost before it ended.
+  const auto attempt = [&](const TrainingJob& job) -> std::optional<JobEnd> {
     const ExperimentRun& run = job.run;
     const ExperimentPlan& plan = *job.plan;
     const fs::path& dir = job.experiment_dir;
     // A directory without a checkpoint holds nothing worth keeping (killed before its first
     // checkpoint): that run starts over.
     if (!fs::exists(run.dir / "checkpoint.pt")) fs::remove_all(run.dir);
-    std::vector<std::string> argv = training_arguments(run, dir);
-    argv.insert(argv.begin(), options.executable.string());
+    const std::vector<std::string> args = training_arguments(run, dir);
+    std::unique_ptr<LaunchedJob> handle = launcher->start(args, log_path(dir, run));
+    const std::string label = launcher->slots() > 1 && handle->place() != "here"
+                                  ? fmt::format("{} ({})", job.label, handle->place())
+                                  : job.label;
     {
-      std::ofstream(log_path(dir, run), std::ios::app)
-          << fmt::format("# {} {}\n", report_date_now(), fmt::join(argv, " "));
+      std::ofstream(log_path(dir, run), std::ios::app) << fmt::format(
+          "# {} [{}] auvtrack {}\n", report_date_now(), handle->place(), fmt::join(args, " "));
     }
-    const auto started = std::chrono::steady_clock::now();
-    ChildProcess child = ChildProcess::start(argv, log_path(dir, run));
-    board.started(job.label);
+    board.started(label);
     bool signalled = false;
-    std::optional<int> code;
-    while (!(code = child.poll())) {
+    std::optional<JobEnd> end;
+    while (!(end = handle->poll())) {
       if (!signalled && (stop_requested() || runner.cancelled())) {
-        // A terminal's Ctrl-C reaches the children too; a SIGTERM to this process alone (or
+        // A terminal's Ctrl-C reaches local children too; a SIGTERM to this process alone (or
         // another run's failure) must be passed on so that they checkpoint.
-        child.signal(SIGTERM);
+        handle->request_stop();
         signalled = true;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(500));
@@ -439,17 +446,40 @@ bool train_jobs(const std::vector<TrainingJob>& jobs, int total_runs,
       } catch (const std::runtime_error&) {
         // Shown as 0% here; the report reads the file again and names what is wrong.
       }
-      board.update(job.label, fraction);
+      board.update(label, fraction);
+    }
+    if (!end->completed) {
+      board.ended(label, false);
+      board.note(fmt::format("{}: lost with {}; it runs again in another slot", job.label,
+                             handle->place()));
+      return std::nullopt;
+    }
+    const bool stopped = signalled || stop_requested();
+    board.ended(label, !stopped && end->exit_status == 0);
+    return end;
+  };
+  const auto train_one = [&](int k) {
+    const TrainingJob& job = pending[static_cast<std::size_t>(k)];
+    const ExperimentRun& run = job.run;
+    const fs::path& dir = job.experiment_dir;
+    const auto started = std::chrono::steady_clock::now();
+    std::optional<JobEnd> end;
+    while (!(end = attempt(job))) {
+      // The lost process's training may still be saving its checkpoint (its parent's death
+      // sends it SIGTERM): the next attempt starts once it has let go of the run folder.
+      while (DirectoryLock::is_held(run.dir) && !stop_requested()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      }
+      if (stop_requested()) return;
     }
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     // A run that was told to stop exits like a finished one (0, after its checkpoint), or
     // nonzero when the signal came before its handler: either way a rerun resumes it.
-    const bool stopped = signalled || stop_requested();
-    if (*code != 0 && !stopped) {
-      board.ended(job.label, false);
+    const bool stopped = runner.cancelled() || stop_requested();
+    if (end->exit_status != 0 && !stopped) {
       throw std::runtime_error(fmt::format("training {} failed (exit status {}); see {}", job.label,
-                                           *code, log_path(dir, run).string()));
+                                           end->exit_status, log_path(dir, run).string()));
     }
     if (!stopped) {
       const TrainingProgress p = read_training_progress(run.dir);
@@ -459,7 +489,6 @@ bool train_jobs(const std::vector<TrainingJob>& jobs, int total_runs,
                                      {"stop_reason", training_stop_reason(run.dir)}};
       write_file_atomically(run.dir / "trained.json", marker.dump() + "\n");
     }
-    board.ended(job.label, !stopped);
   };
   runner.run(static_cast<int>(pending.size()), train_one, stop_requested);
   if (stop_requested()) {
@@ -468,6 +497,7 @@ bool train_jobs(const std::vector<TrainingJob>& jobs, int total_runs,
         "command to resume");
     return false;
   }
+  for (const std::string& line : launcher->status_lines()) board.note(line);
   board.finish(fmt::format("training done: {}/{} runs", board.finished(), total_runs));
   return true;
 }

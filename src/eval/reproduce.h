@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -32,6 +33,7 @@
 #include "config/scenario.h"
 #include "config/train_config.h"
 #include "eval/evaluate.h"
+#include "eval/job_launcher.h"
 
 namespace auvtrack {
 
@@ -133,9 +135,12 @@ struct TrainingOptions {
   bool plain_progress = false;           // log lines instead of a progress bar
   std::function<bool()> stop_requested;  // SIGINT/SIGTERM arrived: stop and checkpoint
   std::filesystem::path executable;      // the `auvtrack` that trains (current_executable())
+  // Where the trainings run: empty means `jobs` child processes of `executable` here.
+  std::shared_ptr<JobLauncher> launcher;
 };
-// The TrainingOptions of an experiment command (reproduce, suite, sweep): `jobs` at a time,
-// the hooks' stop flag, this executable as the trainer when any run learns.
+// The TrainingOptions of an experiment command (reproduce, suite, sweep): `jobs` at a time
+// (or the hooks' launcher), the hooks' stop flag, this executable as the trainer when any run
+// learns.
 struct ExperimentHooks;
 TrainingOptions experiment_training_options(int jobs, bool plain_progress,
                                             const ExperimentHooks& hooks, bool any_learning);
@@ -267,6 +272,7 @@ std::string reproduce_command_line(const ReproduceRequest& request);
 struct ExperimentHooks {
   LearnedPolicyLoader load_learned_policy;  // empty: built without LibTorch
   std::function<bool()> stop_requested;     // empty: never
+  std::shared_ptr<JobLauncher> launcher;    // empty: --jobs child processes here
 };
 struct ReproduceOutcome {
   bool finished = false;      // false: interrupted, a rerun resumes

@@ -1,0 +1,124 @@
+#!/usr/bin/env bash
+# The MPI launcher end to end on this machine (docs/cluster.md): `mpirun -n 3 auvtrack
+# reproduce --launcher mpi` gives the files and report of the same experiment run locally; a
+# worker rank killed mid-run has its training run again elsewhere and changes nothing; an MPI
+# run whose whole job was stopped resumes; launcher options are refused where they do not
+# apply. Usage: mpi_cli_test.sh AUVTRACK_BIN
+set -uo pipefail
+bin=$(realpath "$1")
+source "$(dirname "$0")/common.sh"
+
+if ! have_torch "$bin"; then
+  echo "built without LibTorch: the MPI launcher's training runs cannot be checked"
+  exit 0
+fi
+if ! command -v mpirun >/dev/null || ! "$bin" reproduce --help | grep -q -- --launcher; then
+  echo "no mpirun: skipped"
+  exit 0
+fi
+# Root may run Open MPI only when it says so; three ranks on fewer cores need --oversubscribe.
+# Under --enable-recovery (a dead rank does not end the job) Open MPI 4.1's mpirun exits 0
+# whatever the ranks return, so exit statuses are checked without it.
+plain_mpi=(mpirun --oversubscribe)
+if [ "$(id -u)" -eq 0 ]; then plain_mpi+=(--allow-run-as-root); fi
+mpi=("${plain_mpi[@]}" --enable-recovery)
+
+cd "$dir" || exit 1
+write_tiny_scenario tiny.toml 40
+write_tiny_train_config train.toml
+printf 'rollout_steps = 40\nminibatches = 2\nppo_epochs = 2\n' >>train.toml
+common=(reproduce --scenario "$dir/tiny.toml" --config "$dir/train.toml" --eval-episodes 3
+  --plain-progress --no-figures)
+
+# Whether two experiment directories hold the same results: every run's eval.csv and
+# trajectory.csv byte for byte, metrics.csv without its timing columns, the report's numbers.
+same_results() {  # same_results DIR_A DIR_B
+  python3 - "$1" "$2" <<'EOF'
+import csv, json, pathlib, sys
+a, b = map(pathlib.Path, sys.argv[1:])
+timing = {"steps_per_s", "wall_s"}
+def table(p):
+    rows = list(csv.DictReader(open(p)))
+    return [{k: v for k, v in r.items() if k not in timing} for r in rows]
+runs = sorted(p.name for p in (a / "runs").iterdir())
+assert runs == sorted(p.name for p in (b / "runs").iterdir()), "different runs"
+for r in runs:
+    for f in ("eval.csv", "trajectory.csv"):
+        assert (a / "runs" / r / f).read_bytes() == (b / "runs" / r / f).read_bytes(), f"{r}/{f}"
+    if (a / "runs" / r / "metrics.csv").exists():
+        assert table(a / "runs" / r / "metrics.csv") == table(b / "runs" / r / "metrics.csv"), \
+            f"{r}/metrics.csv"
+ra, rb = (json.load(open(d / "report.json")) for d in (a, b))
+assert ra["algorithms"] == rb["algorithms"], "report algorithms differ"
+EOF
+}
+# The PID of rank R of the mpirun job MPIRUN_PID (ranks are mpirun's children on localhost).
+rank_pid() {  # rank_pid MPIRUN_PID R
+  local p
+  for p in $(pgrep -P "$1"); do
+    if tr '\0' '\n' <"/proc/$p/environ" 2>/dev/null | grep -qx "OMPI_COMM_WORLD_RANK=$2"; then
+      echo "$p"
+      return
+    fi
+  done
+}
+
+# 1. Three ranks against a local run: same files, same report.
+run=("${common[@]}" --algos masac,mappo,lgvf --seeds 2 --total-steps 200)
+"$bin" "${run[@]}" --out local >local.out 2>local.err || fail "local run: $(tail -3 local.err)"
+"${plain_mpi[@]}" -n 3 "$bin" "${run[@]}" --launcher mpi --out ranks >ranks.out 2>ranks.err ||
+  fail "mpi run: $(tail -5 ranks.err)"
+same_results local ranks || fail "mpi run differs from the local run"
+grep -q "rank 2: " ranks.err || fail "no per-rank summary: $(tail -8 ranks.err)"
+grep -q '^# .*\[rank [12]\] auvtrack train' ranks/logs/*.log || fail "no job ran on a worker rank"
+
+# 2. A worker killed mid-run: its job runs again elsewhere; the results do not change.
+long=("${common[@]}" --algos masac --seeds 3 --total-steps 2000)
+"$bin" "${long[@]}" --out clean >/dev/null 2>clean.err || fail "clean run: $(tail -3 clean.err)"
+"${mpi[@]}" -n 3 "$bin" "${long[@]}" --launcher mpi --rank-timeout 3 --out killed \
+  >killed.out 2>killed.err &
+job=$!
+sleep 1
+launcher_pid=$(pgrep -n -x mpirun)
+for _ in $(seq 120); do
+  grep -qs '\[rank 2\] auvtrack train' killed/logs/*.log && break
+  sleep 0.5
+done
+sleep 2
+victim=$(rank_pid "$launcher_pid" 2)
+if [ -n "$victim" ]; then kill -KILL "$victim"; else fail "rank 2 not found"; fi
+wait "$job"
+[ -f killed/report.json ] || fail "run with a killed rank: no report: $(tail -5 killed.err)"
+grep -q "lost with rank 2" killed.err || fail "the lost job is not reported: $(tail -8 killed.err)"
+grep -q "rank 2: .*(rank lost)" killed.err || fail "rank 2 not reported lost"
+same_results clean killed || fail "the run with a killed rank differs from the clean run"
+
+# 3. The whole MPI job stopped (SIGTERM to mpirun, which passes it to every rank), then the same
+# command again: it resumes and ends with the clean run's results.
+"${mpi[@]}" -n 2 "$bin" "${long[@]}" --launcher mpi --out stopped >/dev/null 2>stopped.err &
+job=$!
+for _ in $(seq 120); do
+  grep -qs '^episode [1-9]' stopped/logs/masac-seed1.log && break
+  sleep 0.5
+done
+kill -TERM "$(pgrep -n -x mpirun)"
+wait "$job"
+[ -f stopped/report.json ] && fail "the stopped run wrote a report"
+"${plain_mpi[@]}" -n 2 "$bin" "${long[@]}" --launcher mpi --out stopped >/dev/null 2>resumed.err ||
+  fail "resume: $(tail -5 resumed.err)"
+same_results clean stopped || fail "the resumed MPI run differs from the clean run"
+
+# 4. Options where they do not apply.
+expect_error "local under mpirun" "each of which would run the whole experiment" \
+  "${plain_mpi[@]}" -n 2 "$bin" "${run[@]}" --launcher local --out n1
+expect_error "--jobs with mpi" "--threads-per-rank trainings on every rank" \
+  "$bin" "${run[@]}" --launcher mpi --jobs 2 --out n2
+expect_error "--threads-per-rank locally" "only with the MPI launcher" \
+  "$bin" "${run[@]}" --threads-per-rank 2 --out n3
+expect_error "--rank-timeout locally" "only with the MPI launcher" \
+  "$bin" "${run[@]}" --rank-timeout 5 --out n4
+expect_error "bad launcher" "--launcher" "$bin" "${run[@]}" --launcher slurm --out n5
+expect_error "bad timeout" "--rank-timeout" "$bin" "${run[@]}" --launcher mpi --rank-timeout 0 \
+  --out n6
+
+finish "MPI launcher CLI"
