@@ -14,6 +14,7 @@ void configure_app(CLI::App& app) {
   register_learning_commands(app);
   register_reproduce(app);
   register_suite(app);
+  register_sweep(app);
   register_report_commands(app);
 }
 

@@ -15,6 +15,7 @@ void register_simulate(CLI::App& app);
 void register_learning_commands(CLI::App& app);  // train, eval (when built with torch)
 void register_reproduce(CLI::App& app);
 void register_suite(CLI::App& app);
+void register_sweep(CLI::App& app);
 void register_report_commands(CLI::App& app);  // plot field|trajectory|curves|success, render
 
 }  // namespace auvtrack::cli

@@ -122,6 +122,15 @@ void draw_success_bars(const std::filesystem::path& report_json,
 void draw_suite_success(const std::filesystem::path& suite_json,
                         const std::filesystem::path& out_png);
 
+// The points a sweep figure shows: the best ones.
+inline constexpr std::size_t kSweepFigurePoints = 20;
+// sweep.json (src/eval/sweep.h): {"tasks": [names], "ranking": [point ids, best first],
+// "points": [{"id", "tasks": [{"system_success": {"mean", "ci95"}}, ..]}, ..]}. Grouped bars
+// (groups: the best kSweepFigurePoints points, best first; bars: tasks) with 95% CI whiskers.
+// Errors name the file and the JSON key.
+void draw_sweep_success(const std::filesystem::path& sweep_json,
+                        const std::filesystem::path& out_png);
+
 // ---------------------------------------------------------------------------------------------
 // animated replay
 

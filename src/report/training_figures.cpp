@@ -408,43 +408,98 @@ void draw_success_bars(const fs::path& report_json, const fs::path& out_png) {
 // ---------------------------------------------------------------------------------------------
 // suite
 
-void draw_suite_success(const fs::path& suite_json, const fs::path& out_png) {
+namespace {
+
+// System success as grouped bars with 95% CI whiskers: one group per x position, one bar per
+// series in each group (NaN: not run).
+struct GroupedSuccess {
+  std::vector<std::string> series;
+  std::vector<std::string> groups;
+  std::vector<std::vector<SuccessEstimate>> estimates;  // [group][series]
+};
+
+struct GroupedSuccessText {
+  std::string data_name;     // the data file's name part
+  std::string group_column;  // the data file's first column ("task")
+  std::string missing;       // what NaN means in the data file
+  std::string what;          // the script header's description
+  std::string command;       // the command whose report it draws
+  std::string title;
+};
+
+void draw_grouped_success(const fs::path& out_png, const GroupedSuccess& bars,
+                          const GroupedSuccessText& text) {
   FigureFiles files(out_png, ".png");
-  std::ifstream in(suite_json);
-  if (!in)
-    throw std::runtime_error(fmt::format("cannot read suite report '{}'", suite_json.string()));
-  json suite;
-  try {
-    suite = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw std::runtime_error(fmt::format("{}: invalid JSON: {}", suite_json.string(), e.what()));
+  std::string data = "# " + text.group_column;
+  for (const std::string& a : bars.series) data += fmt::format("  {}_mean lo hi", a);
+  data += fmt::format("  (NaN: {})\n", text.missing);
+  for (std::size_t g = 0; g < bars.groups.size(); ++g) {
+    data += data_string(bars.groups[g]);
+    for (const SuccessEstimate& e : bars.estimates[g]) {
+      fmt::format_to(std::back_inserter(data), "  {} {} {}", data_number(e.mean), data_number(e.lo),
+                     data_number(e.hi));
+    }
+    data += "\n";
   }
+  const std::string data_file = gnuplot_quote(files.add_data(text.data_name, data));
+  std::string styles;
+  std::vector<std::string> clauses;
+  for (std::size_t a = 0; a < bars.series.size(); ++a) {
+    styles +=
+        fmt::format("set linetype {} lc rgb '{}'  # {}\n", a + 1, series_colour(a), bars.series[a]);
+    const std::size_t c = 2 + 3 * a;
+    clauses.push_back(fmt::format("{} using {}:{}:{}{} lt {} title {}",
+                                  a == 0 ? data_file : std::string("''"), c, c + 1, c + 2,
+                                  a == 0 ? ":xtic(1)" : "", a + 1, gnuplot_quote(bars.series[a])));
+  }
+  std::string script = script_header(files, text.what, text.command, "the PNG and SVG");
+  script += "set encoding utf8\nset grid ytics\nset key below horizontal\n";
+  script += "set ylabel 'system success'\nset yrange [0:1.05]\nset xtics rotate by -20\n";
+  script += fmt::format("set title {}\n", gnuplot_quote(text.title));
+  script += "set style data histogram\nset style histogram errorbars gap 2 lw 1.5\n";
+  script += "set style fill solid 0.85 border -1\nset boxwidth 0.9\n" + styles;
+  script += png_and_svg(files, 1100, 560, plot_command(clauses));
+  files.draw(script, {files.name(".png"), files.name(".svg")});
+}
+
+json read_report_file(const fs::path& path, const std::string& what) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(fmt::format("cannot read {} '{}'", what, path.string()));
+  try {
+    return json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw std::runtime_error(fmt::format("{}: invalid JSON: {}", path.string(), e.what()));
+  }
+}
+
+}  // namespace
+
+void draw_suite_success(const fs::path& suite_json, const fs::path& out_png) {
+  const json suite = read_report_file(suite_json, "suite report");
   const json& names = json_member(suite, suite_json, "(top level)", "algorithms");
   if (!names.is_array() || names.empty()) {
     report_error(suite_json, "algorithms", "expected a non-empty array of names");
   }
-  std::vector<std::string> algorithms;
+  GroupedSuccess bars;
   for (std::size_t a = 0; a < names.size(); ++a) {
     if (!names[a].is_string()) {
       report_error(suite_json, fmt::format("algorithms[{}]", a), "expected a string");
     }
-    algorithms.push_back(names[a].get<std::string>());
+    bars.series.push_back(names[a].get<std::string>());
   }
   const json& tasks = json_member(suite, suite_json, "(top level)", "tasks");
   if (!tasks.is_array() || tasks.empty()) {
     report_error(suite_json, "tasks", "expected a non-empty array");
   }
-  std::string data = "# task";
-  for (const std::string& a : algorithms) data += fmt::format("  {}_mean lo hi", a);
-  data += "  (NaN: policy not run on the task)\n";
   for (std::size_t t = 0; t < tasks.size(); ++t) {
     const std::string key = fmt::format("tasks[{}]", t);
     const json& name = json_member(tasks[t], suite_json, key, "name");
     if (!name.is_string()) report_error(suite_json, key + ".name", "expected a string");
     const json& entries = json_member(tasks[t], suite_json, key, "algorithms");
     if (!entries.is_array()) report_error(suite_json, key + ".algorithms", "expected an array");
-    data += data_string(name.get<std::string>());
-    for (const std::string& a : algorithms) {
+    bars.groups.push_back(name.get<std::string>());
+    std::vector<SuccessEstimate>& row = bars.estimates.emplace_back();
+    for (const std::string& a : bars.series) {
       SuccessEstimate e{std::nan(""), std::nan(""), std::nan("")};
       for (std::size_t k = 0; k < entries.size(); ++k) {
         const std::string entry_key = fmt::format("{}.algorithms[{}]", key, k);
@@ -452,31 +507,58 @@ void draw_suite_success(const fs::path& suite_json, const fs::path& out_png) {
         e = json_estimate(json_member(entries[k], suite_json, entry_key, "system_success"),
                           suite_json, entry_key + ".system_success");
       }
-      fmt::format_to(std::back_inserter(data), "  {} {} {}", data_number(e.mean), data_number(e.lo),
-                     data_number(e.hi));
+      row.push_back(e);
     }
-    data += "\n";
   }
-  const std::string data_file = gnuplot_quote(files.add_data("suite", data));
-  std::string styles;
-  std::vector<std::string> clauses;
-  for (std::size_t a = 0; a < algorithms.size(); ++a) {
-    styles +=
-        fmt::format("set linetype {} lc rgb '{}'  # {}\n", a + 1, series_colour(a), algorithms[a]);
-    const std::size_t c = 2 + 3 * a;
-    clauses.push_back(fmt::format("{} using {}:{}:{}{} lt {} title {}",
-                                  a == 0 ? data_file : std::string("''"), c, c + 1, c + 2,
-                                  a == 0 ? ":xtic(1)" : "", a + 1, gnuplot_quote(algorithms[a])));
+  draw_grouped_success(
+      out_png, bars,
+      {"suite", "task", "policy not run on the task", "system success per task and policy",
+       "auvtrack suite", "System success per task: mean, whiskers 95% CI over seeds and episodes"});
+}
+
+void draw_sweep_success(const fs::path& sweep_json, const fs::path& out_png) {
+  const json sweep = read_report_file(sweep_json, "sweep report");
+  const json& tasks = json_member(sweep, sweep_json, "(top level)", "tasks");
+  if (!tasks.is_array() || tasks.empty()) {
+    report_error(sweep_json, "tasks", "expected a non-empty array of names");
   }
-  std::string script = script_header(files, "system success per task and policy", "auvtrack suite",
-                                     "the PNG and SVG");
-  script += "set encoding utf8\nset grid ytics\nset key below horizontal\n";
-  script += "set ylabel 'system success'\nset yrange [0:1.05]\nset xtics rotate by -20\n";
-  script += "set title 'System success per task: mean, whiskers 95% CI over seeds and episodes'\n";
-  script += "set style data histogram\nset style histogram errorbars gap 2 lw 1.5\n";
-  script += "set style fill solid 0.85 border -1\nset boxwidth 0.9\n" + styles;
-  script += png_and_svg(files, 1100, 560, plot_command(clauses));
-  files.draw(script, {files.name(".png"), files.name(".svg")});
+  GroupedSuccess bars;
+  for (std::size_t t = 0; t < tasks.size(); ++t) {
+    if (!tasks[t].is_string()) {
+      report_error(sweep_json, fmt::format("tasks[{}]", t), "expected a string");
+    }
+    bars.series.push_back(tasks[t].get<std::string>());
+  }
+  const json& ranking = json_member(sweep, sweep_json, "(top level)", "ranking");
+  const json& points = json_member(sweep, sweep_json, "(top level)", "points");
+  if (!ranking.is_array() || ranking.empty() || !points.is_array()) {
+    report_error(sweep_json, "ranking", "expected a non-empty array of point ids");
+  }
+  for (std::size_t r = 0; r < std::min(ranking.size(), kSweepFigurePoints); ++r) {
+    const auto point = std::find_if(points.begin(), points.end(), [&](const json& p) {
+      return p.is_object() && p.contains("id") && p["id"] == ranking[r];
+    });
+    if (point == points.end()) {
+      report_error(sweep_json, fmt::format("ranking[{}]", r), "names no point of \"points\"");
+    }
+    const std::string key = fmt::format("points[{}]", point - points.begin());
+    const json& entries = json_member(*point, sweep_json, key, "tasks");
+    if (!entries.is_array() || entries.size() != bars.series.size()) {
+      report_error(sweep_json, key + ".tasks", "expected one entry per task");
+    }
+    bars.groups.push_back(ranking[r].get<std::string>());
+    std::vector<SuccessEstimate>& row = bars.estimates.emplace_back();
+    for (std::size_t t = 0; t < entries.size(); ++t) {
+      const std::string entry_key = fmt::format("{}.tasks[{}]", key, t);
+      row.push_back(json_estimate(json_member(entries[t], sweep_json, entry_key, "system_success"),
+                                  sweep_json, entry_key + ".system_success"));
+    }
+  }
+  draw_grouped_success(out_png, bars,
+                       {"sweep", "point", "undefined", "system success of the best points per task",
+                        "auvtrack sweep",
+                        "System success of the points, best first: mean, whiskers 95% CI over "
+                        "seeds and episodes"});
 }
 
 }  // namespace auvtrack::report

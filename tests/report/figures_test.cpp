@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
 
@@ -367,6 +368,73 @@ TEST_F(ReportFiguresTest, MalformedReportIsAnError) {
       "algorithms[0].system_success: missing");
   EXPECT_CONTAINS(error_of([&] { read_success_report(dir_ / "nosuch.json"); }),
                   "cannot read report");
+  EXPECT_TRUE(file_names(dir_ / "out").empty());
+}
+
+// ---------------------------------------------------------------------------------------------
+// suite and sweep: system success per task
+
+TEST_F(ReportFiguresTest, SuiteSuccessGroupsTasks) {
+  write_text(dir_ / "suite.json", R"({"algorithms": ["masac", "lgvf"], "tasks": [
+      {"name": "paper", "algorithms": [
+        {"name": "masac", "system_success": {"mean": 0.9, "ci95": [0.8, 1]}},
+        {"name": "lgvf", "system_success": {"mean": 0.95, "ci95": [0.9, 0.97]}}]},
+      {"name": "hard", "algorithms": [
+        {"name": "masac", "system_success": {"mean": 0.5, "ci95": [0.4, 0.6]}}]}]})");
+  draw_suite_success(dir_ / "suite.json", out("suite.png"));
+  EXPECT_EQ(read_text(out("suite.suite.dat")),
+            "# task  masac_mean lo hi  lgvf_mean lo hi  (NaN: policy not run on the task)\n"
+            "\"paper\"  0.9 0.8 1  0.95 0.9 0.97\n\"hard\"  0.5 0.4 0.6  NaN NaN NaN\n");
+  const std::string script = read_text(out("suite.gp"));
+  EXPECT_CONTAINS(script, "'suite.suite.dat' using 2:3:4:xtic(1) lt 1 title 'masac'");
+  EXPECT_CONTAINS(script, "'' using 5:6:7 lt 2 title 'lgvf'");
+  EXPECT_CONTAINS(script, "set title 'System success per task: mean");
+}
+
+TEST_F(ReportFiguresTest, SweepSuccessShowsTheBestPointsFirst) {
+  nlohmann::json sweep = {{"tasks", {"paper", "hard"}},
+                          {"points", nlohmann::json::array()},
+                          {"ranking", nlohmann::json::array()}};
+  const auto task = [](double mean) {
+    return nlohmann::json{{"system_success", {{"mean", mean}, {"ci95", {mean - 0.125, mean}}}}};
+  };
+  // 25 points; the ranking lists them from the last to the first.
+  for (int p = 0; p < 25; ++p) {
+    const double m = 0.5 + p / 64.0;  // exact in binary: the data file shows it as written
+    sweep["points"].push_back(
+        {{"id", fmt::format("p{:02}", p)}, {"tasks", {task(m), task(m / 2)}}});
+    sweep["ranking"].insert(sweep["ranking"].begin(), fmt::format("p{:02}", p));
+  }
+  write_text(dir_ / "sweep.json", sweep.dump());
+  draw_sweep_success(dir_ / "sweep.json", out("sweep.png"));
+  const std::vector<std::string> rows = data_rows(out("sweep.sweep.dat"));
+  ASSERT_EQ(rows.size(), kSweepFigurePoints);
+  EXPECT_EQ(rows.front(), "\"p24\"  0.875 0.75 0.875  0.4375 0.3125 0.4375");
+  EXPECT_EQ(rows.back(), "\"p05\"  0.578125 0.453125 0.578125  0.2890625 0.1640625 0.2890625");
+  const std::string script = read_text(out("sweep.gp"));
+  EXPECT_CONTAINS(script, "'sweep.sweep.dat' using 2:3:4:xtic(1) lt 1 title 'paper'");
+  EXPECT_CONTAINS(script, "'' using 5:6:7 lt 2 title 'hard'");
+  EXPECT_CONTAINS(script, "set title 'System success of the points, best first");
+}
+
+TEST_F(ReportFiguresTest, MalformedSweepReportIsAnError) {
+  auto error_for = [&](const std::string& text) {
+    write_text(dir_ / "bad.json", text);
+    return error_of([&] { draw_sweep_success(dir_ / "bad.json", out("s.png")); });
+  };
+  EXPECT_CONTAINS(error_for("{not json"), "bad.json: invalid JSON");
+  EXPECT_CONTAINS(error_for("{}"), "tasks: missing");
+  EXPECT_CONTAINS(error_for(R"({"tasks": ["t"], "points": []})"), "ranking: missing");
+  EXPECT_CONTAINS(error_for(R"({"tasks": ["t"], "points": [], "ranking": ["p00"]})"),
+                  "ranking[0]: names no point");
+  EXPECT_CONTAINS(
+      error_for(R"({"tasks": ["t"], "points": [{"id": "p00", "tasks": []}], "ranking": ["p00"]})"),
+      "points[0].tasks: expected one entry per task");
+  EXPECT_CONTAINS(error_for(R"({"tasks": ["t"], "ranking": ["p00"],
+                  "points": [{"id": "p00", "tasks": [{"system_success": {"mean": 1}}]}]})"),
+                  "points[0].tasks[0].system_success.ci95: missing");
+  EXPECT_CONTAINS(error_of([&] { draw_sweep_success(dir_ / "nosuch.json", out("s.png")); }),
+                  "cannot read sweep report");
   EXPECT_TRUE(file_names(dir_ / "out").empty());
 }
 
