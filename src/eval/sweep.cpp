@@ -554,6 +554,7 @@ std::string sweep_report_markdown(const nlohmann::json& sweep) {
 
 SweepOutcome run_sweep(const SweepRequest& request, const ExperimentHooks& hooks) {
   // Everything that can be refused is refused before any training.
+  if (request.out.empty()) throw std::invalid_argument("--out: the sweep directory is required");
   const std::vector<SweepPoint> points = sweep_request_points(request);
   const std::vector<SuiteTask> tasks = parse_task_list(request.tasks);
   const std::string config_argument = resolved_scenario_argument(request.config);

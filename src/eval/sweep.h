@@ -99,7 +99,8 @@ std::vector<SweepPoint> random_points(const std::vector<RandomAxis>& axes, int s
 
 // `base` with the point's overrides read as a [train] table on top of it and validated by the
 // train config loader (train_config_from_table): its ConfigError names `source_name`, the key
-// and the problem, e.g. "--grid point p01 (actor_lr = 2.0): train.actor_lr: must be in (0, 1]".
+// and the problem, e.g. "--grid point p01 (actor_lr = 2): train.actor_lr: must be in (0, 1] (got
+// 2)".
 TrainConfig sweep_point_config(const TrainConfig& base, const SweepPoint& point,
                                const std::string& source_name);
 // {"key": value, ...} of the overrides as JSON values.
