@@ -47,14 +47,16 @@ void register_sweep(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--out", r->out, "Sweep directory (rerun the same command to resume)")
       ->required();
-  add_experiment_run_options(cmd, *r, *no_figures);
-  cmd->callback([r, no_figures] {
+  const auto launcher = add_experiment_run_options(cmd, *r, *no_figures);
+  cmd->callback([r, no_figures, launcher] {
     r->figures = !*no_figures;
-    const SweepOutcome outcome = run_sweep(*r, experiment_hooks());
-    if (outcome.finished) {
-      std::cout << fmt::format("{}\nwrote {}/sweep.md, sweep.json and best.toml\n", outcome.summary,
-                               r->out);
-    }
+    run_experiment_command(*launcher, [&](const ExperimentHooks& hooks) {
+      const SweepOutcome outcome = run_sweep(*r, hooks);
+      if (outcome.finished) {
+        std::cout << fmt::format("{}\nwrote {}/sweep.md, sweep.json and best.toml\n",
+                                 outcome.summary, r->out);
+      }
+    });
   });
 }
 
