@@ -108,7 +108,21 @@ wait "$job"
   fail "resume: $(tail -5 resumed.err)"
 same_results clean stopped || fail "the resumed MPI run differs from the clean run"
 
-# 4. Options where they do not apply.
+# 4. A sweep on two ranks ranks its points as the local sweep does.
+sweep=(sweep --config "$dir/train.toml" --grid 'algorithm="mappo"' --grid 'ppo_lr=1e-3,3e-4'
+  --tasks "$dir/tiny.toml" --seeds 1 --total-steps 200 --eval-episodes 3 --plain-progress
+  --no-figures)
+"$bin" "${sweep[@]}" --out sweep-local >/dev/null 2>sweep-local.err ||
+  fail "local sweep: $(tail -3 sweep-local.err)"
+"${plain_mpi[@]}" -n 2 "$bin" "${sweep[@]}" --launcher mpi --out sweep-ranks >/dev/null \
+  2>sweep-ranks.err || fail "mpi sweep: $(tail -5 sweep-ranks.err)"
+python3 - <<'PY' || fail "the MPI sweep ranks its points differently"
+import json
+a, b = (json.load(open(f"{d}/sweep.json")) for d in ("sweep-local", "sweep-ranks"))
+assert a["ranking"] == b["ranking"] and a["points"] == b["points"], "sweep.json differs"
+PY
+
+# 5. Options where they do not apply.
 expect_error "local under mpirun" "each of which would run the whole experiment" \
   "${plain_mpi[@]}" -n 2 "$bin" "${run[@]}" --launcher local --out n1
 expect_error "--jobs with mpi" "--threads-per-rank trainings on every rank" \
