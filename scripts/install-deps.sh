@@ -10,7 +10,7 @@ packages=(
   gnuplot-nox
   python3 python3-dev python3-numpy python3-pybind11 pybind11-dev
   libnetcdf-dev netcdf-bin
-  libopenmpi-dev openmpi-bin
+  libopenmpi-dev openmpi-bin procps
 )
 
 missing=()

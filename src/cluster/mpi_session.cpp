@@ -100,14 +100,16 @@ class MpiSession::Coordinator final : public JobLauncher,
                                      const std::filesystem::path& log_file) override;
 
   std::vector<std::string> status_lines() const override {
-    std::lock_guard lock(mutex_);
     std::vector<std::string> lines;
-    for (std::size_t r = 0; r < ranks_.size(); ++r) {
-      const RankState& s = ranks_[r];
-      lines.push_back(fmt::format("rank {}: {} done, {} running, {} failed, {} lost{}", r, s.done,
-                                  s.running, s.failed, s.lost_jobs, s.lost ? " (rank lost)" : ""));
-    }
+    for (std::size_t r = 0; r < ranks_.size(); ++r) lines.push_back(rank_line(static_cast<int>(r)));
     return lines;
+  }
+  // "rank 2: 5 done, 1 running, 0 failed, 0 lost"
+  std::string rank_line(int rank) const {
+    std::lock_guard lock(mutex_);
+    const RankState& s = ranks_[static_cast<std::size_t>(rank)];
+    return fmt::format("rank {}: {} done, {} running, {} failed, {} lost{}", rank, s.done,
+                       s.running, s.failed, s.lost_jobs, s.lost ? " (rank lost)" : "");
   }
 
   bool any_rank_lost() const {
@@ -203,6 +205,7 @@ class MpiSession::Coordinator::LocalJob final : public LaunchedJob {
   }
   void request_stop() override { child_.signal(SIGTERM); }
   std::string place() const override { return "rank 0"; }
+  std::string place_summary() const override { return owner_->rank_line(0); }
 
  private:
   std::shared_ptr<Coordinator> owner_;
@@ -232,6 +235,7 @@ class MpiSession::Coordinator::RemoteJob final : public LaunchedJob {
   }
   void request_stop() override { owner_->request_stop(slot_); }
   std::string place() const override { return fmt::format("rank {}", rank_); }
+  std::string place_summary() const override { return owner_->rank_line(rank_); }
 
  private:
   std::shared_ptr<Coordinator> owner_;

@@ -31,6 +31,9 @@ class LaunchedJob {
   virtual void request_stop() = 0;
   // Where it runs, for progress lines ("here", "rank 2").
   virtual std::string place() const = 0;
+  // Once it has ended: a line on the jobs of its place (done, running, failed, lost), for the
+  // progress log; empty when there is only one place.
+  virtual std::string place_summary() const { return {}; }
 };
 
 class JobLauncher {

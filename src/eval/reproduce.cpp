@@ -456,6 +456,7 @@ bool train_jobs(const std::vector<TrainingJob>& jobs, int total_runs,
     }
     const bool stopped = signalled || stop_requested();
     board.ended(label, !stopped && end->exit_status == 0);
+    if (const std::string summary = handle->place_summary(); !summary.empty()) board.note(summary);
     return end;
   };
   const auto train_one = [&](int k) {
