@@ -4,13 +4,25 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <exception>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "eval/evaluate.h"
 
 namespace auvtrack::fixtures {
+
+// The message of what `f` throws, or "(no error)".
+inline std::string error_of(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
 
 inline EpisodeMetrics episode(std::vector<double> success, double system, std::vector<int> contact,
                               std::vector<int> collisions, double formation) {

@@ -22,17 +22,8 @@ namespace auvtrack {
 namespace {
 
 namespace fs = std::filesystem;
+using fixtures::error_of;
 using fixtures::fresh_temp_dir;
-
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 // Sets an environment variable for the life of the object.
 class ScopedEnv {

@@ -20,18 +20,9 @@ namespace auvtrack {
 namespace {
 
 namespace fs = std::filesystem;
+using fixtures::error_of;
 using fixtures::fresh_temp_dir;
 using fixtures::two_episodes;
-
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
 
 ExperimentPlan small_plan() {
   ExperimentPlan plan;
