@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox
   python3 python3-dev python3-numpy python3-pybind11 pybind11-dev
+  python3-torch
   libnetcdf-dev netcdf-bin
   libopenmpi-dev openmpi-bin
 )
