@@ -22,6 +22,9 @@ fi
 plain_mpi=(mpirun --oversubscribe)
 if [ "$(id -u)" -eq 0 ]; then plain_mpi+=(--allow-run-as-root); fi
 mpi=("${plain_mpi[@]}" --enable-recovery)
+# Under AddressSanitizer (scripts/sanitize.sh), leaks of Open MPI's unloaded plugins are matched
+# to its libraries (sanitizers/lsan.supp) only with full stacks.
+if [ -n "${ASAN_OPTIONS:-}" ]; then export ASAN_OPTIONS="$ASAN_OPTIONS:fast_unwind_on_malloc=0"; fi
 
 cd "$dir" || exit 1
 write_tiny_scenario tiny.toml 40
