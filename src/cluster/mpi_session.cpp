@@ -36,6 +36,11 @@ enum Tag : int {
   kDone = 6,       // worker → coordinator: {"slot", "exit_status"}
 };
 constexpr auto kHeartbeatPeriod = 1s;
+// A worker's trainings die with it. SIGKILL rather than SIGTERM: a training stopped by SIGTERM
+// saves a checkpoint in the middle of its episode, whose resume starts that episode over, while
+// its last periodic checkpoint (at an episode's end) resumes exactly as if it had never stopped;
+// so the run handed out again ends as the run that was never lost.
+constexpr int kWorkerDeathSignal = SIGKILL;
 constexpr auto kCoordinatorPeriod = 20ms;
 constexpr auto kWorkerPeriod = 50ms;
 
@@ -457,7 +462,7 @@ void MpiSession::serve() {
               slot,
               ChildProcess::start(with_executable(options_.executable,
                                                   job.at("args").get<std::vector<std::string>>()),
-                                  log, cwd));
+                                  log, cwd, kWorkerDeathSignal));
         } catch (const std::exception& e) {
           std::ofstream(cwd / log, std::ios::app) << fmt::format("rank {}: {}\n", rank_, e.what());
           send_text(0, kDone, nlohmann::json{{"slot", slot}, {"exit_status", 127}}.dump());

@@ -8,7 +8,9 @@
 //
 // Liveness: every rank sends a heartbeat each second. A worker not heard from for
 // `rank_timeout_s` is lost: its jobs are handed out again (each resumes from its last
-// checkpoint once the lost training has let go of its run folder). A worker that does not hear
+// checkpoint once the lost training has let go of its run folder; a worker's trainings are
+// killed with it, so that checkpoint is a periodic one and the resumed run ends as if it had
+// never been lost). A worker that does not hear
 // from the coordinator for as long stops its trainings (they checkpoint) and exits. Open MPI
 // ends the whole job when one rank dies unless mpirun is given --enable-recovery.
 //

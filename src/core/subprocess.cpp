@@ -23,7 +23,8 @@ int decode_status(int status) {
 
 ChildProcess ChildProcess::start(const std::vector<std::string>& argv,
                                  const std::filesystem::path& log_file,
-                                 const std::filesystem::path& working_dir) {
+                                 const std::filesystem::path& working_dir,
+                                 int parent_death_signal) {
   if (argv.empty()) throw std::invalid_argument("ChildProcess: empty command");
   // Everything the child needs is prepared here: between fork and exec only async-signal-safe
   // calls are allowed (another thread may hold the allocator's lock).
@@ -52,7 +53,7 @@ ChildProcess ChildProcess::start(const std::vector<std::string>& argv,
     // The child must not outlive its parent (a killed `reproduce` would leave its trainings
     // running): the kernel sends SIGTERM when the parent dies. A parent that died before the
     // prctl has already been replaced by another (init or a subreaper).
-    if (::prctl(PR_SET_PDEATHSIG, SIGTERM) != 0 || ::getppid() != parent) ::_exit(127);
+    if (::prctl(PR_SET_PDEATHSIG, parent_death_signal) != 0 || ::getppid() != parent) ::_exit(127);
     int error = 0;
     if (!cwd.empty() && ::chdir(cwd.c_str()) != 0) {
       error = errno;

@@ -4,6 +4,7 @@
 
 #include <sys/types.h>
 
+#include <csignal>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -17,12 +18,14 @@ class ChildProcess {
   // Starts argv with stdout and stderr appended to `log_file` and stdin from /dev/null, in
   // `working_dir` when it is not empty (a relative `log_file` is then relative to it).
   // Throws std::runtime_error naming the program when it cannot be started. The child is
-  // sent SIGTERM when its parent dies (PR_SET_PDEATHSIG), even by SIGKILL, so that no work
-  // outlives the command that started it. Linux ties this to the thread that called start():
-  // that thread must outlive the child (wait for it before the thread ends).
+  // sent `parent_death_signal` (SIGTERM unless asked otherwise) when its parent dies
+  // (PR_SET_PDEATHSIG), even by SIGKILL, so that no work outlives the command that started it.
+  // Linux ties this to the thread that called start(): that thread must outlive the child (wait for
+  // it before the thread ends).
   static ChildProcess start(const std::vector<std::string>& argv,
                             const std::filesystem::path& log_file,
-                            const std::filesystem::path& working_dir = {});
+                            const std::filesystem::path& working_dir = {},
+                            int parent_death_signal = SIGTERM);
   ChildProcess(ChildProcess&& other) noexcept;
   ChildProcess& operator=(ChildProcess&& other) noexcept;
   ChildProcess(const ChildProcess&) = delete;

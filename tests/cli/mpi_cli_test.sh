@@ -83,14 +83,18 @@ long=("${common[@]}" --algos masac --seeds 3 --total-steps 2000)
 job=$!
 sleep 1
 launcher_pid=$(pgrep -n -x mpirun)
-for _ in $(seq 120); do
-  grep -qs '\[rank 2\] auvtrack train' killed/logs/*.log && break
-  sleep 0.5
+# Killed once its training has a checkpoint, so that the run handed out again resumes.
+victim_log=""
+for _ in $(seq 240); do
+  victim_log=$(grep -ls '\[rank 2\] auvtrack train' killed/logs/*.log | head -1)
+  [ -n "$victim_log" ] && [ -f "killed/runs/$(basename "$victim_log" .log)/checkpoint.pt" ] && break
+  sleep 0.25
 done
-sleep 2
 victim=$(rank_pid "$launcher_pid" 2)
 if [ -n "$victim" ]; then kill -KILL "$victim"; else fail "rank 2 not found"; fi
 wait "$job"
+grep -q '\] auvtrack train --plain-progress --resume' "$victim_log" ||
+  fail "the lost run did not resume from its checkpoint: $(grep '^#' "$victim_log")"
 [ -f killed/report.json ] || fail "run with a killed rank: no report: $(tail -5 killed.err)"
 grep -q "lost with rank 2" killed.err || fail "the lost job is not reported: $(tail -8 killed.err)"
 grep -q "rank 2: .*(rank lost)" killed.err || fail "rank 2 not reported lost"
