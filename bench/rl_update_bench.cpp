@@ -160,18 +160,25 @@ void set_rate_counters(benchmark::State& state, double flops, const TrainConfig&
   state.counters["threads"] = static_cast<double>(config.threads);
 }
 
+// Times an off-policy learner's update() on batches of the filled replay, after `warmup`
+// untimed updates; one item per update.
+template <class Learner>
+void time_replay_updates(benchmark::State& state, Learner& agent, int warmup) {
+  Rng rng(1);
+  const ReplayBuffer replay = filled_replay(rng);
+  for (int k = 0; k < warmup; ++k) agent.update(replay.sample(kBatch, rng));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(agent.update(replay.sample(kBatch, rng)));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+
 void BM_MasacUpdate(benchmark::State& state) {
   configure_single_threaded_math();
   const TrainConfig config = bench_config(state, Algorithm::kMasac);
   torch::manual_seed(1);
   Masac agent(config, kAgents, kObs, 1, 1);
-  Rng rng(1);
-  const ReplayBuffer replay = filled_replay(rng);
-  for (int k = 0; k < 5; ++k) agent.update(replay.sample(kBatch, rng));  // warm-up
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(agent.update(replay.sample(kBatch, rng)));
-  }
-  state.SetItemsProcessed(state.iterations());
+  time_replay_updates(state, agent, 5);
   set_rate_counters(state, masac_update_flops(config) * static_cast<double>(state.iterations()),
                     config);
 }
@@ -192,17 +199,12 @@ void BM_Matd3Update(benchmark::State& state) {
   const TrainConfig config = bench_config(state, Algorithm::kMatd3);
   torch::manual_seed(1);
   Matd3 agent(config, kAgents, kObs, 1, 1);
-  Rng rng(1);
-  const ReplayBuffer replay = filled_replay(rng);
-  for (int k = 0; k < 6; ++k) agent.update(replay.sample(kBatch, rng));  // warm-up
-  const std::int64_t before = agent.critic_updates();
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(agent.update(replay.sample(kBatch, rng)));
-  }
+  time_replay_updates(state, agent, 6);
+  // Every update() is a critic step; the actor steps are those that fell in the timed ones.
   const std::int64_t after = agent.critic_updates();
+  const std::int64_t before = after - static_cast<std::int64_t>(state.iterations());
   const auto actor_steps =
       static_cast<double>(after / config.policy_delay - before / config.policy_delay);
-  state.SetItemsProcessed(state.iterations());
   set_rate_counters(state,
                     matd3_critic_step_flops(config) * static_cast<double>(after - before) +
                         matd3_actor_step_flops(config) * actor_steps,
@@ -214,13 +216,7 @@ void BM_MaddpgUpdate(benchmark::State& state) {
   const TrainConfig config = bench_config(state, Algorithm::kMaddpg);
   torch::manual_seed(1);
   Maddpg agent(config, kAgents, kObs, 1, 1);
-  Rng rng(1);
-  const ReplayBuffer replay = filled_replay(rng);
-  for (int k = 0; k < 5; ++k) agent.update(replay.sample(kBatch, rng));  // warm-up
-  for (auto _ : state) {
-    benchmark::DoNotOptimize(agent.update(replay.sample(kBatch, rng)));
-  }
-  state.SetItemsProcessed(state.iterations());
+  time_replay_updates(state, agent, 5);
   set_rate_counters(state, maddpg_update_flops(config) * static_cast<double>(state.iterations()),
                     config);
 }
