@@ -75,11 +75,15 @@ set_target_properties(auvtrack_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 if(AUVTRACK_WITH_TORCH)
   find_package(Torch REQUIRED)
+  # The fused MASAC passes (src/rl/dense_mlp.cpp) call OpenBLAS's sgemm directly: the same
+  # library LibTorch's BLAS alternative resolves to (scripts/install-deps.sh).
+  set(BLA_VENDOR OpenBLAS)
+  find_package(BLAS REQUIRED)
   file(GLOB AUVTRACK_RL_SOURCES CONFIGURE_DEPENDS src/rl/*.cpp)
   if(AUVTRACK_RL_SOURCES)
     add_library(auvtrack_rl STATIC ${AUVTRACK_RL_SOURCES})
     target_compile_options(auvtrack_rl PRIVATE ${AUVTRACK_WARNINGS} -Wno-pedantic)
-    target_link_libraries(auvtrack_rl PUBLIC auvtrack_core ${TORCH_LIBRARIES})
+    target_link_libraries(auvtrack_rl PUBLIC auvtrack_core ${TORCH_LIBRARIES} BLAS::BLAS)
     # torch headers are third-party: keep their warnings out of -Werror.
     target_include_directories(auvtrack_rl SYSTEM PUBLIC ${TORCH_INCLUDE_DIRS})
     target_compile_definitions(auvtrack_rl PUBLIC AUVTRACK_HAVE_TORCH=1)

@@ -62,6 +62,12 @@ enum class CriticView {
                   // other AUVs in); its output is Q_i (a team head: the mean over the agents)
 };
 
+// How MASAC computes an update's gradients (the other learners always use LibTorch).
+enum class UpdateKernels {
+  kFused,     // hand-written forward and backward passes on OpenBLAS (rl/masac_fused.h)
+  kLibTorch,  // LibTorch modules and autograd (the reference the fused passes are tested on)
+};
+
 struct TrainConfig {
   std::string preset = "tuned";  // the preset this config started from (informational)
   Algorithm algorithm = Algorithm::kMasac;
@@ -148,6 +154,9 @@ struct TrainConfig {
   double alpha = 0.2;      // initial (auto) or fixed α
   double alpha_lr = 3e-4;
   double target_entropy = -1.0;  // per agent; −|A_i| = −1 for the yaw rate
+  // The same update either way (to float rounding); fused is several times faster at the
+  // tuned sizes (docs/performance.md).
+  UpdateKernels update_kernels = UpdateKernels::kFused;
 
   // MADDPG and MATD3 exploration: Gaussian noise σ (in normalised action units, 1 = half the
   // yaw-rate range) decays linearly from start to end over decay steps.

@@ -48,6 +48,11 @@ constexpr std::array<EnumName<CriticView>, 2> kCriticViews{{
     {"agent-centred", CriticView::kAgentCentred},
 }};
 
+constexpr std::array<EnumName<UpdateKernels>, 2> kUpdateKernels{{
+    {"fused", UpdateKernels::kFused},
+    {"libtorch", UpdateKernels::kLibTorch},
+}};
+
 constexpr std::array<EnumName<GuidanceObservationChoice>, 6> kGuidanceChoices{{
     {"scenario", GuidanceObservationChoice::kScenario},
     {"off", GuidanceObservationChoice::kOff},
@@ -270,6 +275,12 @@ const std::array kTrainFields{
     Field{"alpha_lr", &T::alpha_lr, "-", above_up_to(0, 1), "MASAC: learning rate of log α"},
     Field{"target_entropy", &T::target_entropy, "nats", closed(-1e3, 1e3),
           "MASAC: target entropy per agent (−|A_i| = −1 for the yaw rate)"},
+    Field{"update_kernels",
+          enum_member<&T::update_kernels, kUpdateKernels>(),
+          "",
+          {},
+          "MASAC: gradients by hand-written passes on OpenBLAS (fused) or by LibTorch autograd "
+          "(libtorch); the same update to float rounding"},
 
     Field{"noise_start", &T::noise_start, "-", closed(0, 100),
           "MADDPG, MATD3: Gaussian exploration σ at the start (1 = half the yaw-rate range), "

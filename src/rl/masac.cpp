@@ -41,6 +41,12 @@ Masac::Masac(const TrainConfig& config, int num_agents, int observation_size, in
   critic_optimizer_ = make_adam(*critic_params_, config.critic_lr);
   alpha_optimizer_ = std::make_unique<torch::optim::Adam>(
       std::vector<torch::Tensor>{log_alpha_}, torch::optim::AdamOptions(config.alpha_lr));
+  if (config.update_kernels == UpdateKernels::kFused) {
+    fused_ = std::make_unique<FusedMasacGradients>(
+        config, num_agents, observation_size, reward_heads,
+        FusedMasacGradients::Networks{*actor_, *q1_, *q2_, *q1_target_, *q2_target_,
+                                      *actor_params_, *critic_params_, *critic_target_params_});
+  }
   if (config.threads >= 2) {
     pool_ = std::make_unique<ThreadPool>(2);
     // OpenMP's thread count is per thread: give the worker torch's setting (1), or each of
@@ -62,6 +68,7 @@ UpdateStats Masac::update(const ReplayBatch& batch) {
   const torch::Tensor next_noise = torch::randn({b, num_agents_, 1}, generator_);
   const torch::Tensor noise = torch::randn({b, num_agents_, 1}, generator_);
   const torch::Tensor alpha = log_alpha_.exp().detach();
+  if (fused_) return fused_update(batch, next_noise, noise, alpha);
 
   UpdateStats critic_stats, actor_stats;
   if (pool_) {
@@ -139,6 +146,40 @@ UpdateStats Masac::update_actor_and_alpha(const ReplayBatch& batch, const torch:
   }
   stats["alpha"] = log_alpha_.exp().mean().item<double>();
   return stats;
+}
+
+UpdateStats Masac::fused_update(const ReplayBatch& batch, const torch::Tensor& next_noise,
+                                const torch::Tensor& noise, const torch::Tensor& alpha) {
+  // Lines 10–12 in one pass over the batch: both gradients from the networks as they are, then
+  // the steps in the order of the LibTorch update (critics, actor, α) and line 13.
+  const torch::Tensor alpha_values = alpha.contiguous();
+  const FusedMasacGradients::Result result =
+      fused_->compute(batch, next_noise.data_ptr<float>(), noise.data_ptr<float>(),
+                      alpha_values.data_ptr<float>(), pool_.get());
+  clip_gradients(critic_optimizer_->param_groups()[0].params(), config_.grad_clip_norm);
+  critic_optimizer_->step();
+  clip_gradients(actor_optimizer_->param_groups()[0].params(), config_.grad_clip_norm);
+  actor_optimizer_->step();
+  if (config_.auto_alpha) {
+    alpha_optimizer_->zero_grad();
+    log_alpha_.mutable_grad() = torch::tensor(result.log_alpha_gradient, torch::kFloat32);
+    alpha_optimizer_->step();
+  }
+  polyak_update(*critic_target_params_, *critic_params_, config_.tau);
+  // The mirrors are not read by the fused update: nothing to refresh.
+  return {{"critic_loss", result.critic_loss},
+          {"q_mean", result.q_mean},
+          {"actor_loss", result.actor_loss},
+          {"entropy", result.entropy},
+          {"alpha", log_alpha_.exp().mean().item<double>()}};
+}
+
+Masac::State Masac::state() const {
+  auto copy = [](const torch::Tensor& t) { return t.defined() ? t.detach().clone() : t; };
+  return {copy(actor_params_->values()),         copy(critic_params_->values()),
+          copy(critic_target_params_->values()), copy(log_alpha_),
+          copy(actor_params_->values().grad()),  copy(critic_params_->values().grad()),
+          copy(log_alpha_.grad())};
 }
 
 void Masac::save(torch::serialize::OutputArchive& archive) {

@@ -8,6 +8,7 @@
 #include "config/train_config.h"
 #include "core/thread_pool.h"
 #include "rl/agent.h"
+#include "rl/masac_fused.h"
 
 namespace auvtrack::rl {
 
@@ -25,10 +26,20 @@ class Masac final : public OffPolicyAgent {
 
   torch::Tensor alpha() const { return log_alpha_.exp().detach(); }  // [L]
 
+  // Copies of the packed parameters and of the last update's gradients (tests, diagnostics).
+  struct State {
+    torch::Tensor actor, critics, critic_targets, log_alpha;  // parameters
+    torch::Tensor actor_gradient, critic_gradient, log_alpha_gradient;
+  };
+  State state() const;
+
  private:
   UpdateStats update_critics(const ReplayBatch& batch, const torch::Tensor& next_noise,
                              const torch::Tensor& alpha);
   UpdateStats update_actor_and_alpha(const ReplayBatch& batch, const torch::Tensor& noise);
+  // update_kernels = fused: the same update with the gradients of FusedMasacGradients.
+  UpdateStats fused_update(const ReplayBatch& batch, const torch::Tensor& next_noise,
+                           const torch::Tensor& noise, const torch::Tensor& alpha);
   void refresh_mirrors();  // mirrors ← actor and critics
 
   TrainConfig config_;
@@ -50,6 +61,7 @@ class Masac final : public OffPolicyAgent {
   torch::Tensor log_alpha_;  // [L]
   std::unique_ptr<torch::optim::Adam> actor_optimizer_, critic_optimizer_, alpha_optimizer_;
   std::unique_ptr<ThreadPool> pool_;  // 2 threads when config.threads = 2: critic ∥ actor
+  std::unique_ptr<FusedMasacGradients> fused_;  // update_kernels = fused
 };
 
 }  // namespace auvtrack::rl

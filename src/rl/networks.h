@@ -17,6 +17,7 @@ class MlpImpl : public torch::nn::Module {
  public:
   MlpImpl(int input_size, const std::vector<int>& hidden_sizes, int output_size);
   torch::Tensor forward(torch::Tensor x);
+  const std::vector<torch::nn::Linear>& layers() const { return layers_; }
 
  private:
   std::vector<torch::nn::Linear> layers_;
@@ -66,6 +67,9 @@ class MultiAgentActorImpl : public torch::nn::Module {
   int num_agents() const { return num_agents_; }
   int action_size() const { return action_size_; }
   bool shared() const { return shared_; }
+  bool reads_agent_index() const { return agent_index_; }
+  // The networks: one if shared, else one per agent in agent order.
+  const std::vector<Mlp>& networks() const { return networks_; }
 
   static constexpr double kLogStdMin = -5.0;
   static constexpr double kLogStdMax = 2.0;
@@ -100,6 +104,10 @@ class CentralCriticImpl : public torch::nn::Module {
   // [B, L, in] (agent-centred), evaluate() the values of such an input.
   torch::Tensor joint_input(const torch::Tensor& observations, const torch::Tensor& actions) const;
   torch::Tensor evaluate(const torch::Tensor& joint_input);
+
+  CriticView view() const { return view_; }
+  int num_heads() const { return num_heads_; }
+  const Mlp& network() const { return network_; }
 
  private:
   int num_agents_;

@@ -89,6 +89,7 @@ void ExpectSameTrain(const TrainConfig& e, const TrainConfig& a) {
   ExpectSame(e.alpha, a.alpha, "alpha");
   ExpectSame(e.alpha_lr, a.alpha_lr, "alpha_lr");
   ExpectSame(e.target_entropy, a.target_entropy, "target_entropy");
+  EXPECT_EQ(e.update_kernels, a.update_kernels);
 
   ExpectSame(e.noise_start, a.noise_start, "noise_start");
   ExpectSame(e.noise_end, a.noise_end, "noise_end");
@@ -152,6 +153,7 @@ TrainConfig UnusualTrainConfig() {
   c.alpha = std::numeric_limits<double>::denorm_min();
   c.alpha_lr = 0.7;
   c.target_entropy = std::nextafter(-1e3, 0.0);
+  c.update_kernels = UpdateKernels::kLibTorch;
   c.noise_start = 0.9;
   c.noise_end = 1e-17;
   c.noise_decay_steps = 1;
