@@ -2,10 +2,11 @@
 // observations, one action each), for hidden widths 64 and 256 and 1 or 2 learner threads, with
 // the GFLOP/s achieved counted from the layer shapes (the FLOP model below).
 //
-// Arguments: {width, threads, networks}; networks 0 = the joint critic with the shared actor
+// Arguments: {width, threads, networks[, kernels]}; networks 0 = the joint critic with the shared actor
 // that reads a one-hot agent index (the networks of bench/update_pytorch.py's "joint"), 1 = the
 // tuned networks (agent-centred critic, index-free shared actor; TrainConfig's defaults).
-// - BM_MasacUpdate: one MASAC update (critic step and actor + α step) on a replay batch of 256.
+// - BM_MasacUpdate: one MASAC update (critic step and actor + α step) on a replay batch of 256;
+//   kernels 0 = the fused update (update_kernels = fused), 1 = LibTorch autograd.
 // - BM_Matd3Update: one MATD3 update() call on a replay batch of 256, i.e. one critic step; the
 //   actor step and the target updates run on every policy_delay-th call (2), so the rate is
 //   critic steps per second and the FLOPs are those of the calls actually timed.
@@ -175,7 +176,8 @@ void time_replay_updates(benchmark::State& state, Learner& agent, int warmup) {
 
 void BM_MasacUpdate(benchmark::State& state) {
   configure_single_threaded_math();
-  const TrainConfig config = bench_config(state, Algorithm::kMasac);
+  TrainConfig config = bench_config(state, Algorithm::kMasac);
+  config.update_kernels = state.range(3) == 0 ? UpdateKernels::kFused : UpdateKernels::kLibTorch;
   torch::manual_seed(1);
   Masac agent(config, kAgents, kObs, 1, 1);
   time_replay_updates(state, agent, 5);
@@ -183,14 +185,7 @@ void BM_MasacUpdate(benchmark::State& state) {
                     config);
 }
 BENCHMARK(BM_MasacUpdate)
-    ->Args({64, 1, 0})
-    ->Args({64, 2, 0})
-    ->Args({256, 1, 0})
-    ->Args({256, 2, 0})
-    ->Args({64, 1, 1})
-    ->Args({64, 2, 1})
-    ->Args({256, 1, 1})
-    ->Args({256, 2, 1})
+    ->ArgsProduct({{64, 256}, {1, 2}, {0, 1}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -26,8 +26,9 @@ PYTHON_BENCH = os.path.join(ROOT, "bench", "update_pytorch.py")
 ALGORITHMS = ("masac", "matd3", "maddpg", "mappo")
 CPP_NAMES = {"masac": "Masac", "matd3": "Matd3", "maddpg": "Maddpg", "mappo": "Mappo"}
 NETWORKS = {0: "joint", 1: "tuned"}
-# BM_MasacUpdate/64/1/0/real_time (width, threads, networks); MAPPO has no networks argument.
-RUN_NAME = re.compile(r"^BM_(\w+)Update/(\d+)/(\d+)(?:/(\d+))?/real_time$")
+# BM_MasacUpdate/64/1/0/0/real_time (width, threads, networks, kernels: 0 fused, 1 LibTorch);
+# MATD3 and MADDPG have no kernels argument, MAPPO no networks argument either.
+RUN_NAME = re.compile(r"^BM_(\w+)Update/(\d+)/(\d+)(?:/(\d+))?(?:/(\d+))?/real_time$")
 
 
 def fail(message):
@@ -123,6 +124,8 @@ def run_cpp(binary, args):
         if not match:
             continue
         algorithm = match.group(1).lower()
+        if match.group(5) == "1":
+            algorithm += "-libtorch"  # MASAC's LibTorch (autograd) update, the reference
         width, threads = int(match.group(2)), int(match.group(3))
         networks = NETWORKS[int(match.group(4))] if match.group(4) else "tuned"
         rows[(algorithm, networks, width, threads)] = entry
@@ -194,21 +197,23 @@ def print_table(context, cpp_rows, py_report, py_rows, mappo_shape):
           "| GFLOP/s C++ 1 / 2 threads |")
     print("|---|---|---|---:|---:|---:|---:|---:|---:|---:|")
     configs = sorted({k[:3] for k in cpp_rows},
-                     key=lambda k: (ALGORITHMS.index(k[0]), k[1], k[2]))
+                     key=lambda k: (ALGORITHMS.index(k[0].split("-")[0]), k[1], k[2], k[0]))
     for algorithm, networks, width in configs:
         one = cpp_rows.get((algorithm, networks, width, 1))
         two = cpp_rows.get((algorithm, networks, width, 2))
         c1 = one["items_per_second"] if one else None
         c2 = two["items_per_second"] if two else None
-        py_row = py_rows.get((algorithm, networks, width))
+        py_row = py_rows.get((algorithm.split("-")[0], networks, width))
         py = py_row["updates_per_second"] if py_row else None
         gflops = " / ".join(rate(e["GFLOP/s"] if e else None) for e in (one, two))
         print(f"| {algorithm} | {networks} | {width} | {cpp_rate(one, True)} "
-              f"| {cpp_rate(two, algorithm != 'masac')} | {ratio(c2, c1)} | {py_rate(py_row)} "
+              f"| {cpp_rate(two, not algorithm.startswith('masac'))} | {ratio(c2, c1)} | {py_rate(py_row)} "
               f"| {ratio(c1, py)} | {ratio(c2, py)} | {gflops} |")
     print()
     print(f"*: the process ran on a CPU for under {MIN_CPU_SHARE:.0%} of the timed wall time "
           "(other work on the machine): not a measurement of the code.")
+    print("masac: the fused update (update_kernels = fused, the default); masac-libtorch: the "
+          "same update by LibTorch autograd (update_kernels = libtorch).")
     print("updates/s: masac and maddpg, one full update; matd3, one critic step (the actor and "
           "the targets move every 2nd); mappo, one minibatch gradient step.")
     print("networks: joint = joint critic + actor with agent index; tuned = agent-centred critic "

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace auvtrack::rl {
@@ -91,13 +92,20 @@ FusedMasacGradients::FusedMasacGradients(const TrainConfig& config, int num_agen
   critic_size_ = networks.critic_params.size();
 
   shards_.resize(kShards);
+  size_shards(config.batch_size);
+}
+
+FusedMasacGradients::~FusedMasacGradients() = default;
+
+void FusedMasacGradients::size_shards(int batch_size) {
+  batch_size_ = batch_size;
   for (int s = 0; s < kShards; ++s) {
     Shard& shard = shards_[s];
-    shard.first_sample = batch_size_ * s / kShards;
-    shard.samples = batch_size_ * (s + 1) / kShards - shard.first_sample;
+    shard.first_sample = batch_size * s / kShards;
+    shard.samples = batch_size * (s + 1) / kShards - shard.first_sample;
     const auto sb = static_cast<std::size_t>(shard.samples);
-    const auto agents = static_cast<std::size_t>(num_agents);
-    const int actor_rows = shared_actor_ ? shard.samples * num_agents : shard.samples;
+    const auto agents = static_cast<std::size_t>(num_agents_);
+    const int actor_rows = shared_actor_ ? shard.samples * num_agents_ : shard.samples;
     shard.actor_input.resize(actor_networks_.size());
     shard.actor_pass.resize(actor_networks_.size());
     for (std::size_t g = 0; g < actor_networks_.size(); ++g) {
@@ -129,15 +137,16 @@ FusedMasacGradients::FusedMasacGradients(const TrainConfig& config, int num_agen
   }
 }
 
-FusedMasacGradients::~FusedMasacGradients() = default;
-
 FusedMasacGradients::Result FusedMasacGradients::compute(const ReplayBatch& batch,
                                                          const float* next_noise,
                                                          const float* noise, const float* alpha,
                                                          ThreadPool* pool) {
-  if (batch.observations.size(0) != batch_size_) {
-    throw std::invalid_argument("fused MASAC update: the batch size differs from the config's");
+  const auto batch_size = batch.observations.size(0);
+  if (batch_size < 1 || batch_size > std::numeric_limits<int>::max() / (4 * num_agents_)) {
+    throw std::invalid_argument("fused MASAC update: batch size out of range");
   }
+  // Another batch size (the config's is the usual one) sizes the shards anew.
+  if (batch_size != batch_size_) size_shards(static_cast<int>(batch_size));
   if (pool != nullptr && pool->num_threads() >= 2) {
     pool->parallel_for(kShards, [&](int begin, int end) {
       for (int s = begin; s < end; ++s) {

@@ -61,6 +61,8 @@ class FusedMasacGradients {
 
  private:
   struct Shard;
+  // Cuts a batch of batch_size rows into the shards and sizes their buffers.
+  void size_shards(int batch_size);
   void run_shard(Shard& shard, const ReplayBatch& batch, const float* next_noise,
                  const float* noise, const float* alpha, int batch_size);
   // Squashed-Gaussian samples of the actor on the shard's observations `observations`

@@ -289,12 +289,23 @@ INSTANTIATE_TEST_SUITE_P(
         Shape{"clamped_log_std", true, false, CriticView::kAgentCentred, kAgents, true}),
     [](const ::testing::TestParamInfo<Shape>& info) { return info.param.name; });
 
-TEST(FusedMasacTest, RefusesABatchOfAnotherSize) {
+TEST(FusedMasacTest, BatchesOfOtherSizesMatchAutogradToo) {
+  // The config's batch size is the usual one; a smaller or larger batch (or one row, which
+  // leaves a shard empty) re-cuts the shards.
   const Shape shape{"tuned", true, false, CriticView::kAgentCentred, kAgents};
-  auto agent = make_agent(shape, UpdateKernels::kFused);
   const ReplayBuffer replay = filled_replay(kAgents);
-  Rng rng(1);
-  EXPECT_THROW(agent->update(replay.sample(kBatch - 1, rng)), std::invalid_argument);
+  for (const int size : {1, 7, kBatch + 9}) {
+    SCOPED_TRACE(size);
+    auto reference = make_agent(shape, UpdateKernels::kLibTorch);
+    auto fused = make_agent(shape, UpdateKernels::kFused);
+    Rng rng_reference(2), rng_fused(2);
+    reference->update(replay.sample(size, rng_reference));
+    fused->update(replay.sample(size, rng_fused));
+    const Masac::State r = reference->state(), f = fused->state();
+    EXPECT_LT(relative_error(f.critic_gradient, r.critic_gradient), kTolerance);
+    EXPECT_LT(relative_error(f.actor_gradient, r.actor_gradient), kTolerance);
+    EXPECT_LT(relative_error(f.log_alpha_gradient, r.log_alpha_gradient), kTolerance);
+  }
 }
 
 }  // namespace
