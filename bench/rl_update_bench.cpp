@@ -2,9 +2,9 @@
 // observations, one action each), for hidden widths 64 and 256 and 1 or 2 learner threads, with
 // the GFLOP/s achieved counted from the layer shapes (the FLOP model below).
 //
-// Arguments: {width, threads, networks[, kernels]}; networks 0 = the joint critic with the shared actor
-// that reads a one-hot agent index (the networks of bench/update_pytorch.py's "joint"), 1 = the
-// tuned networks (agent-centred critic, index-free shared actor; TrainConfig's defaults).
+// Arguments: {width, threads, networks[, kernels]}; networks 0 = the joint critic with the shared
+// actor that reads a one-hot agent index (the networks of bench/update_pytorch.py's "joint"), 1 =
+// the tuned networks (agent-centred critic, index-free shared actor; TrainConfig's defaults).
 // - BM_MasacUpdate: one MASAC update (critic step and actor + α step) on a replay batch of 256;
 //   kernels 0 = the fused update (update_kernels = fused), 1 = LibTorch autograd.
 // - BM_Matd3Update: one MATD3 update() call on a replay batch of 256, i.e. one critic step; the

@@ -383,6 +383,18 @@ std::vector<TrainingJob> training_jobs(const std::vector<ExperimentRun>& runs,
   return jobs;
 }
 
+void ExperimentBatch::add(const fs::path& dir, const ExperimentPlan& plan, const Scenario& scenario,
+                          const TrainConfig& config, const std::string& label_prefix) {
+  check_or_write_plan(dir, plan);
+  write_experiment_inputs(dir, plan, scenario, config);
+  dirs.push_back(dir);
+  runs.push_back(plan_runs(plan, dir));
+  for (const ExperimentRun& run : runs.back()) learning_runs += run.learns() ? 1 : 0;
+  for (TrainingJob& job : training_jobs(runs.back(), plan, dir, label_prefix)) {
+    jobs.push_back(std::move(job));
+  }
+}
+
 TrainingOptions experiment_training_options(int jobs, bool plain_progress,
                                             const ExperimentHooks& hooks, bool any_learning) {
   return {jobs, plain_progress, hooks.stop_requested,

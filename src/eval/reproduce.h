@@ -156,6 +156,18 @@ struct TrainingJob {
 std::vector<TrainingJob> training_jobs(const std::vector<ExperimentRun>& runs,
                                        const ExperimentPlan& plan, const std::filesystem::path& dir,
                                        const std::string& label_prefix = "");
+// The experiments of a command that runs several (suite: one per task; sweep: one per point
+// and task), prepared one by one and their pending trainings pooled into one job list.
+struct ExperimentBatch {
+  std::vector<std::filesystem::path> dirs;       // each experiment's DIR, in add() order
+  std::vector<std::vector<ExperimentRun>> runs;  // each experiment's runs (plan_runs)
+  std::vector<TrainingJob> jobs;                 // every run still to train
+  int learning_runs = 0;                         // learning runs of all experiments
+  // Checks or writes DIR's plan and inputs, plans its runs and queues those still to train,
+  // labelled `label_prefix` + run name. `plan` must outlive the batch (jobs point to it).
+  void add(const std::filesystem::path& dir, const ExperimentPlan& plan, const Scenario& scenario,
+           const TrainConfig& config, const std::string& label_prefix);
+};
 // Trains `jobs`, `options.jobs` child processes at a time (longest run first, each to the
 // next free slot), logging to DIR/logs/<name>.log of its experiment and marking each finished
 // run with trained.json. `total_runs` (the learning runs of all experiments, trained or not)

@@ -79,6 +79,18 @@ std::vector<SuiteTask> parse_task_list(const std::string& list) {
   return tasks;
 }
 
+std::vector<Scenario> load_task_scenarios(const std::vector<SuiteTask>& tasks) {
+  std::vector<Scenario> scenarios;
+  for (const SuiteTask& task : tasks) {
+    try {
+      scenarios.push_back(load_scenario(task.scenario));
+    } catch (const std::exception& e) {
+      throw std::invalid_argument(fmt::format("--tasks: task '{}': {}", task.name, e.what()));
+    }
+  }
+  return scenarios;
+}
+
 std::string suite_command_line(const SuiteRequest& r) {
   std::string command = "auvtrack suite";
   if (!r.tasks.empty()) command += " --tasks " + r.tasks;
@@ -208,16 +220,9 @@ SuiteOutcome run_suite(const SuiteRequest& request, const ExperimentHooks& hooks
     algorithms = parse_algorithm_list(request.algorithms);
   }
   // Everything that can be refused is refused before hours of training.
-  std::vector<Scenario> scenarios;
+  const std::vector<Scenario> scenarios = load_task_scenarios(tasks);
   std::vector<ExperimentPlan> plans;
-  for (const SuiteTask& task : tasks) {
-    try {
-      scenarios.push_back(load_scenario(task.scenario));
-    } catch (const std::exception& e) {
-      throw std::invalid_argument(fmt::format("--tasks: task '{}': {}", task.name, e.what()));
-    }
-    plans.push_back(suite_task_plan(request, task, algorithms));
-  }
+  for (const SuiteTask& task : tasks) plans.push_back(suite_task_plan(request, task, algorithms));
   if (plans.front().any_learning() && !hooks.load_learned_policy) {
     throw std::runtime_error(
         fmt::format("this auvtrack was built without LibTorch: only --algos {} can run; install "
@@ -240,25 +245,17 @@ SuiteOutcome run_suite(const SuiteRequest& request, const ExperimentHooks& hooks
   check_or_write_plan_json(out, "suite-plan.json", wanted, "suite");
   const DirectoryLock lock(out, "`auvtrack suite`");
 
-  std::vector<fs::path> task_dirs;
-  std::vector<std::vector<ExperimentRun>> task_runs;
-  std::vector<TrainingJob> jobs;
-  int learning_runs = 0;
+  ExperimentBatch batch;
   for (std::size_t t = 0; t < tasks.size(); ++t) {
-    const fs::path dir = out / "tasks" / tasks[t].name;
-    check_or_write_plan(dir, plans[t]);
-    write_experiment_inputs(dir, plans[t], scenarios[t], base_config);
-    task_dirs.push_back(dir);
-    task_runs.push_back(plan_runs(plans[t], dir));
-    for (const ExperimentRun& run : task_runs.back()) learning_runs += run.learns() ? 1 : 0;
-    for (TrainingJob& job : training_jobs(task_runs.back(), plans[t], dir, tasks[t].name + "/")) {
-      jobs.push_back(std::move(job));
-    }
+    batch.add(out / "tasks" / tasks[t].name, plans[t], scenarios[t], base_config,
+              tasks[t].name + "/");
   }
+  const std::vector<fs::path>& task_dirs = batch.dirs;
+  const std::vector<std::vector<ExperimentRun>>& task_runs = batch.runs;
 
   const TrainingOptions training = experiment_training_options(request.jobs, request.plain_progress,
                                                                hooks, plans.front().any_learning());
-  if (!train_jobs(jobs, learning_runs, training)) return {};
+  if (!train_jobs(batch.jobs, batch.learning_runs, training)) return {};
 
   const std::string command = suite_command_line(request);
   const ReportContext context{command, report_date_now(), machine_description()};

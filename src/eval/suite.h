@@ -36,6 +36,9 @@ struct SuiteTask {
 // task). Throws std::invalid_argument("--tasks: ...") naming an empty, repeated or badly named
 // entry; the scenarios themselves are loaded (and refused) by run_suite.
 std::vector<SuiteTask> parse_task_list(const std::string& list);
+// Every task's scenario; throws std::invalid_argument("--tasks: task 'NAME': ...") for one that
+// does not load.
+std::vector<Scenario> load_task_scenarios(const std::vector<SuiteTask>& tasks);
 
 // What `auvtrack suite` was asked, as given on its command line.
 struct SuiteRequest {

@@ -566,14 +566,7 @@ SweepOutcome run_sweep(const SweepRequest& request, const ExperimentHooks& hooks
                                          fmt::format("--{} point {} ({})", search, point.id,
                                                      sweep_overrides_text(point.overrides))));
   }
-  std::vector<Scenario> scenarios;
-  for (const SuiteTask& task : tasks) {
-    try {
-      scenarios.push_back(load_scenario(task.scenario));
-    } catch (const std::exception& e) {
-      throw std::invalid_argument(fmt::format("--tasks: task '{}': {}", task.name, e.what()));
-    }
-  }
+  const std::vector<Scenario> scenarios = load_task_scenarios(tasks);
   if (!hooks.load_learned_policy) {
     throw std::runtime_error(
         "this auvtrack was built without LibTorch: a sweep trains every point; install "
@@ -615,32 +608,22 @@ SweepOutcome run_sweep(const SweepRequest& request, const ExperimentHooks& hooks
   check_or_write_plan_json(out, "sweep-plan.json", wanted, "sweep");
   const DirectoryLock lock(out, "`auvtrack sweep`");
 
-  std::vector<fs::path> dirs;
-  std::vector<std::vector<ExperimentRun>> runs;
-  std::vector<TrainingJob> jobs;
-  int learning_runs = 0;
+  ExperimentBatch batch;
   for (std::size_t p = 0; p < points.size(); ++p) {
     const fs::path point_dir = out / "points" / points[p].id;
     fs::create_directories(point_dir);
     write_file_atomically(point_dir / "config.toml", train_config_to_toml(configs[p]));
     for (std::size_t t = 0; t < tasks.size(); ++t) {
-      const ExperimentPlan& plan = plans[p * tasks.size() + t];
-      const fs::path dir = point_dir / "tasks" / tasks[t].name;
-      check_or_write_plan(dir, plan);
-      write_experiment_inputs(dir, plan, scenarios[t], configs[p]);
-      dirs.push_back(dir);
-      runs.push_back(plan_runs(plan, dir));
-      learning_runs += static_cast<int>(runs.back().size());
-      for (TrainingJob& job :
-           training_jobs(runs.back(), plan, dir, points[p].id + "/" + tasks[t].name + "/")) {
-        jobs.push_back(std::move(job));
-      }
+      batch.add(point_dir / "tasks" / tasks[t].name, plans[p * tasks.size() + t], scenarios[t],
+                configs[p], points[p].id + "/" + tasks[t].name + "/");
     }
   }
+  const std::vector<fs::path>& dirs = batch.dirs;
+  const std::vector<std::vector<ExperimentRun>>& runs = batch.runs;
 
   const TrainingOptions training =
       experiment_training_options(request.jobs, request.plain_progress, hooks, true);
-  if (!train_jobs(jobs, learning_runs, training)) return {};
+  if (!train_jobs(batch.jobs, batch.learning_runs, training)) return {};
 
   const ReportContext context{sweep_command_line(request), report_date_now(),
                               machine_description()};

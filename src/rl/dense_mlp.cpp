@@ -84,9 +84,8 @@ void DenseMlp::backward(const float* params, const float* d_output, DenseMlpPass
                         float* grads, float* d_input, int first_input_column,
                         int input_columns) const {
   const int rows = pass.rows;
-  if (d_input != nullptr &&
-      (first_input_column < 0 || input_columns < 1 ||
-       first_input_column + input_columns > input_size())) {
+  if (d_input != nullptr && (first_input_column < 0 || input_columns < 1 ||
+                             first_input_column + input_columns > input_size())) {
     throw std::invalid_argument("dense MLP input-gradient columns out of range");
   }
   std::copy(d_output, d_output + static_cast<std::size_t>(rows) * output_size(),
@@ -98,8 +97,8 @@ void DenseMlp::backward(const float* params, const float* d_output, DenseMlpPass
     const float* delta = pass.delta.data();
     if (grads != nullptr) {
       // ∂W = δᵀ·x [out, in]; ∂b = Σ_rows δ.
-      cblas_sgemm(CblasRowMajor, CblasTrans, CblasNoTrans, layer.out, layer.in, rows, 1.0F,
-                  delta, layer.out, x, layer.in, 0.0F, grads + layer.weight_offset, layer.in);
+      cblas_sgemm(CblasRowMajor, CblasTrans, CblasNoTrans, layer.out, layer.in, rows, 1.0F, delta,
+                  layer.out, x, layer.in, 0.0F, grads + layer.weight_offset, layer.in);
       float* __restrict bias_gradient = pass.bias_gradient.data();
       std::fill(bias_gradient, bias_gradient + layer.out, 0.0F);
       for (int r = 0; r < rows; ++r) {
@@ -111,16 +110,16 @@ void DenseMlp::backward(const float* params, const float* d_output, DenseMlpPass
     if (k == 0) {
       if (d_input != nullptr) {
         // Only the requested input columns: δ·W[:, first:first+count].
-        cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, rows, input_columns, layer.out,
-                    1.0F, delta, layer.out, weight + first_input_column, layer.in, 0.0F,
-                    d_input, input_columns);
+        cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, rows, input_columns, layer.out, 1.0F,
+                    delta, layer.out, weight + first_input_column, layer.in, 0.0F, d_input,
+                    input_columns);
       }
       break;
     }
     // δ_prev = (δ·W) ⊙ [x > 0]: x is the previous layer's post-ReLU output.
     float* __restrict delta_prev = pass.delta_next.data();
-    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, rows, layer.in, layer.out, 1.0F,
-                delta, layer.out, weight, layer.in, 0.0F, delta_prev, layer.in);
+    cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, rows, layer.in, layer.out, 1.0F, delta,
+                layer.out, weight, layer.in, 0.0F, delta_prev, layer.in);
     const std::size_t n = static_cast<std::size_t>(rows) * static_cast<std::size_t>(layer.in);
     const float* __restrict active = x;
     for (std::size_t i = 0; i < n; ++i) delta_prev[i] = active[i] > 0.0F ? delta_prev[i] : 0.0F;

@@ -29,11 +29,11 @@ struct DenseLayer {
 // most the rows it was sized for (no allocation per update).
 struct DenseMlpPass {
   int rows = 0;
-  const float* input = nullptr;               // [rows, in], owned by the caller
-  std::vector<std::vector<float>> hidden;     // post-ReLU output of each hidden layer
-  std::vector<float> output;                  // [rows, out] of the last layer (no activation)
-  std::vector<float> delta, delta_next;       // backward scratch, [rows, widest layer]
-  std::vector<float> bias_gradient;           // [widest layer], column sums of a delta
+  const float* input = nullptr;            // [rows, in], owned by the caller
+  std::vector<std::vector<float>> hidden;  // post-ReLU output of each hidden layer
+  std::vector<float> output;               // [rows, out] of the last layer (no activation)
+  std::vector<float> delta, delta_next;    // backward scratch, [rows, widest layer]
+  std::vector<float> bias_gradient;        // [widest layer], column sums of a delta
 };
 
 class DenseMlp {
@@ -60,8 +60,7 @@ class DenseMlp {
   // [first_input_column, first_input_column + input_columns) is written to it, [rows,
   // input_columns]; the rest of the first layer's input gradient is never computed.
   void backward(const float* params, const float* d_output, DenseMlpPass& pass, float* grads,
-                float* d_input = nullptr, int first_input_column = 0,
-                int input_columns = 0) const;
+                float* d_input = nullptr, int first_input_column = 0, int input_columns = 0) const;
 
  private:
   std::vector<DenseLayer> layers_;

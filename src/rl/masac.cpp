@@ -44,8 +44,8 @@ Masac::Masac(const TrainConfig& config, int num_agents, int observation_size, in
   if (config.update_kernels == UpdateKernels::kFused) {
     fused_ = std::make_unique<FusedMasacGradients>(
         config, num_agents, observation_size, reward_heads,
-        FusedMasacGradients::Networks{*actor_, *q1_, *q2_, *q1_target_, *q2_target_,
-                                      *actor_params_, *critic_params_, *critic_target_params_});
+        FusedMasacGradients::Networks{*actor_, *q1_, *q2_, *q1_target_, *q2_target_, *actor_params_,
+                                      *critic_params_, *critic_target_params_});
   }
   if (config.threads >= 2) {
     pool_ = std::make_unique<ThreadPool>(2);
@@ -176,9 +176,12 @@ UpdateStats Masac::fused_update(const ReplayBatch& batch, const torch::Tensor& n
 
 Masac::State Masac::state() const {
   auto copy = [](const torch::Tensor& t) { return t.defined() ? t.detach().clone() : t; };
-  return {copy(actor_params_->values()),         copy(critic_params_->values()),
-          copy(critic_target_params_->values()), copy(log_alpha_),
-          copy(actor_params_->values().grad()),  copy(critic_params_->values().grad()),
+  return {copy(actor_params_->values()),
+          copy(critic_params_->values()),
+          copy(critic_target_params_->values()),
+          copy(log_alpha_),
+          copy(actor_params_->values().grad()),
+          copy(critic_params_->values().grad()),
           copy(log_alpha_.grad())};
 }
 

@@ -48,8 +48,7 @@ struct FusedMasacGradients::Shard {
   // Gradient shares, laid out as the packed buffers.
   std::vector<float> actor_gradient, critic_gradient;
   // Sums for the stats and α (double: the shares are added across shards).
-  double squared_error1 = 0, squared_error2 = 0, q1_sum = 0, actor_loss_sum = 0,
-         log_prob_sum = 0;
+  double squared_error1 = 0, squared_error2 = 0, q1_sum = 0, actor_loss_sum = 0, log_prob_sum = 0;
   std::vector<double> agent_log_prob_sum;
 };
 
@@ -191,9 +190,8 @@ FusedMasacGradients::Result FusedMasacGradients::compute(const ReplayBatch& batc
   return result;
 }
 
-void FusedMasacGradients::run_shard(Shard& shard, const ReplayBatch& batch,
-                                    const float* next_noise, const float* noise,
-                                    const float* alpha, int batch_size) {
+void FusedMasacGradients::run_shard(Shard& shard, const ReplayBatch& batch, const float* next_noise,
+                                    const float* noise, const float* alpha, int batch_size) {
   const int sb = shard.samples;
   const int agents = num_agents_;
   const int heads = reward_heads_;
@@ -204,8 +202,8 @@ void FusedMasacGradients::run_shard(Shard& shard, const ReplayBatch& batch,
   const float* next_observations =
       float_data(batch.next_observations, "next_observations") + obs_offset;
   const float* actions = float_data(batch.actions, "actions") + agent_offset;
-  const float* rewards = float_data(batch.rewards, "rewards") +
-                         static_cast<std::size_t>(shard.first_sample) * heads;
+  const float* rewards =
+      float_data(batch.rewards, "rewards") + static_cast<std::size_t>(shard.first_sample) * heads;
   const float* terminals = float_data(batch.terminals, "terminals") + shard.first_sample;
   const int critic_rows = sb * critic_rows_per_sample_;
   shard.squared_error1 = shard.squared_error2 = shard.q1_sum = 0;
@@ -234,8 +232,7 @@ void FusedMasacGradients::run_shard(Shard& shard, const ReplayBatch& batch,
     for (int h = 0; h < heads; ++h) {
       const int k = b * heads + h;
       const float q_next = std::min(shard.q1[k], shard.q2[k]);
-      const float entropy =
-          heads == 1 ? team_entropy : shard.log_prob[b * agents + h] * alpha[h];
+      const float entropy = heads == 1 ? team_entropy : shard.log_prob[b * agents + h] * alpha[h];
       shard.target[k] = rewards[k] + static_cast<float>(gamma_) * continuing * (q_next - entropy);
     }
   }

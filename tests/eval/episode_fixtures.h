@@ -10,19 +10,12 @@
 #include <string>
 #include <vector>
 
+#include "../error_message.h"
 #include "eval/evaluate.h"
 
 namespace auvtrack::fixtures {
 
-// The message of what `f` throws, or "(no error)".
-inline std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using testing_support::error_of;
 
 inline EpisodeMetrics episode(std::vector<double> success, double system, std::vector<int> contact,
                               std::vector<int> collisions, double formation) {

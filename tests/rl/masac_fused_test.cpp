@@ -54,8 +54,8 @@ TEST(DenseMlpTest, ForwardAndEveryLayersGradientsMatchAutograd) {
   std::vector<float> grads(static_cast<std::size_t>(packed.size()), 0.0F);
   std::vector<float> d_input(static_cast<std::size_t>(rows) * 3, 0.0F);
   const torch::Tensor d_out_contiguous = d_out.contiguous();
-  dense.backward(params, d_out_contiguous.data_ptr<float>(), pass, grads.data(), d_input.data(),
-                 2, 3);
+  dense.backward(params, d_out_contiguous.data_ptr<float>(), pass, grads.data(), d_input.data(), 2,
+                 3);
   const torch::Tensor dense_grads = torch::from_blob(grads.data(), {packed.size()}).clone();
   const torch::Tensor& autograd = packed.values().grad();
   for (const DenseLayer& layer : dense.layers()) {
@@ -67,8 +67,7 @@ TEST(DenseMlpTest, ForwardAndEveryLayersGradientsMatchAutograd) {
                              autograd.narrow(0, layer.bias_offset, layer.out)),
               kTolerance);
   }
-  EXPECT_LT(relative_error(torch::from_blob(d_input.data(), {rows, 3}),
-                           x.grad().narrow(1, 2, 3)),
+  EXPECT_LT(relative_error(torch::from_blob(d_input.data(), {rows, 3}), x.grad().narrow(1, 2, 3)),
             kTolerance);
 }
 
@@ -122,8 +121,7 @@ ReplayBuffer filled_replay(int heads) {
   ReplayBuffer replay(200, kAgents, kObs, 1, heads);
   Rng rng(3);
   for (int k = 0; k < 100; ++k) {
-    std::vector<float> obs(kAgents * kObs), next(kAgents * kObs), act(kAgents), rew(heads),
-        term(1);
+    std::vector<float> obs(kAgents * kObs), next(kAgents * kObs), act(kAgents), rew(heads), term(1);
     for (float& x : obs) x = static_cast<float>(rng.uniform(-1.0, 1.0));
     for (float& x : next) x = static_cast<float>(rng.uniform(-1.0, 1.0));
     for (float& x : act) x = static_cast<float>(rng.uniform(-1.0, 1.0));
@@ -138,8 +136,8 @@ ReplayBuffer filled_replay(int heads) {
 // kernel choice and thread count).
 std::unique_ptr<Masac> make_agent(const Shape& shape, UpdateKernels kernels, int threads = 1) {
   torch::manual_seed(11);
-  auto agent = std::make_unique<Masac>(config_of(shape, kernels, threads), kAgents, kObs,
-                                       shape.heads, 21);
+  auto agent =
+      std::make_unique<Masac>(config_of(shape, kernels, threads), kAgents, kObs, shape.heads, 21);
   if (shape.clamped_log_std) {
     torch::NoGradGuard no_grad;
     for (const Mlp& network : agent->actor()->networks()) {
@@ -177,9 +175,9 @@ void expect_tensors_match(const torch::Tensor& fused, const torch::Tensor& refer
   ASSERT_EQ(fused.numel(), reference.numel()) << what;
   std::int64_t offset = 0;
   for (std::size_t k = 0; k < sizes.size(); ++k) {
-    EXPECT_LT(relative_error(fused.narrow(0, offset, sizes[k]),
-                             reference.narrow(0, offset, sizes[k])),
-              kTolerance)
+    EXPECT_LT(
+        relative_error(fused.narrow(0, offset, sizes[k]), reference.narrow(0, offset, sizes[k])),
+        kTolerance)
         << what << " tensor " << k;
     offset += sizes[k];
   }
@@ -221,10 +219,11 @@ TEST_P(FusedMasacTest, GradientsOfAnUpdateMatchAutograd) {
   }
   if (shape.clamped_log_std) {
     // Every log-std is clamped: its head's weights get no gradient at all.
-    EXPECT_TRUE(torch::all(f.actor_gradient.narrow(0, actor_sizes[0] + actor_sizes[1] +
-                                                          actor_sizes[2] + actor_sizes[3] + 12,
-                                                   12) == 0)
-                    .item<bool>());
+    EXPECT_TRUE(
+        torch::all(
+            f.actor_gradient.narrow(
+                0, actor_sizes[0] + actor_sizes[1] + actor_sizes[2] + actor_sizes[3] + 12, 12) == 0)
+            .item<bool>());
   }
 }
 
