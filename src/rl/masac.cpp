@@ -161,7 +161,6 @@ UpdateStats Masac::fused_update(const ReplayBatch& batch, const torch::Tensor& n
   clip_gradients(actor_optimizer_->param_groups()[0].params(), config_.grad_clip_norm);
   actor_optimizer_->step();
   if (config_.auto_alpha) {
-    alpha_optimizer_->zero_grad();
     log_alpha_.mutable_grad() = torch::tensor(result.log_alpha_gradient, torch::kFloat32);
     alpha_optimizer_->step();
   }

@@ -37,8 +37,8 @@ struct FusedMasacGradients::Shard {
   std::vector<std::vector<float>> actor_input;
   std::vector<DenseMlpPass> actor_pass;
   std::vector<float> d_actor_output;  // [actor rows, 2] per network, reused
-  // Squashed-Gaussian sample per (b, i): the clamped log-std, its raw value, z, tanh z.
-  std::vector<float> mean, raw_log_std, log_std, noise, z, action, log_prob;
+  // Squashed-Gaussian sample per (b, i): the mean, the raw and clamped log-std, ε, tanh z.
+  std::vector<float> mean, raw_log_std, log_std, noise, action, log_prob;
   // Critics: the input rows, two passes (Q1, Q2; the targets reuse them), values [sb, heads].
   std::vector<float> critic_input;
   std::array<DenseMlpPass, 2> critic_pass;
@@ -58,7 +58,6 @@ FusedMasacGradients::FusedMasacGradients(const TrainConfig& config, int num_agen
     : num_agents_(num_agents),
       observation_size_(observation_size),
       reward_heads_(reward_heads),
-      batch_size_(config.batch_size),
       gamma_(config.gamma),
       target_entropy_(config.target_entropy),
       view_(networks.q1.view()),
@@ -113,8 +112,8 @@ void FusedMasacGradients::size_shards(int batch_size) {
       actor_networks_[g].reserve(shard.actor_pass[g], actor_rows);
     }
     shard.d_actor_output.resize(static_cast<std::size_t>(actor_rows) * 2);
-    for (auto* v : {&shard.mean, &shard.raw_log_std, &shard.log_std, &shard.noise, &shard.z,
-                    &shard.action, &shard.log_prob, &shard.d_action, &shard.d_log_prob}) {
+    for (auto* v : {&shard.mean, &shard.raw_log_std, &shard.log_std, &shard.noise, &shard.action,
+                    &shard.log_prob, &shard.d_action, &shard.d_log_prob}) {
       v->resize(sb * agents);
     }
     const int critic_rows = shard.samples * critic_rows_per_sample_;
@@ -358,7 +357,6 @@ void FusedMasacGradients::sample_actions(Shard& shard, const float* observations
     const float z = shard.mean[k] + sigma * noise[k];
     shard.log_std[k] = log_std;
     shard.noise[k] = noise[k];
-    shard.z[k] = z;
     shard.action[k] = std::tanh(z);
     const double standardised = (static_cast<double>(z) - shard.mean[k]) / sigma;
     const double gaussian = -0.5 * standardised * standardised - log_std - kHalfLogTwoPi;
@@ -377,14 +375,11 @@ void FusedMasacGradients::actor_backward(Shard& shard, const float* d_action,
       const int k = shared_actor_ ? r : r * agents + static_cast<int>(g);
       const double a = shard.action[k];
       const double sigma = std::exp(static_cast<double>(shard.log_std[k]));
-      const double epsilon = (static_cast<double>(shard.z[k]) - shard.mean[k]) / sigma;
-      const double da = d_action[k];
-      const double dl = d_log_prob[k];
-      // z = μ + σε; a = tanh z; log π = −ε²/2 − s − log√2π − 2(log 2 − z − softplus(−2z)),
-      // whose z-derivative through the last term is 2·tanh z.
-      const double dz = da * (1.0 - a * a) + dl * (-epsilon / sigma + 2.0 * a);
-      const double d_mean = dz + dl * epsilon / sigma;
-      const double d_log_std = dz * sigma * shard.noise[k] + dl * (epsilon * epsilon - 1.0);
+      // With ε fixed, z = μ + σε, a = tanh z and log π = −ε²/2 − s − log√2π
+      // − 2(log 2 − z − softplus(−2z)), whose z-derivative is 2·tanh z; so
+      // ∂/∂μ = ∂a·(1 − a²) + ∂log π·2a and ∂/∂s = σε·∂/∂μ − ∂log π.
+      const double d_mean = d_action[k] * (1.0 - a * a) + d_log_prob[k] * 2.0 * a;
+      const double d_log_std = sigma * shard.noise[k] * d_mean - d_log_prob[k];
       const float raw = shard.raw_log_std[k];
       const bool inside = raw >= static_cast<float>(MultiAgentActorImpl::kLogStdMin) &&
                           raw <= static_cast<float>(MultiAgentActorImpl::kLogStdMax);

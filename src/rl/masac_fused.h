@@ -80,7 +80,7 @@ class FusedMasacGradients {
   int num_agents_;
   int observation_size_;
   int reward_heads_;
-  int batch_size_;
+  int batch_size_ = 0;  // the rows the shards are cut for (size_shards)
   double gamma_;
   double target_entropy_;
   CriticView view_;
