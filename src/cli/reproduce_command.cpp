@@ -18,7 +18,7 @@ void register_reproduce(CLI::App& app) {
       "reproduce", "Train, evaluate and report every algorithm over several seeds (resumable)");
   cmd->add_option("--scenario", r->scenario, "Preset name or TOML file")->capture_default_str();
   cmd->add_option("--algos", r->algorithms,
-                  fmt::format("Comma-separated: {}", fmt::join(experiment_algorithm_names(), ", ")))
+                  fmt::format("Comma-separated: {}", algorithm_list_help()))
       ->capture_default_str();
   add_integer_option(cmd, "--seeds", r->seeds, "Training seeds per learning algorithm (1..N)", 1,
                      100)

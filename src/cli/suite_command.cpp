@@ -19,9 +19,9 @@ void register_suite(CLI::App& app) {
   cmd->add_option("--tasks", r->tasks,
                   fmt::format("Comma-separated presets or TOML files (default: {})",
                               fmt::join(suite_task_names(), ",")));
-  cmd->add_option("--algos", r->algorithms,
-                  fmt::format("Comma-separated (default: all): {}",
-                              fmt::join(experiment_algorithm_names(), ", ")));
+  cmd->add_option(
+      "--algos", r->algorithms,
+      fmt::format("Comma-separated (default: all but the variants): {}", algorithm_list_help()));
   add_integer_option(cmd, "--seeds", r->seeds, "Training seeds per learner and task (1..N)", 1, 100)
       ->capture_default_str();
   cmd->add_option("--budget", r->budget,

@@ -113,10 +113,33 @@ std::vector<std::string> experiment_algorithm_names() {
   return names;
 }
 
-bool is_learning_algorithm(std::string_view name) { return algorithm_from_name(name).has_value(); }
+std::optional<ExperimentLearner> experiment_learner(std::string_view name) {
+  ExperimentLearner learner;
+  if (name.ends_with(kWithoutGuidanceSuffix)) {
+    name.remove_suffix(kWithoutGuidanceSuffix.size());
+    learner.without_guidance = true;
+  }
+  const std::optional<Algorithm> algorithm = algorithm_from_name(name);
+  if (!algorithm) return std::nullopt;
+  learner.algorithm = *algorithm;
+  return learner;
+}
+
+bool is_learning_algorithm(std::string_view name) { return experiment_learner(name).has_value(); }
+
+std::string algorithm_list_help() {
+  return fmt::format(
+      "{}; a learner's name + '{}' (e.g. masac{}) trains it without the guidance "
+      "observation",
+      fmt::join(experiment_algorithm_names(), ", "), kWithoutGuidanceSuffix,
+      kWithoutGuidanceSuffix);
+}
 
 std::vector<std::string> parse_algorithm_list(const std::string& list) {
-  const std::vector<std::string> known = experiment_algorithm_names();
+  std::vector<std::string> known = experiment_algorithm_names();
+  for (const std::string& learner : learner_algorithm_names()) {
+    known.push_back(learner + std::string(kWithoutGuidanceSuffix));
+  }
   std::vector<std::string> out;
   std::set<std::string> seen;
   std::stringstream in(list);
@@ -125,7 +148,8 @@ std::vector<std::string> parse_algorithm_list(const std::string& list) {
     if (item.empty()) throw std::invalid_argument("--algos: empty name in the list");
     if (std::find(known.begin(), known.end(), item) == known.end()) {
       throw std::invalid_argument(
-          fmt::format("--algos: unknown algorithm '{}' (known: {})", item, fmt::join(known, ", ")));
+          fmt::format("--algos: unknown algorithm '{}' (known: {}, and a learner's name + '{}')",
+                      item, fmt::join(experiment_algorithm_names(), ", "), kWithoutGuidanceSuffix));
     }
     if (!seen.insert(item).second) {
       throw std::invalid_argument(fmt::format("--algos: '{}' is listed twice", item));
@@ -152,9 +176,9 @@ std::int64_t quick_budget_steps(Algorithm algorithm) {
 double ExperimentPlan::run_length(const std::string& algorithm) const {
   if (total_steps > 0) return static_cast<double>(total_steps);
   if (budget != "quick") return static_cast<double>(kPaperEpisodes);
-  const std::optional<Algorithm> learner = algorithm_from_name(algorithm);
+  const std::optional<ExperimentLearner> learner = experiment_learner(algorithm);
   if (!learner) throw std::invalid_argument(fmt::format("'{}' does not train", algorithm));
-  return static_cast<double>(quick_budget_steps(*learner));
+  return static_cast<double>(quick_budget_steps(learner->algorithm));
 }
 
 bool ExperimentPlan::any_learning() const {
@@ -251,15 +275,23 @@ TrainConfig run_train_config(const ExperimentPlan& plan, const TrainConfig& base
   return c;
 }
 
+TrainConfig run_train_config(const ExperimentPlan& plan, const TrainConfig& base,
+                             const std::string& policy) {
+  const std::optional<ExperimentLearner> learner = experiment_learner(policy);
+  if (!learner) throw std::invalid_argument(fmt::format("'{}' does not train", policy));
+  TrainConfig c = run_train_config(plan, base, learner->algorithm);
+  if (learner->without_guidance) c.guidance_observation = GuidanceObservationChoice::kOff;
+  return c;
+}
+
 void write_experiment_inputs(const fs::path& dir, const ExperimentPlan& plan,
                              const Scenario& scenario, const TrainConfig& base) {
   write_file_atomically(dir / "scenario.toml", scenario_to_toml(scenario));
   fs::create_directories(dir / "configs");
   for (const std::string& name : plan.algorithms) {
-    const std::optional<Algorithm> learner = algorithm_from_name(name);
-    if (!learner) continue;
+    if (!is_learning_algorithm(name)) continue;
     write_file_atomically(dir / "configs" / (name + ".toml"),
-                          train_config_to_toml(run_train_config(plan, base, *learner)));
+                          train_config_to_toml(run_train_config(plan, base, name)));
   }
 }
 

@@ -45,12 +45,27 @@ inline constexpr int kPaperEpisodes = 500;
 // Policies evaluated at a time (each on its own thread; results do not depend on it).
 inline constexpr int kEvaluationThreads = 2;
 
-// What --algos accepts: the learners (kAlgorithmNames), then the classical baselines.
+// What --algos lists by default: the learners (kAlgorithmNames), then the classical baselines.
 std::vector<std::string> experiment_algorithm_names();
+
+// The guidance-observation ablation: "<learner>-no-guidance" (e.g. "masac-no-guidance") trains
+// that learner with the experiment's config but guidance_observation = "off", so that the
+// learner's dependence on the classical field's output shows in the same report.
+inline constexpr std::string_view kWithoutGuidanceSuffix = "-no-guidance";
+// A learning policy of an experiment: the algorithm, and whether it is the ablation variant.
+struct ExperimentLearner {
+  Algorithm algorithm = Algorithm::kMasac;
+  bool without_guidance = false;
+};
+// The learner a policy name stands for; nullopt for a classical baseline or an unknown name.
+std::optional<ExperimentLearner> experiment_learner(std::string_view name);
 bool is_learning_algorithm(std::string_view name);
-// A comma-separated list of experiment_algorithm_names(), each at most once; throws
-// std::invalid_argument("--algos: ...") naming an empty, unknown or repeated entry.
+// A comma-separated list of experiment_algorithm_names() and learners' "-no-guidance" variants,
+// each at most once; throws std::invalid_argument("--algos: ...") naming an empty, unknown or
+// repeated entry.
 std::vector<std::string> parse_algorithm_list(const std::string& list);
+// --algos's help: the names and the variant.
+std::string algorithm_list_help();
 
 // The quick budget: env decisions per training run. MASAC gets what fits the 15-minute goal
 // (200k decisions with the agent-centred critic, whose updates cost twice the joint one's;
@@ -113,6 +128,10 @@ std::vector<ExperimentRun> runs_to_evaluate(const std::vector<ExperimentRun>& ru
 // (runs share the machine) and the plan's length.
 TrainConfig run_train_config(const ExperimentPlan& plan, const TrainConfig& base,
                              Algorithm algorithm);
+// The same for a policy name of the plan: the "-no-guidance" variant also turns the guidance
+// observation off. Throws std::invalid_argument for a name that does not train.
+TrainConfig run_train_config(const ExperimentPlan& plan, const TrainConfig& base,
+                             const std::string& policy);
 // Writes DIR/scenario.toml and DIR/configs/<algo>.toml for every learner of the plan.
 void write_experiment_inputs(const std::filesystem::path& dir, const ExperimentPlan& plan,
                              const Scenario& scenario, const TrainConfig& base);

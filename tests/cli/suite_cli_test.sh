@@ -16,9 +16,10 @@ expect_error "unknown task" "no-such-task" "$bin" suite --tasks paper,no-such-ta
 expect_error "task twice" "task 'paper' is listed twice" "$bin" suite --tasks paper,paper --algos lgvf --out "$dir/n2"
 expect_error "empty task" "empty entry" "$bin" suite --tasks paper,,strong-currents --algos lgvf --out "$dir/n3"
 expect_error "unknown algo" "unknown algorithm 'foo'" "$bin" suite --algos lgvf,foo --out "$dir/n4"
+expect_error "baseline variant" "unknown algorithm 'lgvf-no-guidance'" "$bin" suite --algos lgvf-no-guidance --out "$dir/n6"
 expect_error "bad budget" "budget" "$bin" suite --budget paper --algos lgvf --out "$dir/n5"
 expect_error "no out" "--out" "$bin" suite --algos lgvf
-for n in n1 n2 n3 n4 n5; do [ -e "$dir/$n" ] && fail "$n left a directory"; done
+for n in n1 n2 n3 n4 n5 n6; do [ -e "$dir/$n" ] && fail "$n left a directory"; done
 
 if ! have_torch "$bin"; then
   expect_error "no torch" "without LibTorch" "$bin" suite --tasks "$tasks" --out "$dir/nt"
@@ -27,7 +28,7 @@ if ! have_torch "$bin"; then
 else
   write_tiny_train_config "$dir/train.toml"
   printf 'rollout_steps = 30\nminibatches = 2\nppo_epochs = 2\n' >>"$dir/train.toml"
-  algos=mappo,lgvf
+  algos=mappo,mappo-no-guidance,lgvf
 fi
 common=(--tasks "$tasks" --algos "$algos" --config "${dir}/train.toml" --eval-episodes 2
   --total-steps 90 --plain-progress)
@@ -57,6 +58,15 @@ for t in s["tasks"]:
             assert 0.0 <= m["mean"] <= 1.0 and m["ci95"][0] <= m["mean"] <= m["ci95"][1], m
         assert a["episodes_per_seed"] == 2
 PY
+if [ "$algos" != lgvf ]; then
+  # The ablation variant trains the same config with only the guidance observation off.
+  grep -q '^guidance_observation = "off"' "$dir/s/tasks/calm/configs/mappo-no-guidance.toml" ||
+    fail "the -no-guidance config keeps the guidance observation"
+  diff <(grep -v '^guidance_observation' "$dir/s/tasks/calm/configs/mappo.toml") \
+    <(grep -v '^guidance_observation' "$dir/s/tasks/calm/configs/mappo-no-guidance.toml") >/dev/null ||
+    fail "the -no-guidance config differs in more than the guidance observation"
+  grep -q '^| mappo-no-guidance |' "$dir/s/tasks/calm/report.md" || fail "report.md lacks the variant"
+fi
 grep -q '^## System success' "$dir/s/suite.md" || fail "suite.md lacks the system table"
 grep -q '^| calm |' "$dir/s/suite.md" || fail "suite.md lacks the calm row"
 grep -q '^| drift |' "$dir/s/suite.md" || fail "suite.md lacks the drift row"

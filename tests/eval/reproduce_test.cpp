@@ -48,15 +48,76 @@ TEST(ExperimentAlgorithms, AreTheLearnersThenTheBaseline) {
   EXPECT_FALSE(is_learning_algorithm("lgvf-current"));
   EXPECT_EQ(parse_algorithm_list("mappo,lgvf"), (std::vector<std::string>{"mappo", "lgvf"}));
   EXPECT_NE(
-      error_of([] {
-        parse_algorithm_list("masac,foo");
-      }).find("unknown algorithm 'foo' (known: masac, maddpg, matd3, mappo, lgvf, lgvf-current)"),
+      error_of([] { parse_algorithm_list("masac,foo"); })
+          .find("unknown algorithm 'foo' (known: masac, maddpg, matd3, mappo, lgvf, lgvf-current, "
+                "and a learner's name + '-no-guidance')"),
       std::string::npos);
   EXPECT_NE(error_of([] { parse_algorithm_list("lgvf,lgvf"); }).find("'lgvf' is listed twice"),
             std::string::npos);
   EXPECT_NE(error_of([] { parse_algorithm_list("masac,,lgvf"); }).find("empty name"),
             std::string::npos);
   EXPECT_NE(error_of([] { parse_algorithm_list(""); }).find("no algorithm"), std::string::npos);
+}
+
+TEST(ExperimentAlgorithms, WithoutGuidanceVariantOfEveryLearner) {
+  for (const std::string& learner : learner_algorithm_names()) {
+    const std::string variant = learner + "-no-guidance";
+    const std::optional<ExperimentLearner> parsed = experiment_learner(variant);
+    ASSERT_TRUE(parsed.has_value()) << variant;
+    EXPECT_EQ(algorithm_name(parsed->algorithm), learner);
+    EXPECT_TRUE(parsed->without_guidance);
+    EXPECT_TRUE(is_learning_algorithm(variant));
+    EXPECT_FALSE(experiment_learner(learner)->without_guidance);
+  }
+  EXPECT_FALSE(experiment_learner("lgvf-no-guidance").has_value());
+  EXPECT_FALSE(experiment_learner("-no-guidance").has_value());
+  EXPECT_FALSE(experiment_learner("masac-no-guidance-no-guidance").has_value());
+  EXPECT_EQ(parse_algorithm_list("masac,masac-no-guidance,lgvf"),
+            (std::vector<std::string>{"masac", "masac-no-guidance", "lgvf"}));
+  EXPECT_NE(error_of([] {
+              parse_algorithm_list("lgvf-no-guidance");
+            }).find("unknown algorithm 'lgvf-no-guidance'"),
+            std::string::npos);
+  EXPECT_NE(error_of([] {
+              parse_algorithm_list("mappo-no-guidance,mappo-no-guidance");
+            }).find("'mappo-no-guidance' is listed twice"),
+            std::string::npos);
+  EXPECT_NE(algorithm_list_help().find("masac-no-guidance"), std::string::npos);
+}
+
+TEST(ExperimentPlanTest, WithoutGuidanceVariantTurnsOnlyTheGuidanceObservationOff) {
+  ExperimentPlan plan = small_plan();
+  plan.algorithms = {"mappo", "mappo-no-guidance", "lgvf"};
+  const TrainConfig base = load_train_config("tuned");
+  ASSERT_NE(base.guidance_observation, GuidanceObservationChoice::kOff);
+  const TrainConfig with = run_train_config(plan, base, std::string("mappo"));
+  TrainConfig without = run_train_config(plan, base, std::string("mappo-no-guidance"));
+  EXPECT_EQ(plan.run_length("mappo-no-guidance"), plan.run_length("mappo"));
+  EXPECT_EQ(without.algorithm, Algorithm::kMappo);
+  EXPECT_EQ(without.guidance_observation, GuidanceObservationChoice::kOff);
+  EXPECT_EQ(with.guidance_observation, base.guidance_observation);
+  without.guidance_observation = with.guidance_observation;
+  EXPECT_EQ(train_config_to_toml(without), train_config_to_toml(with));
+  EXPECT_NE(error_of([&] {
+              run_train_config(plan, base, std::string("lgvf"));
+            }).find("'lgvf' does not train"),
+            std::string::npos);
+
+  const fs::path dir = fresh_temp_dir("auvtrack_reproduce_variant");
+  write_experiment_inputs(dir, plan, load_scenario("paper"), base);
+  EXPECT_TRUE(fs::exists(dir / "configs" / "mappo.toml"));
+  EXPECT_FALSE(fs::exists(dir / "configs" / "lgvf.toml"));
+  const TrainConfig written =
+      load_train_config((dir / "configs" / "mappo-no-guidance.toml").string());
+  EXPECT_EQ(written.guidance_observation, GuidanceObservationChoice::kOff);
+  EXPECT_EQ(written.algorithm, Algorithm::kMappo);
+  const std::vector<ExperimentRun> runs = plan_runs(plan, dir);
+  EXPECT_EQ(runs[2].name, "mappo-no-guidance-seed1");
+  EXPECT_TRUE(runs[2].learns());
+  const std::vector<std::string> args = training_arguments(runs[2], dir);
+  EXPECT_NE(
+      std::find(args.begin(), args.end(), (dir / "configs" / "mappo-no-guidance.toml").string()),
+      args.end());
 }
 
 TEST(ExperimentPlanTest, RunsFollowThePlanOrder) {
