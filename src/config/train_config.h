@@ -125,6 +125,12 @@ struct TrainConfig {
   // Arena exit ends the episode (docs/model.md, arena exit); true = still bootstrap from the last
   // state when learning, so that leaving cannot look like an escape from negative rewards.
   bool bootstrap_on_arena_exit = true;
+  // Start-phase curriculum: each training episode after the warm-up begins with a number of
+  // decisions drawn uniformly from 0..N (per episode, from the run's seed) that the current
+  // deterministic actor plays and the learner neither stores nor counts, so that the later
+  // phases of an episode (the target reaching the arena edge, where the AUVs must turn back on
+  // the inner arc) make up more of what it learns from. 0 = off; needs num_envs = 1.
+  std::int64_t fast_forward_max_decisions = 0;
   double grad_clip_norm = 0.0;  // max global gradient norm per network (0 = off)
   int checkpoint_every = 10;    // episodes between checkpoints
 

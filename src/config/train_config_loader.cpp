@@ -243,6 +243,10 @@ const std::array kTrainFields{
           {},
           "leaving the arena ends the episode but the learner still bootstraps from the last "
           "state"},
+    Field{"fast_forward_max_decisions", &T::fast_forward_max_decisions, "decisions", closed(0, 1e9),
+          "start-phase curriculum: each training episode after the warm-up first plays 0..N "
+          "decisions (uniform per episode) with the deterministic current actor, not learned "
+          "from (0 = off; needs num_envs = 1)"},
     Field{"grad_clip_norm", &T::grad_clip_norm, "-", closed(0, 1e6),
           "max global gradient norm per network (0 = off)"},
     Field{"checkpoint_every", &T::checkpoint_every, "episodes", closed(1, 1e9),
@@ -351,6 +355,13 @@ void check_train(const TrainConfig& c, const Checker& check) {
     check.fail_at(
         {"train.noise_end", "train.noise_start"}, "train.noise_end",
         fmt::format("must be <= train.noise_start (got {} > {})", c.noise_end, c.noise_start));
+  }
+  if (c.fast_forward_max_decisions > 0 && c.num_envs != 1) {
+    check.fail_at({"train.fast_forward_max_decisions", "train.num_envs"},
+                  "train.fast_forward_max_decisions",
+                  fmt::format("needs train.num_envs = 1: the episodes of several env copies do "
+                              "not start together (got num_envs {})",
+                              c.num_envs));
   }
   if (c.stop_at_success > 0.0 && c.eval_every == 0) {
     check.fail_at({"train.stop_at_success", "train.eval_every"}, "train.stop_at_success",

@@ -52,6 +52,7 @@ constexpr NamedStream kSeedStreams[] = {
     {SeedStream::kNetworkInit, "init"},
     {SeedStream::kAgent, "agent"},
     {SeedStream::kReplay, "replay"},
+    {SeedStream::kEpisodeStart, "start"},
 };
 
 std::atomic<bool> g_stop_requested{false};
@@ -126,6 +127,9 @@ struct TrainingRun::State {
   // Counts one gradient step; stops the run on a non-finite loss.
   void count_gradient_step(const UpdateStats& stats);
   void finish_episode(int k);
+  // The start-phase curriculum (TrainConfig::fast_forward_max_decisions) of the episode that
+  // has just begun; true when that episode ended within it.
+  bool play_episode_start();
   void save_checkpoint();
   void load_checkpoint();
   TrainSummary train();
@@ -145,6 +149,11 @@ struct TrainingRun::State {
   std::int64_t updates = 0;  // gradient steps
   int episodes = 0;
   std::optional<int> checkpoint_episodes;  // episodes covered by checkpoint.pt, once there
+  // The curriculum: decisions it played, and whether the episode now beginning (or restarting
+  // after a resume) gets its start played: not when the previous one ended within its own, so
+  // that a policy that cannot survive the start does not skip episode after episode.
+  std::int64_t curriculum_steps = 0;
+  bool curriculum_next = true;
   double wall_offset_s = 0.0;
   std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
 };
@@ -464,6 +473,38 @@ void TrainingRun::State::finish_episode(int k) {
              wall_s());
 }
 
+bool TrainingRun::State::play_episode_start() {
+  const TrainConfig& c = run.train;
+  if (c.fast_forward_max_decisions == 0 || env_steps < c.warmup_steps || !curriculum_next) {
+    return false;
+  }
+  const std::uint64_t draw = derive_seed(stream_seed(run.seed, SeedStream::kEpisodeStart),
+                                         static_cast<std::uint64_t>(episodes));
+  const auto count = static_cast<std::int64_t>(
+      draw % static_cast<std::uint64_t>(c.fast_forward_max_decisions + 1));
+  const double lo = run.scenario.auv.yaw_rate_min_radps, hi = run.scenario.auv.yaw_rate_max_radps;
+  MultiAgentActor actor = learning->actor();
+  std::vector<float> yaw_rates(venv.num_agents());
+  torch::NoGradGuard no_grad;
+  for (std::int64_t step = 0; step < count; ++step) {
+    const torch::Tensor u = actor->mean_action(observations_tensor()).contiguous();
+    const float* normalised = u.data_ptr<float>();
+    for (std::size_t i = 0; i < yaw_rates.size(); ++i) {
+      yaw_rates[i] = static_cast<float>(denormalise_action(normalised[i], lo, hi));
+    }
+    venv.step(yaw_rates.data());
+    ++curriculum_steps;
+    log.add_step(buffers);
+    if (venv.finished_episode(0)) {
+      curriculum_next = false;
+      finish_episode(0);
+      if (episodes % c.checkpoint_every == 0) save_checkpoint();
+      return true;
+    }
+  }
+  return false;
+}
+
 TrainSummary TrainingRun::State::train() {
   const TrainConfig& c = run.train;
   log.open(env_steps, wall_offset_s);
@@ -473,11 +514,19 @@ TrainSummary TrainingRun::State::train() {
   ProgressReporter progress("episode", c.episodes, plain_progress);
   TrainSummary summary;
   start = std::chrono::steady_clock::now();
+  bool episode_begins = true;  // the env was reset: a new run, a resume or an episode's end
   while (episodes < c.episodes && (c.total_steps == 0 || env_steps < c.total_steps) &&
          !evaluation.success_reached()) {
     if (g_stop_requested.load()) {
       summary.interrupted = true;
       break;
+    }
+    if (episode_begins) {
+      episode_begins = false;
+      if (play_episode_start()) {
+        episode_begins = true;
+        continue;
+      }
     }
     learning->act(*this, normalised);
     for (int k = 0; k < n; ++k) {
@@ -491,6 +540,8 @@ TrainSummary TrainingRun::State::train() {
     if (evaluation.due(env_steps)) evaluation.evaluate(learning->actor(), env_steps, wall_s());
     for (int k = 0; k < venv.num_envs(); ++k) {
       if (!venv.finished_episode(k)) continue;
+      curriculum_next = true;
+      episode_begins = true;
       finish_episode(k);
       if (episodes % c.checkpoint_every == 0) save_checkpoint();
     }
@@ -512,10 +563,14 @@ TrainSummary TrainingRun::State::train() {
   summary.wall_s = wall_s();
   const std::string detail = learning->counters();
   progress.finish(fmt::format(
-      "{} after {} episodes, {} env steps, {} updates{}, {}{}; checkpoint in "
+      "{} after {} episodes, {} env steps{}, {} updates{}, {}{}; checkpoint in "
       "'{}'",
-      summary.interrupted ? "interrupted: saved" : "finished", episodes, env_steps, updates,
-      detail.empty() ? "" : " (" + detail + ")", ProgressReporter::format_duration(summary.wall_s),
+      summary.interrupted ? "interrupted: saved" : "finished", episodes, env_steps,
+      curriculum_steps > 0
+          ? fmt::format(" (+ {} played by the start-phase curriculum)", curriculum_steps)
+          : std::string(),
+      updates, detail.empty() ? "" : " (" + detail + ")",
+      ProgressReporter::format_duration(summary.wall_s),
       summary.stop_reason == StopReason::kSuccess
           ? fmt::format(", stopped at evaluated success {:.3f} >= {}", *summary.evaluated_success,
                         c.stop_at_success)
@@ -535,6 +590,8 @@ void TrainingRun::State::save_checkpoint() {
   archive.write("trainer/updates", torch::tensor(updates));
   archive.write("trainer/episodes", torch::tensor(static_cast<std::int64_t>(episodes)));
   archive.write("trainer/wall_s", torch::tensor(wall_s(), torch::kDouble));
+  archive.write("trainer/curriculum_steps", torch::tensor(curriculum_steps));
+  archive.write("trainer/curriculum_next", torch::tensor(curriculum_next ? 1 : 0));
   evaluation.save(archive);
   save_env_seeds(archive, venv);
   save_archive_atomically(archive, dir / kCheckpointFile);
@@ -557,6 +614,10 @@ void TrainingRun::State::load_checkpoint() {
     updates = read_tensor(archive, "trainer/updates").item<std::int64_t>();
     episodes = static_cast<int>(read_tensor(archive, "trainer/episodes").item<std::int64_t>());
     wall_offset_s = read_tensor(archive, "trainer/wall_s").item<double>();
+    // Checkpoints from before the curriculum existed: it was off, nothing played.
+    torch::Tensor t;
+    if (archive.try_read("trainer/curriculum_steps", t)) curriculum_steps = t.item<std::int64_t>();
+    if (archive.try_read("trainer/curriculum_next", t)) curriculum_next = t.item<int>() != 0;
     evaluation.load(archive, learning->actor());
     restore_env_seeds(archive, venv);
   } catch (const c10::Error& e) {

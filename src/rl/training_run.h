@@ -67,9 +67,10 @@ struct TrainSummary {
 // The random streams of a run, each seeded by derive_seed(run seed, its salt) from one table
 // (training_run.cpp). The env copies' episode seeds come from the run seed itself (VectorEnv).
 enum class SeedStream {
-  kNetworkInit,  // torch's global generator while the networks are built
-  kAgent,        // the agent's own generator (policy noise, minibatch order)
-  kReplay,       // warm-up actions and replay sampling
+  kNetworkInit,   // torch's global generator while the networks are built
+  kAgent,         // the agent's own generator (policy noise, minibatch order)
+  kReplay,        // warm-up actions and replay sampling
+  kEpisodeStart,  // the start-phase curriculum's decisions per episode
 };
 std::uint64_t stream_seed(std::uint64_t run_seed, SeedStream stream);
 

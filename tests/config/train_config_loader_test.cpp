@@ -74,6 +74,7 @@ void ExpectSameTrain(const TrainConfig& e, const TrainConfig& a) {
   EXPECT_EQ(e.arena_observation, a.arena_observation);
   ExpectSame(e.termination_penalty, a.termination_penalty, "termination_penalty");
   EXPECT_EQ(e.bootstrap_on_arena_exit, a.bootstrap_on_arena_exit);
+  EXPECT_EQ(e.fast_forward_max_decisions, a.fast_forward_max_decisions);
   ExpectSame(e.grad_clip_norm, a.grad_clip_norm, "grad_clip_norm");
   EXPECT_EQ(e.checkpoint_every, a.checkpoint_every);
 
@@ -287,19 +288,27 @@ TEST(TrainConfigRoundTrip, EveryPresetReadsBackExactly) {
 
 TEST(TrainConfigRoundTrip, EveryFieldAndAwkwardDoublesReadBackExactly) {
   const TrainConfig original = UnusualTrainConfig();
-  ASSERT_EQ(ValidateError(original), "");
-  const std::string text = train_config_to_toml(original);
-  ExpectSameTrain(original, parse_train_config(text, "round-trip"));
+  // The curriculum needs one env copy, which the unusual config's 4096 rule out: a second
+  // config carries it.
+  TrainConfig curriculum = UnusualTrainConfig();
+  curriculum.num_envs = 1;
+  curriculum.fast_forward_max_decisions = 1000000000;
+  curriculum.minibatches = curriculum.rollout_steps;
+  for (const TrainConfig& c : {original, curriculum}) {
+    ASSERT_EQ(ValidateError(c), "");
+    ExpectSameTrain(c, parse_train_config(train_config_to_toml(c), "round-trip"));
+  }
 
-  // Every key is written, and each differs from the default.
-  const std::map<std::string, std::string> unusual = Values(text);
+  // Every key is written, and each differs from the default in one of the two.
+  const std::map<std::string, std::string> unusual = Values(train_config_to_toml(original));
+  const std::map<std::string, std::string> second = Values(train_config_to_toml(curriculum));
   const std::map<std::string, std::string> defaults = Values(train_config_to_toml(TrainConfig{}));
   ASSERT_EQ(unusual.size(), defaults.size());
   // `base` and every key of [train].
   EXPECT_EQ(unusual.size(), config_detail::train_keys(TrainConfig{}).size() + 1);
   for (const auto& [key, value] : defaults) {
     ASSERT_TRUE(unusual.contains(key)) << key;
-    EXPECT_NE(unusual.at(key), value) << key;
+    EXPECT_TRUE(unusual.at(key) != value || second.at(key) != value) << key;
   }
 }
 
@@ -615,6 +624,12 @@ constexpr ErrorCase kErrorCases[] = {
      "cfg.toml:3:", "train.stop_at_success", "must be in [0, 1] (got -0.1)"},
     {"StopAtSuccessWithoutEvaluations", "[train]\nstop_at_success = 0.8\n",
      "cfg.toml:2:", "train.stop_at_success", "needs evaluations: set train.eval_every > 0"},
+    {"FastForwardNegative", "[train]\nfast_forward_max_decisions = -1\n",
+     "cfg.toml:2:", "train.fast_forward_max_decisions", "must be in [0, 1000000000] (got -1)"},
+    {"FastForwardWithSeveralEnvs", "[train]\nnum_envs = 4\nfast_forward_max_decisions = 100\n",
+     "cfg.toml:3:", "train.fast_forward_max_decisions",
+     "needs train.num_envs = 1: the episodes of several env copies do not start together (got "
+     "num_envs 4)"},
     // MATD3.
     {"PolicyDelayZero", "[train]\npolicy_delay = 0\n", "cfg.toml:2:", "train.policy_delay",
      "must be in [1, 1000000] (got 0)"},

@@ -73,6 +73,58 @@ TEST(TrainerTest, ResumeContinuesExactly) {
   }
 }
 
+// The start-phase curriculum: after the warm-up, episodes begin with decisions the learner does
+// not count (metrics.csv's env_steps advance by less than the episode's length); an episode
+// that ends within its start is followed by one without; same seed, same run; resume exact.
+RunConfig curriculum_run(Algorithm algorithm) {
+  RunConfig run = tiny_run(algorithm);
+  run.train.episodes = 8;
+  run.train.warmup_steps = 25;
+  run.train.fast_forward_max_decisions = 30;  // more than an episode: some end within it
+  return run;
+}
+
+TEST(TrainerTest, CurriculumPlaysEpisodeStartsWithoutLearningFromThem) {
+  for (Algorithm algorithm : {Algorithm::kMasac, Algorithm::kMappo}) {
+    const fs::path dir = fresh_dir(std::string("curriculum_") + algorithm_name(algorithm));
+    const TrainSummary s = train_new_run(curriculum_run(algorithm), dir, quiet());
+    EXPECT_EQ(s.episodes, 8);
+    const auto rows = csv_rows(dir / kMetricsFile);
+    ASSERT_EQ(rows.size(), 9u);  // header + 8 episodes
+    std::vector<std::int64_t> learned;
+    std::int64_t previous = 0;
+    for (std::size_t r = 1; r < rows.size(); ++r) {
+      const std::int64_t steps = std::stoll(rows[r][1]);
+      learned.push_back(steps - previous);
+      previous = steps;
+    }
+    EXPECT_EQ(learned[0], 25) << "the first episode is in the warm-up: all of it is learned";
+    EXPECT_EQ(s.env_steps, previous);
+    EXPECT_LT(s.env_steps, 8 * 25) << "no episode start was played";
+    for (std::size_t e = 0; e + 1 < learned.size(); ++e) {
+      if (learned[e] == 0) {
+        EXPECT_EQ(learned[e + 1], 25) << "episode " << e + 2;
+      }
+    }
+  }
+}
+
+TEST(TrainerTest, CurriculumIsDeterministicAndResumesExactly) {
+  for (Algorithm algorithm : {Algorithm::kMasac, Algorithm::kMappo}) {
+    const fs::path a = fresh_dir("cur_a"), b = fresh_dir("cur_b"), split = fresh_dir("cur_split");
+    train_new_run(curriculum_run(algorithm), a, quiet());
+    train_new_run(curriculum_run(algorithm), b, quiet());
+    EXPECT_EQ(metrics_without_timing(a), metrics_without_timing(b)) << algorithm_name(algorithm);
+    for (int stop : {3, 5}) {
+      fs::remove_all(split);
+      train_new_run(curriculum_run(algorithm), split, TrainOptions{std::nullopt, stop, true});
+      resume_run(split, TrainOptions{std::nullopt, 8, true});
+      EXPECT_EQ(metrics_without_timing(a), metrics_without_timing(split))
+          << algorithm_name(algorithm) << ", resumed after episode " << stop;
+    }
+  }
+}
+
 TEST(TrainerTest, TotalStepsStopsEarly) {
   const fs::path dir = fresh_dir("steps");
   const TrainSummary s = train_new_run(tiny_run(), dir, TrainOptions{40, std::nullopt, true});
