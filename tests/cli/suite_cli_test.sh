@@ -66,6 +66,15 @@ if [ "$algos" != lgvf ]; then
     <(grep -v '^guidance_observation' "$dir/s/tasks/calm/configs/mappo-no-guidance.toml") >/dev/null ||
     fail "the -no-guidance config differs in more than the guidance observation"
   grep -q '^| mappo-no-guidance |' "$dir/s/tasks/calm/report.md" || fail "report.md lacks the variant"
+  # The ablation table: one row per task and learner, both variants and the best classical law.
+  ablation="$(dirname "$0")/../../scripts/guidance_ablation.py"
+  python3 "$ablation" "$dir/s" >"$dir/ablation.md" || fail "guidance_ablation.py exit"
+  for task in calm drift; do
+    grep -Eq "^\| $task \| mappo \| [0-9.]+ \[[0-9., ]+\] \| [0-9.]+ \[[0-9., ]+\] \| .* \| lgvf [0-9.]+ " \
+      "$dir/ablation.md" || fail "ablation table lacks the $task row: $(cat "$dir/ablation.md")"
+  done
+  python3 "$ablation" "$dir/n1" >/dev/null 2>"$dir/ablation.err" && fail "guidance_ablation.py accepted a non-suite"
+  grep -q "not a finished suite" "$dir/ablation.err" || fail "guidance_ablation.py error: $(cat "$dir/ablation.err")"
 fi
 grep -q '^## System success' "$dir/s/suite.md" || fail "suite.md lacks the system table"
 grep -q '^| calm |' "$dir/s/suite.md" || fail "suite.md lacks the calm row"
