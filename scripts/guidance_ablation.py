@@ -27,35 +27,40 @@ def cell(entry, key):
     return f"{m['mean']:.3f} [{m['ci95'][0]:.3f}, {m['ci95'][1]:.3f}]"
 
 
-def main() -> int:
-    if len(sys.argv) < 2:
-        print(__doc__, file=sys.stderr)
-        return 2
-    policies = {}  # (task, policy) -> algorithm entry
-    tasks = []
-    evaluation = None
-    for arg in sys.argv[1:]:
+class AblationError(Exception):
+    pass
+
+
+def read_suites(dirs):
+    """The suite.json of each directory, checked to share the evaluation episodes and seed."""
+    suites = []
+    for arg in dirs:
         path = pathlib.Path(arg) / "suite.json"
         try:
             suite = json.loads(path.read_text())
         except (OSError, ValueError) as e:
-            print(f"guidance_ablation: {path}: not a finished suite ({e})", file=sys.stderr)
-            return 1
-        this = (suite["eval_episodes"], suite["eval_seed"])
-        if evaluation is not None and this != evaluation:
-            print(f"guidance_ablation: {path}: evaluated on {this[0]} episodes of seed {this[1]}, "
-                  f"not {evaluation[0]} of seed {evaluation[1]} like the first run", file=sys.stderr)
-            return 1
-        evaluation = this
+            raise AblationError(f"{path}: not a finished suite ({e})")
+        if suites and (suite["eval_episodes"], suite["eval_seed"]) != (
+                suites[0]["eval_episodes"], suites[0]["eval_seed"]):
+            raise AblationError(
+                f"{path}: evaluated on {suite['eval_episodes']} episodes of seed {suite['eval_seed']}, "
+                f"not {suites[0]['eval_episodes']} of seed {suites[0]['eval_seed']} like the first run")
+        suites.append(suite)
+    return suites
+
+
+def ablation_markdown(suites) -> str:
+    policies = {}  # (task, policy) -> algorithm entry; the first run holding it wins
+    tasks = []
+    for suite in suites:
         for task in suite["tasks"]:
             if task["name"] not in tasks:
                 tasks.append(task["name"])
             for entry in task["algorithms"]:
                 policies.setdefault((task["name"], entry["name"]), entry)
-
-    print("| task | learner | system, with | system, without | mean per AUV, with | "
-          "mean per AUV, without | best classical (system) |")
-    print("|---|---|---|---|---|---|---|")
+    lines = ["| task | learner | system, with | system, without | mean per AUV, with | "
+             "mean per AUV, without | best classical (system) |",
+             "|---|---|---|---|---|---|---|"]
     for task in tasks:
         classical = [(p, policies[(task, p)]) for p in CLASSICAL if (task, p) in policies]
         best = max(classical, key=lambda pe: pe[1]["system_success"]["mean"], default=None)
@@ -65,9 +70,21 @@ def main() -> int:
             without = policies.get((task, learner + SUFFIX))
             if with_ is None and without is None:
                 continue
-            print(f"| {task} | {learner} | {cell(with_, 'system_success')} | "
-                  f"{cell(without, 'system_success')} | {cell(with_, 'mean_per_auv_success')} | "
-                  f"{cell(without, 'mean_per_auv_success')} | {best_text} |")
+            lines.append(f"| {task} | {learner} | {cell(with_, 'system_success')} | "
+                         f"{cell(without, 'system_success')} | {cell(with_, 'mean_per_auv_success')} | "
+                         f"{cell(without, 'mean_per_auv_success')} | {best_text} |")
+    return "\n".join(lines)
+
+
+def main() -> int:
+    if len(sys.argv) < 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    try:
+        print(ablation_markdown(read_suites(sys.argv[1:])))
+    except AblationError as e:
+        print(f"guidance_ablation: {e}", file=sys.stderr)
+        return 1
     return 0
 
 

@@ -12,6 +12,11 @@ run's command, date, machine and DIR/report.md's tables.
 A suite DIR (it has suite.json): the same with suite.json, suite.md and
 figures/suite_success.png, the default SECTION "suite-results" (docs/results/suite-results/) and
 suite.md's success tables.
+
+    scripts/update_readme_results.py --ablation SECTION DIR [DIR ...]
+
+Several suite DIRs: the guidance-ablation table of scripts/guidance_ablation.py, with each run's
+command; their suite.json and suite.md go to docs/results/SECTION/<k>-suite.{json,md}.
 """
 import json
 import pathlib
@@ -73,7 +78,42 @@ def suite_section(run: pathlib.Path, root: pathlib.Path, section_name: str) -> i
     return status
 
 
+def ablation_section(runs, root: pathlib.Path, section_name: str) -> int:
+    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+    import guidance_ablation
+    try:
+        suites = guidance_ablation.read_suites(runs)
+    except guidance_ablation.AblationError as e:
+        print(f"update_readme_results: {e}", file=sys.stderr)
+        return 1
+    rel_dir = f"docs/results/{section_name}"
+    out_dir = root / rel_dir
+    out_dir.mkdir(parents=True, exist_ok=True)
+    for k, run in enumerate(runs, 1):
+        for name in ("suite.json", "suite.md"):
+            shutil.copyfile(pathlib.Path(run) / name, out_dir / f"{k}-{name}")
+    first = suites[0]
+    body = [f"From {len(suites)} `auvtrack suite` run{'s' if len(suites) > 1 else ''} "
+            f"({first['eval_episodes']} evaluation episodes per policy and task, evaluation seed "
+            f"{first['eval_seed']}; mean [95% bootstrap CI over seeds and episodes]); "
+            f"\"with\" is the learner, \"without\" its `-no-guidance` variant:", ""]
+    body += [f"{k}. `{s['command']}` on {s['date']} ({s['machine']}); {rel_dir}/{k}-suite.md"
+             for k, s in enumerate(suites, 1)]
+    body += ["", guidance_ablation.ablation_markdown(suites), ""]
+    status = replace_section(root, section_name, body)
+    if status == 0:
+        print(f"README.md: guidance ablation of {len(suites)} suite runs ({rel_dir}/)")
+    return status
+
+
 def main() -> int:
+    if len(sys.argv) >= 4 and sys.argv[1] == "--ablation":
+        root = pathlib.Path(__file__).resolve().parent.parent
+        if not sys.argv[2].replace("-", "").isalnum():
+            print(f"update_readme_results: SECTION must be letters, digits and '-' (got {sys.argv[2]!r})",
+                  file=sys.stderr)
+            return 2
+        return ablation_section(sys.argv[3:], root, sys.argv[2])
     if len(sys.argv) not in (2, 3):
         print(__doc__, file=sys.stderr)
         return 2
