@@ -136,17 +136,18 @@ std::string algorithm_list_help() {
 }
 
 std::vector<std::string> parse_algorithm_list(const std::string& list) {
-  std::vector<std::string> known = experiment_algorithm_names();
-  for (const std::string& learner : learner_algorithm_names()) {
-    known.push_back(learner + std::string(kWithoutGuidanceSuffix));
-  }
+  const std::vector<std::string>& baselines = classical_baseline_names();
+  const auto known = [&](const std::string& name) {
+    return is_learning_algorithm(name) ||
+           std::find(baselines.begin(), baselines.end(), name) != baselines.end();
+  };
   std::vector<std::string> out;
   std::set<std::string> seen;
   std::stringstream in(list);
   std::string item;
   while (std::getline(in, item, ',')) {
     if (item.empty()) throw std::invalid_argument("--algos: empty name in the list");
-    if (std::find(known.begin(), known.end(), item) == known.end()) {
+    if (!known(item)) {
       throw std::invalid_argument(
           fmt::format("--algos: unknown algorithm '{}' (known: {}, and a learner's name + '{}')",
                       item, fmt::join(experiment_algorithm_names(), ", "), kWithoutGuidanceSuffix));
