@@ -36,10 +36,9 @@ enum Tag : int {
   kDone = 6,       // worker → coordinator: {"slot", "exit_status"}
 };
 constexpr auto kHeartbeatPeriod = 1s;
-// A worker's trainings die with it. SIGKILL rather than SIGTERM: a training stopped by SIGTERM
-// saves a checkpoint in the middle of its episode, whose resume starts that episode over, while
-// its last periodic checkpoint (at an episode's end) resumes exactly as if it had never stopped;
-// so the run handed out again ends as the run that was never lost.
+// A worker's trainings die with it, at once: a dead worker cannot wait for a SIGTERM'd training
+// to finish its episode, and the last periodic checkpoint (at an episode's end) resumes exactly
+// as if the run had never stopped, so the run handed out again ends as the one never lost.
 constexpr int kWorkerDeathSignal = SIGKILL;
 constexpr auto kCoordinatorPeriod = 20ms;
 constexpr auto kWorkerPeriod = 50ms;

@@ -515,11 +515,24 @@ TrainSummary TrainingRun::State::train() {
   TrainSummary summary;
   start = std::chrono::steady_clock::now();
   bool episode_begins = true;  // the env was reset: a new run, a resume or an episode's end
+  bool stop_announced = false;
   while (episodes < c.episodes && (c.total_steps == 0 || env_steps < c.total_steps) &&
          !evaluation.success_reached()) {
     if (g_stop_requested.load()) {
-      summary.interrupted = true;
-      break;
+      // With one env copy the episode in progress is played to its end first: a checkpoint on
+      // an episode boundary resumes exactly as if the run had never stopped, while one taken
+      // mid-episode restarts that episode. Several copies are never all at a boundary at once.
+      if (episode_begins || venv.num_envs() > 1) {
+        summary.interrupted = true;
+        break;
+      }
+      if (!stop_announced) {
+        stop_announced = true;
+        fmt::print(stderr,
+                   "stop requested: finishing episode {} (at most {} decisions), then saving a "
+                   "checkpoint\n",
+                   episodes + 1, run.scenario.time.max_decisions);
+      }
     }
     if (episode_begins) {
       episode_begins = false;

@@ -104,15 +104,19 @@ same_results clean killed || fail "the run with a killed rank differs from the c
 # command again: it resumes and ends with the clean run's results.
 "${mpi[@]}" -n 2 "$bin" "${long[@]}" --launcher mpi --out stopped >/dev/null 2>stopped.err &
 job=$!
-for _ in $(seq 120); do
-  grep -qs '^episode [1-9]' stopped/logs/masac-seed1.log && break
-  sleep 0.5
+# Stopped once the first training has a checkpoint, long before the experiment ends: the
+# trainings in flight finish their episode and checkpoint, the rest have not started.
+for _ in $(seq 600); do
+  [ -f stopped/runs/masac-seed1/checkpoint.pt ] && break
+  sleep 0.1
 done
 kill -TERM "$(pgrep -n -x mpirun)"
 wait "$job"
 [ -f stopped/report.json ] && fail "the stopped run wrote a report"
 "${plain_mpi[@]}" -n 2 "$bin" "${long[@]}" --launcher mpi --out stopped >/dev/null 2>resumed.err ||
   fail "resume: $(tail -5 resumed.err)"
+grep -q '\] auvtrack train --plain-progress --resume' stopped/logs/masac-seed1.log ||
+  fail "the stopped training did not resume: $(grep '^#' stopped/logs/masac-seed1.log)"
 same_results clean stopped || fail "the resumed MPI run differs from the clean run"
 
 # 4. A sweep on two ranks ranks its points as the local sweep does.

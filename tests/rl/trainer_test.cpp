@@ -4,9 +4,12 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "config/scenario_loader.h"
 #include "eval/evaluate.h"
@@ -122,6 +125,40 @@ TEST(TrainerTest, CurriculumIsDeterministicAndResumesExactly) {
       EXPECT_EQ(metrics_without_timing(a), metrics_without_timing(split))
           << algorithm_name(algorithm) << ", resumed after episode " << stop;
     }
+  }
+}
+
+// A stop request (SIGINT/SIGTERM) lands in the middle of an episode: with one env copy the run
+// plays that episode to its end and checkpoints there, so the resumed run is the uninterrupted
+// one. Where the request lands depends on thread timing; the result must not.
+TEST(TrainerTest, StopRequestFinishesTheEpisodeAndResumesExactly) {
+  for (Algorithm algorithm : {Algorithm::kMasac, Algorithm::kMappo}) {
+    RunConfig run = tiny_run(algorithm);
+    run.train.episodes = 24;
+    run.train.checkpoint_every = 1000;  // only the stop's checkpoint lies between the two halves
+    const fs::path straight = fresh_dir("stop_straight"), stopped = fresh_dir("stop_split");
+    train_new_run(run, straight, quiet());
+    std::atomic<bool> done{false};
+    std::thread stopper([&] {
+      // Once two episodes are logged, the third is being played.
+      while (!done.load() && csv_rows(stopped / kMetricsFile).size() < 3) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      }
+      request_stop();
+    });
+    const TrainSummary s = train_new_run(run, stopped, quiet());
+    done.store(true);
+    stopper.join();
+    ASSERT_TRUE(s.interrupted) << algorithm_name(algorithm) << ": the run ended before the stop";
+    EXPECT_EQ(s.stop_reason, StopReason::kSignal);
+    EXPECT_GE(s.episodes, 2);
+    EXPECT_EQ(s.env_steps, 25 * s.episodes) << "the checkpoint is not on an episode boundary";
+    EXPECT_EQ(csv_rows(stopped / kMetricsFile).size(), 1u + s.episodes);
+    const TrainSummary resumed = resume_run(stopped, quiet());
+    EXPECT_FALSE(resumed.interrupted);
+    EXPECT_EQ(resumed.episodes, 24);
+    EXPECT_EQ(metrics_without_timing(straight), metrics_without_timing(stopped))
+        << algorithm_name(algorithm) << ", stopped after episode " << s.episodes;
   }
 }
 
