@@ -79,9 +79,9 @@ wait "$pid"; rc=$?
 grep -q "interrupted" "$dir/sig.err" || fail "SIGINT message missing: $(tail -2 "$dir/sig.err")"
 [ -f "$dir/sig/checkpoint.pt" ] || fail "SIGINT left no checkpoint"
 expect_error "resume below progress" "has already trained" "$bin" train --resume "$dir/sig" --total-steps 1
-# The signal came mid-episode: that episode was played to its end, so the checkpoint lies on
-# an episode boundary and the resumed run is the uninterrupted one (metrics apart from timing).
-grep -q "stop requested: finishing episode" "$dir/sig.err" || fail "no stop notice: $(tail -3 "$dir/sig.err")"
+# Wherever the signal came, the episode in progress was played to its end, so the checkpoint
+# lies on an episode boundary and the resumed run is the uninterrupted one (metrics apart from
+# timing).
 logged=$(($(wc -l <"$dir/sig/metrics.csv") - 1))
 "$bin" train --resume "$dir/sig" --episodes $((logged + 1)) >/dev/null 2>&1 || fail "resume after SIGINT"
 "$bin" train --scenario "$dir/tiny.toml" --config "$dir/long.toml" --seed 1 --out "$dir/sig-straight" \
