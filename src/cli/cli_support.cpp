@@ -84,11 +84,11 @@ std::string no_torch_message() {
          "libtorch-dev (scripts/install-deps.sh) and rebuild";
 }
 
-LearnedPolicyLoader learned_policy_loader() {
+LearnedPolicyLoader learned_policy_loader(const std::string& policy_file) {
 #if AUVTRACK_HAVE_TORCH
   rl::configure_single_threaded_math();
-  return [](const std::filesystem::path& run_dir) {
-    auto learned = rl::LearnedPolicy::load(run_dir);
+  return [policy_file](const std::filesystem::path& run_dir) {
+    auto learned = rl::LearnedPolicy::load(run_dir, policy_file);
     LoadedPolicy loaded;
     loaded.scenario = learned->run().scenario;
     loaded.label = algorithm_name(learned->run().train.algorithm);
@@ -96,14 +96,15 @@ LearnedPolicyLoader learned_policy_loader() {
     return loaded;
   };
 #else
+  (void)policy_file;
   return {};
 #endif
 }
 
 LoadedPolicy load_run_or_builtin(const std::string& run_dir, const std::string& policy,
-                                 const std::string& scenario) {
+                                 const std::string& scenario, const std::string& policy_file) {
   if (run_dir.empty()) return load_builtin_policy(policy, scenario);
-  const LearnedPolicyLoader load = learned_policy_loader();
+  const LearnedPolicyLoader load = learned_policy_loader(policy_file);
   if (!load) throw std::runtime_error(no_torch_message());
   return load(run_dir);
 }

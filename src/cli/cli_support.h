@@ -66,13 +66,15 @@ std::unique_ptr<AtomicOutputFile> open_trajectory_csv(const std::string& path);
 
 // "this auvtrack was built without LibTorch ...; install libtorch-dev ... and rebuild"
 std::string no_torch_message();
-// rl::LearnedPolicy::load behind the library's loader type (single-threaded torch math set
-// once here); an empty loader when built without LibTorch.
-LearnedPolicyLoader learned_policy_loader();
-// The trained policy of `run_dir` when it is not empty, else the built-in `policy` on
-// `scenario`; throws no_torch_message() for a run without the learning code.
+// rl::LearnedPolicy::load of a run's `policy_file` (its last actor, policy.pt, or the best one
+// evaluated during training, best_policy.pt) behind the library's loader type (single-threaded
+// torch math set once here); an empty loader when built without LibTorch.
+LearnedPolicyLoader learned_policy_loader(const std::string& policy_file = "policy.pt");
+// The trained policy (`policy_file`) of `run_dir` when it is not empty, else the built-in
+// `policy` on `scenario`; throws no_torch_message() for a run without the learning code.
 LoadedPolicy load_run_or_builtin(const std::string& run_dir, const std::string& policy,
-                                 const std::string& scenario);
+                                 const std::string& scenario,
+                                 const std::string& policy_file = "policy.pt");
 
 // Where an experiment command's trainings run: --launcher, --threads-per-rank, --rank-timeout
 // (eval/job_launcher.h, cluster/mpi_session.h).

@@ -1,6 +1,7 @@
 // `auvtrack train` and `auvtrack eval`.
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <memory>
@@ -112,6 +113,7 @@ void register_learning_commands(CLI::App& app) {
     int episodes = 100;
     std::uint64_t seed = 1000;
     std::string trajectory;
+    bool best = false;
     bool force = false;
   };
   auto e = std::make_shared<EvalArgs>();
@@ -126,6 +128,9 @@ void register_learning_commands(CLI::App& app) {
   add_seed_option(eval, "--seed", e->seed, "Evaluation seed (episodes use their own seed domain)")
       ->capture_default_str();
   eval->add_option("--trajectory", e->trajectory, "Write the first episode's trajectory CSV");
+  eval->add_flag("--best", e->best,
+                 "With --run: the best actor evaluated during training (best_policy.pt, written "
+                 "by train --eval-every) instead of the last (policy.pt)");
   add_force_flag(eval, e->force);
   eval->callback([e, eval] {
     if (e->run.empty() == e->policy.empty()) {
@@ -134,8 +139,21 @@ void register_learning_commands(CLI::App& app) {
     if (!e->run.empty() && eval->count("--scenario") > 0) {
       throw std::invalid_argument("--scenario applies to --policy; a run uses its own scenario");
     }
+    const std::string policy_file = e->best ? "best_policy.pt" : "policy.pt";
+    if (e->best) {
+      if (e->run.empty()) {
+        throw std::invalid_argument("--best applies to --run (a trained run's best_policy.pt)");
+      }
+      if (std::filesystem::is_directory(e->run) &&
+          !std::filesystem::exists(std::filesystem::path(e->run) / policy_file)) {
+        throw std::invalid_argument(
+            fmt::format("--best: '{}' has no {}: the run was trained without evaluations (train "
+                        "--eval-every N writes it)",
+                        e->run, policy_file));
+      }
+    }
     check_output_path("--trajectory", e->trajectory, e->force);
-    const LoadedPolicy loaded = load_run_or_builtin(e->run, e->policy, e->scenario);
+    const LoadedPolicy loaded = load_run_or_builtin(e->run, e->policy, e->scenario, policy_file);
     const std::unique_ptr<AtomicOutputFile> trajectory = open_trajectory_csv(e->trajectory);
     const EvaluationResult result =
         evaluate_policy(loaded.scenario, *loaded.policy, e->episodes, e->seed,
@@ -145,7 +163,10 @@ void register_learning_commands(CLI::App& app) {
     out["policy"] = loaded.label;
     out["scenario"] = loaded.scenario.name;
     out["seed"] = e->seed;
-    if (!e->run.empty()) out["run"] = e->run;
+    if (!e->run.empty()) {
+      out["run"] = e->run;
+      out["policy_file"] = policy_file;
+    }
     std::cout << out.dump() << "\n";
   });
 }

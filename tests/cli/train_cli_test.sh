@@ -49,6 +49,16 @@ grep -q '^decisions,wall_s,success_auv0' "$dir/ev/evaluations.csv" || fail "eval
 for key in 'eval_every = 10' 'eval_episodes = 2' 'eval_seed = 9' 'algorithm = "matd3"'; do
   grep -qF "$key" "$dir/ev/config.toml" || fail "config.toml lacks $key"
 done
+# eval --best: the best evaluated actor (best_policy.pt), not the last one; refused where
+# there is none.
+"$bin" eval --run "$dir/ev" --best --episodes 2 --seed 9 >"$dir/best.json" || fail "eval --best"
+"$bin" eval --run "$dir/ev" --episodes 2 --seed 9 >"$dir/last.json" || fail "eval of the last actor"
+grep -qF '"policy_file":"best_policy.pt"' "$dir/best.json" || fail "eval --best JSON: $(cat "$dir/best.json")"
+grep -qF '"policy_file":"policy.pt"' "$dir/last.json" || fail "eval JSON lacks policy_file"
+[ "$(grep -o '"return":{[^}]*}' "$dir/best.json")" != "$(grep -o '"return":{[^}]*}' "$dir/last.json")" ] ||
+  fail "eval --best evaluated the last actor"
+expect_error "best without evaluations" "has no best_policy.pt" "$bin" eval --run "$dir/run" --best
+expect_error "best of a built-in policy" "--best applies to --run" "$bin" eval --policy lgvf --best
 expect_error "stop without eval" "train.stop_at_success: needs evaluations" \
   "$bin" train --scenario "$dir/tiny.toml" --seed 1 --out "$dir/x" --stop-at-success 0.5
 expect_error "stop above 1" "train.stop_at_success: must be in [0, 1]" \
