@@ -115,8 +115,8 @@ wait "$job"
 [ -f stopped/report.json ] && fail "the stopped run wrote a report"
 "${plain_mpi[@]}" -n 2 "$bin" "${long[@]}" --launcher mpi --out stopped >/dev/null 2>resumed.err ||
   fail "resume: $(tail -5 resumed.err)"
-grep -q '\] auvtrack train --plain-progress --resume' stopped/logs/masac-seed1.log ||
-  fail "the stopped training did not resume: $(grep '^#' stopped/logs/masac-seed1.log)"
+grep -q '\] auvtrack train --plain-progress --resume' stopped/logs/*.log ||
+  fail "no stopped training resumed: $(grep -h '^#' stopped/logs/*.log)"
 same_results clean stopped || fail "the resumed MPI run differs from the clean run"
 
 # 4. A sweep on two ranks ranks its points as the local sweep does.

@@ -134,7 +134,7 @@ TEST(TrainerTest, CurriculumIsDeterministicAndResumesExactly) {
 TEST(TrainerTest, StopRequestFinishesTheEpisodeAndResumesExactly) {
   for (Algorithm algorithm : {Algorithm::kMasac, Algorithm::kMappo}) {
     RunConfig run = tiny_run(algorithm);
-    run.train.episodes = 24;
+    run.train.episodes = 60;  // the stop request may come late on a loaded machine
     run.train.checkpoint_every = 1000;  // only the stop's checkpoint lies between the two halves
     const fs::path straight = fresh_dir("stop_straight"), stopped = fresh_dir("stop_split");
     train_new_run(run, straight, quiet());
@@ -156,7 +156,7 @@ TEST(TrainerTest, StopRequestFinishesTheEpisodeAndResumesExactly) {
     EXPECT_EQ(csv_rows(stopped / kMetricsFile).size(), 1u + s.episodes);
     const TrainSummary resumed = resume_run(stopped, quiet());
     EXPECT_FALSE(resumed.interrupted);
-    EXPECT_EQ(resumed.episodes, 24);
+    EXPECT_EQ(resumed.episodes, 60);
     EXPECT_EQ(metrics_without_timing(straight), metrics_without_timing(stopped))
         << algorithm_name(algorithm) << ", stopped after episode " << s.episodes;
   }
