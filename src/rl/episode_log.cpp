@@ -139,7 +139,7 @@ void EpisodeLog::append(const std::string& row) {
 }
 
 std::string EpisodeLog::status(std::int64_t env_steps, double wall_s) const {
-  return fmt::format("steps {} | {:.0f} steps/s | success(ema) {:.2f}", env_steps,
+  return fmt::format("{:.0f} steps/s | success(ema) {:.2f}",
                      (env_steps - steps_at_last_row_) / std::max(1e-9, wall_s - wall_at_last_row_),
                      recent_success_);
 }

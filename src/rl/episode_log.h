@@ -42,7 +42,7 @@ class EpisodeLog {
   // missing from it stay empty). Clears copy k's sums.
   void finish(int k, const EpisodeMetrics& metrics, int episode, std::int64_t env_steps,
               std::int64_t updates, const UpdateStats& stats, double wall_s);
-  // "steps N | R steps/s | success(ema) S" for the progress reporter.
+  // "R steps/s | success(ema) S" (since the last row) for the progress reporter.
   std::string status(std::int64_t env_steps, double wall_s) const;
 
  private:

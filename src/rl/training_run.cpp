@@ -511,7 +511,11 @@ TrainSummary TrainingRun::State::train() {
   const int n = venv.num_envs() * venv.num_agents();
   std::vector<float> normalised(n), yaw_rates(n);
   const double lo = run.scenario.auv.yaw_rate_min_radps, hi = run.scenario.auv.yaw_rate_max_radps;
-  ProgressReporter progress("episode", c.episodes, plain_progress);
+  // The bar counts what the run's limit counts: decisions when total_steps is set (the suite,
+  // --total-steps), else episodes.
+  const bool by_decisions = c.total_steps > 0;
+  ProgressReporter progress(by_decisions ? "decision" : "episode",
+                            by_decisions ? c.total_steps : c.episodes, plain_progress);
   TrainSummary summary;
   start = std::chrono::steady_clock::now();
   bool episode_begins = true;  // the env was reset: a new run, a resume or an episode's end
@@ -528,10 +532,10 @@ TrainSummary TrainingRun::State::train() {
       }
       if (!stop_announced) {
         stop_announced = true;
-        fmt::print(stderr,
-                   "stop requested: finishing episode {} (at most {} decisions), then saving a "
-                   "checkpoint\n",
-                   episodes + 1, run.scenario.time.max_decisions);
+        progress.note(fmt::format(
+            "stop requested: finishing episode {} (at most {} decisions), then saving a "
+            "checkpoint",
+            episodes + 1, run.scenario.time.max_decisions));
       }
     }
     if (episode_begins) {
@@ -560,8 +564,11 @@ TrainSummary TrainingRun::State::train() {
     }
     if (env_steps % 50 == 0 || !progress.interactive()) {
       const std::string evaluated = evaluation.status();
-      progress.update(
-          episodes, log.status(env_steps, wall_s()) + (evaluated.empty() ? "" : " | " + evaluated));
+      const std::string counts =
+          by_decisions ? fmt::format("episode {}", episodes) : fmt::format("steps {}", env_steps);
+      progress.update(by_decisions ? env_steps : episodes,
+                      counts + " | " + log.status(env_steps, wall_s()) +
+                          (evaluated.empty() ? "" : " | " + evaluated));
     }
   }
   save_checkpoint();
