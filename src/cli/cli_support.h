@@ -16,6 +16,7 @@
 #include "core/atomic_file.h"
 #include "eval/evaluate.h"
 #include "eval/reproduce.h"
+#include "rl/run_file_names.h"
 
 namespace auvtrack::cli {
 
@@ -69,12 +70,12 @@ std::string no_torch_message();
 // rl::LearnedPolicy::load of a run's `policy_file` (its last actor, policy.pt, or the best one
 // evaluated during training, best_policy.pt) behind the library's loader type (single-threaded
 // torch math set once here); an empty loader when built without LibTorch.
-LearnedPolicyLoader learned_policy_loader(const std::string& policy_file = "policy.pt");
+LearnedPolicyLoader learned_policy_loader(const std::string& policy_file = rl::kPolicyFile);
 // The trained policy (`policy_file`) of `run_dir` when it is not empty, else the built-in
 // `policy` on `scenario`; throws no_torch_message() for a run without the learning code.
 LoadedPolicy load_run_or_builtin(const std::string& run_dir, const std::string& policy,
                                  const std::string& scenario,
-                                 const std::string& policy_file = "policy.pt");
+                                 const std::string& policy_file = rl::kPolicyFile);
 
 // Where an experiment command's trainings run: --launcher, --threads-per-rank, --rank-timeout
 // (eval/job_launcher.h, cluster/mpi_session.h).

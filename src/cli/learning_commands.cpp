@@ -14,6 +14,7 @@
 #include "config/train_config_loader.h"
 #include "control/policy.h"
 #include "eval/evaluate.h"
+#include "rl/run_file_names.h"
 
 #if AUVTRACK_HAVE_TORCH
 #include "rl/trainer.h"
@@ -139,7 +140,7 @@ void register_learning_commands(CLI::App& app) {
     if (!e->run.empty() && eval->count("--scenario") > 0) {
       throw std::invalid_argument("--scenario applies to --policy; a run uses its own scenario");
     }
-    const std::string policy_file = e->best ? "best_policy.pt" : "policy.pt";
+    const std::string policy_file = e->best ? rl::kBestPolicyFile : rl::kPolicyFile;
     if (e->best) {
       if (e->run.empty()) {
         throw std::invalid_argument("--best applies to --run (a trained run's best_policy.pt)");

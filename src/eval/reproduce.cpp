@@ -32,6 +32,7 @@
 #include "report/csv.h"
 #include "report/figures.h"
 #include "report/gnuplot.h"
+#include "rl/run_file_names.h"
 
 namespace auvtrack {
 
@@ -298,7 +299,7 @@ void write_experiment_inputs(const fs::path& dir, const ExperimentPlan& plan,
 
 std::vector<std::string> training_arguments(const ExperimentRun& run, const fs::path& dir) {
   std::vector<std::string> args = {"train", "--plain-progress"};
-  if (fs::exists(run.dir / "checkpoint.pt")) {
+  if (fs::exists(run.dir / rl::kCheckpointFile)) {
     args.insert(args.end(), {"--resume", run.dir.string()});
   } else {
     args.insert(args.end(), {"--scenario", (dir / "scenario.toml").string(), "--config",
@@ -309,7 +310,7 @@ std::vector<std::string> training_arguments(const ExperimentRun& run, const fs::
 }
 
 TrainingProgress read_training_progress(const fs::path& run_dir) {
-  const fs::path path = run_dir / "metrics.csv";
+  const fs::path path = run_dir / rl::kMetricsFile;
   std::ifstream in(path);
   if (!in) return {};
   // Only rows ending in a newline count: the trainer may be writing the last one.
@@ -462,7 +463,7 @@ bool train_jobs(const std::vector<TrainingJob>& jobs, int total_runs,
     const fs::path& dir = job.experiment_dir;
     // A directory without a checkpoint holds nothing worth keeping (killed before its first
     // checkpoint): that run starts over.
-    if (!fs::exists(run.dir / "checkpoint.pt")) fs::remove_all(run.dir);
+    if (!fs::exists(run.dir / rl::kCheckpointFile)) fs::remove_all(run.dir);
     const std::vector<std::string> args = training_arguments(run, dir);
     std::unique_ptr<LaunchedJob> handle = launcher->start(args, log_path(dir, run));
     const std::string label = launcher->slots() > 1 && handle->place() != "here"
@@ -597,7 +598,7 @@ void evaluate_runs(const std::vector<ExperimentRun>& runs, const Scenario& scena
 
 std::optional<std::vector<TrainingEvaluationPoint>> read_training_evaluations(
     const fs::path& run_dir) {
-  const fs::path path = run_dir / kTrainingEvaluationsFile;
+  const fs::path path = run_dir / rl::kEvaluationsFile;
   if (!fs::exists(path)) return std::nullopt;
   std::ifstream in(path);
   std::string line;

@@ -214,8 +214,6 @@ void evaluate_runs(const std::vector<ExperimentRun>& runs, const Scenario& scena
 // Time to success: from the evaluations during training (train.eval_every > 0), when the
 // evaluated mean per-AUV success first reached kTimeToSuccessThreshold.
 
-// The file a training run writes its evaluations to (rl/training_evaluation.h).
-inline constexpr std::string_view kTrainingEvaluationsFile = "evaluations.csv";
 // The success the time-to-success report waits for (the paper reports 0.83 for MASAC).
 inline constexpr double kTimeToSuccessThreshold = 0.83;
 

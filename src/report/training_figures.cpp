@@ -14,6 +14,7 @@
 #include "report/csv.h"
 #include "report/figures.h"
 #include "report/gnuplot.h"
+#include "rl/run_file_names.h"
 
 namespace auvtrack::report {
 
@@ -209,8 +210,8 @@ std::vector<CurveBand> training_curve_bands(const fs::path& reproduce_dir,
   std::vector<std::pair<std::string, fs::path>> run_files;
   for (const fs::directory_entry& entry : fs::directory_iterator(runs_dir)) {
     if (entry.is_directory() && parse_run_name(entry.path().filename().string()) &&
-        fs::is_regular_file(entry.path() / "metrics.csv")) {
-      run_files.emplace_back(entry.path().filename().string(), entry.path() / "metrics.csv");
+        fs::is_regular_file(entry.path() / rl::kMetricsFile)) {
+      run_files.emplace_back(entry.path().filename().string(), entry.path() / rl::kMetricsFile);
     }
   }
   if (run_files.empty()) {

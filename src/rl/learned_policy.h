@@ -9,6 +9,7 @@
 #include "config/train_config_loader.h"
 #include "control/policy.h"
 #include "rl/networks.h"
+#include "rl/run_file_names.h"
 
 namespace auvtrack::rl {
 
@@ -23,7 +24,7 @@ class LearnedPolicy final : public Policy {
   // the policy file (policy.pt, or best_policy.pt) is missing, damaged, or does not match the
   // scenario.
   static std::unique_ptr<LearnedPolicy> load(const std::filesystem::path& run_dir,
-                                             const std::string& policy_file = "policy.pt");
+                                             const std::string& policy_file = kPolicyFile);
   // The policy of `actor` as it is at each call (an actor in training, evaluated between
   // updates): for agents and observations of run.scenario.
   static std::unique_ptr<LearnedPolicy> of_actor(RunConfig run, MultiAgentActor actor);

@@ -1,11 +1,4 @@
-// The files of a training run directory and how they are read and written.
-//   config.toml     the full resolved run config (scenario, train, seed)
-//   metrics.csv     one row per finished episode
-//   checkpoint.pt   everything needed to resume (networks, optimisers, replay, RNGs)
-//   policy.pt       the actor alone, for eval / load_policy
-//   evaluations.csv one row per evaluation during training (train.eval_every > 0)
-//   best_policy.pt  the actor of the evaluation with the best mean per-AUV success (policy.pt's
-//                   format)
+// How the files of a training run directory (rl/run_file_names.h) are read and written.
 #pragma once
 
 #include <filesystem>
@@ -14,16 +7,9 @@
 #include "env/tracking_env.h"
 #include "env/vector_env.h"
 #include "rl/checkpoint.h"
+#include "rl/run_file_names.h"
 
 namespace auvtrack::rl {
-
-inline constexpr const char* kConfigFile = "config.toml";
-inline constexpr const char* kMetricsFile = "metrics.csv";
-inline constexpr const char* kCheckpointFile = "checkpoint.pt";
-inline constexpr const char* kPolicyFile = "policy.pt";
-// Not eval.csv: `auvtrack reproduce` writes its final per-episode evaluation there.
-inline constexpr const char* kEvaluationsFile = "evaluations.csv";
-inline constexpr const char* kBestPolicyFile = "best_policy.pt";
 
 // Reads DIR/config.toml with clear errors for a missing directory or file.
 RunConfig read_run_config(const std::filesystem::path& run_dir);

@@ -8,15 +8,11 @@
 #include <stdexcept>
 
 #include "eval/evaluate.h"
-#include "eval/reproduce.h"
 #include "rl/checkpoint.h"
 #include "rl/learned_policy.h"
 #include "rl/run_files.h"
 
 namespace auvtrack::rl {
-
-// `auvtrack reproduce` reads the file for its time-to-success report.
-static_assert(std::string_view(kEvaluationsFile) == kTrainingEvaluationsFile);
 
 namespace {
 

@@ -1,0 +1,23 @@
+// The file names of a training run directory, declared once. Torch-free, so that the commands,
+// the experiment machinery and the figures name the same files whether or not the learning code
+// is built (rl/run_files.h reads and writes them).
+//   config.toml     the full resolved run config (scenario, train, seed)
+//   metrics.csv     one row per finished episode
+//   checkpoint.pt   everything needed to resume (networks, optimisers, replay, RNGs)
+//   policy.pt       the actor alone, for eval / load_policy
+//   evaluations.csv one row per evaluation during training (train.eval_every > 0)
+//   best_policy.pt  the actor of the evaluation with the best mean per-AUV success (policy.pt's
+//                   format)
+#pragma once
+
+namespace auvtrack::rl {
+
+inline constexpr const char* kConfigFile = "config.toml";
+inline constexpr const char* kMetricsFile = "metrics.csv";
+inline constexpr const char* kCheckpointFile = "checkpoint.pt";
+inline constexpr const char* kPolicyFile = "policy.pt";
+// Not eval.csv: `auvtrack reproduce` writes its final per-episode evaluation there.
+inline constexpr const char* kEvaluationsFile = "evaluations.csv";
+inline constexpr const char* kBestPolicyFile = "best_policy.pt";
+
+}  // namespace auvtrack::rl
