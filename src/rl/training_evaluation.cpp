@@ -171,19 +171,31 @@ void TrainingEvaluation::save(torch::serialize::OutputArchive& archive) const {
 
 void TrainingEvaluation::load(torch::serialize::InputArchive& archive,
                               const MultiAgentActor& actor) {
-  torch::Tensor t;
-  if (!archive.try_read("evaluation/rows", t)) return;  // evaluation was off
-  rows_ = t.item<std::int64_t>();
-  archive.read("evaluation/last_decisions", t);
-  last_decisions_ = t.item<std::int64_t>();
-  archive.read("evaluation/wall_s", t);
-  evaluation_wall_s_ = t.item<double>();
+  // A fresh tensor for every key: reading into a defined tensor keeps that tensor's dtype and
+  // reinterprets the stored bytes (a double read into an int64 tensor comes back as its bit
+  // pattern).
+  const auto try_read = [&](const std::string& key) -> std::optional<torch::Tensor> {
+    torch::Tensor t;
+    if (!archive.try_read(key, t)) return std::nullopt;
+    return t;
+  };
+  const auto read = [&](const std::string& key) {
+    std::optional<torch::Tensor> t = try_read(key);
+    if (!t) throw std::runtime_error(fmt::format("tensor '{}' is missing", key));
+    return *t;
+  };
+  const std::optional<torch::Tensor> rows = try_read("evaluation/rows");
+  if (!rows) return;  // evaluation was off
+  rows_ = rows->item<std::int64_t>();
+  last_decisions_ = read("evaluation/last_decisions").item<std::int64_t>();
+  evaluation_wall_s_ = read("evaluation/wall_s").item<double>();
   last_success_.reset();
-  if (archive.try_read("evaluation/last_success", t)) last_success_ = t.item<double>();
+  if (const auto last = try_read("evaluation/last_success")) last_success_ = last->item<double>();
   best_success_.reset();
   best_actor_ = {};
-  if (!archive.try_read("evaluation/best_success", t)) return;
-  best_success_ = t.item<double>();
+  const std::optional<torch::Tensor> best = try_read("evaluation/best_success");
+  if (!best) return;
+  best_success_ = best->item<double>();
   const auto read_like = [&](const std::string& key, const torch::Tensor& like, bool is_buffer) {
     torch::Tensor value;
     if (!archive.try_read("evaluation/best_actor/" + key, value, is_buffer)) {

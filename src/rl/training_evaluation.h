@@ -49,6 +49,7 @@ class TrainingEvaluation {
 
   std::optional<double> last_success() const { return last_success_; }
   std::int64_t last_decisions() const { return last_decisions_; }
+  std::optional<double> best_success() const { return best_success_; }
   std::int64_t rows() const { return rows_; }
 
   // A new run: evaluations.csv with its header (when enabled).

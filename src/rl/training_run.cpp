@@ -635,9 +635,14 @@ void TrainingRun::State::load_checkpoint() {
     episodes = static_cast<int>(read_tensor(archive, "trainer/episodes").item<std::int64_t>());
     wall_offset_s = read_tensor(archive, "trainer/wall_s").item<double>();
     // Checkpoints from before the curriculum existed: it was off, nothing played.
-    torch::Tensor t;
-    if (archive.try_read("trainer/curriculum_steps", t)) curriculum_steps = t.item<std::int64_t>();
-    if (archive.try_read("trainer/curriculum_next", t)) curriculum_next = t.item<int>() != 0;
+    // A fresh tensor for each key (a defined one would keep its dtype and reinterpret the
+    // stored bytes).
+    if (torch::Tensor t; archive.try_read("trainer/curriculum_steps", t)) {
+      curriculum_steps = t.item<std::int64_t>();
+    }
+    if (torch::Tensor t; archive.try_read("trainer/curriculum_next", t)) {
+      curriculum_next = t.item<int>() != 0;
+    }
     evaluation.load(archive, learning->actor());
     restore_env_seeds(archive, venv);
   } catch (const c10::Error& e) {

@@ -224,6 +224,58 @@ TEST(TrainingEvaluationTest, ResumeContinuesTheRowsAndDropsThoseAfterTheCheckpoi
   }
 }
 
+// What a checkpoint holds of the evaluations comes back as it was: the last and best success
+// (doubles stored beside integer counters), so that a resumed run's first better evaluation
+// replaces best_policy.pt and its progress line shows the last evaluation.
+TEST(TrainingEvaluationTest, CheckpointRoundTripKeepsTheLastAndBestSuccess) {
+  const fs::path dir = fresh_dir("roundtrip");
+  fs::create_directories(dir);
+  const RunConfig run = easy_success_run();
+  const TrackingEnv probe(run.scenario);
+  torch::manual_seed(5);
+  MultiAgentActor actor = make_actor(run.train, probe.num_agents(), probe.observation_size(),
+                                     actor_head_of(run.train.algorithm));
+  TrainingEvaluation before(run, dir);
+  before.start_file();
+  before.evaluate(actor, 30, 1.5);
+  ASSERT_TRUE(before.last_success());
+  EXPECT_GT(*before.last_success(), 0.0);  // a value whose bit pattern is not itself
+  const fs::path file = dir / "evaluation.pt";
+  {
+    torch::serialize::OutputArchive archive;
+    archive.write("trainer/env_steps", torch::tensor(std::int64_t{30}));
+    before.save(archive);
+    archive.save_to(file.string());
+  }
+  torch::serialize::InputArchive archive;
+  archive.load_from(file.string());
+  TrainingEvaluation after(run, dir);
+  after.load(archive, actor);
+  EXPECT_EQ(after.last_decisions(), 30);
+  EXPECT_EQ(after.last_success(), before.last_success());
+  EXPECT_EQ(after.best_success(), before.best_success());
+  EXPECT_EQ(after.status(), before.status());
+}
+
+// Across a resume, best_policy.pt stays the actor of the first best row of all the rows.
+TEST(TrainingEvaluationTest, ResumedRunKeepsChoosingTheBestRow) {
+  const fs::path dir = fresh_dir("resume_best");
+  RunConfig run = evaluated_run();
+  // A band that an AUV leaves or keeps depending on how it steers: the rows differ.
+  run.scenario.success.band_inner_m = 0.0;
+  run.scenario.success.band_outer_m = 9.0;
+  run.scenario.auv.starts_m = {{6.0, 6.0}, {-6.0, -6.0}};
+  run.train.episodes = 12;
+  train_new_run(run, dir, TrainOptions{60, std::nullopt, true});
+  resume_run(dir, quiet());
+  double best = -1.0;
+  for (const auto& row : evaluation_rows(dir)) {
+    if (row[0] != "decisions") best = std::max(best, std::stod(row[4]));
+  }
+  const auto policy = LearnedPolicy::load(dir, kBestPolicyFile);
+  EXPECT_NEAR(evaluated_mean_success(policy->run(), *policy), best, 1e-9);
+}
+
 TEST(TrainingEvaluationTest, BadSettingsAreRefusedNamingTheKey) {
   const auto refusal = [](const TrainOptions& options, RunConfig run = tiny_run()) {
     try {
