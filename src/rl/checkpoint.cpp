@@ -277,4 +277,17 @@ void load_archive(torch::serialize::InputArchive& archive, const std::filesystem
   }
 }
 
+torch::Tensor read_tensor(torch::serialize::InputArchive& archive, const std::string& key) {
+  torch::Tensor t;
+  archive.read(key, t);
+  return t;
+}
+
+std::optional<torch::Tensor> try_read_tensor(torch::serialize::InputArchive& archive,
+                                             const std::string& key) {
+  torch::Tensor t;
+  if (!archive.try_read(key, t)) return std::nullopt;
+  return t;
+}
+
 }  // namespace auvtrack::rl

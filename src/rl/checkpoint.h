@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -68,5 +69,13 @@ void write_run_file(const std::filesystem::path& path, const std::string& conten
 // Throws std::runtime_error("checkpoint 'path' does not exist" / "... is corrupt or truncated:
 // <what>"), the CRC-32s verified first.
 void load_archive(torch::serialize::InputArchive& archive, const std::filesystem::path& path);
+
+// The tensor stored under `key`, read into a fresh tensor: InputArchive::read into a defined
+// tensor keeps that tensor's dtype and reinterprets the stored bytes (a double read into an
+// int64 tensor comes back as its bit pattern). read_tensor throws (LibTorch's c10::Error) when
+// the key is missing; try_read_tensor returns nothing.
+torch::Tensor read_tensor(torch::serialize::InputArchive& archive, const std::string& key);
+std::optional<torch::Tensor> try_read_tensor(torch::serialize::InputArchive& archive,
+                                             const std::string& key);
 
 }  // namespace auvtrack::rl

@@ -171,29 +171,18 @@ void TrainingEvaluation::save(torch::serialize::OutputArchive& archive) const {
 
 void TrainingEvaluation::load(torch::serialize::InputArchive& archive,
                               const MultiAgentActor& actor) {
-  // A fresh tensor for every key: reading into a defined tensor keeps that tensor's dtype and
-  // reinterprets the stored bytes (a double read into an int64 tensor comes back as its bit
-  // pattern).
-  const auto try_read = [&](const std::string& key) -> std::optional<torch::Tensor> {
-    torch::Tensor t;
-    if (!archive.try_read(key, t)) return std::nullopt;
-    return t;
-  };
-  const auto read = [&](const std::string& key) {
-    std::optional<torch::Tensor> t = try_read(key);
-    if (!t) throw std::runtime_error(fmt::format("tensor '{}' is missing", key));
-    return *t;
-  };
-  const std::optional<torch::Tensor> rows = try_read("evaluation/rows");
+  const std::optional<torch::Tensor> rows = try_read_tensor(archive, "evaluation/rows");
   if (!rows) return;  // evaluation was off
   rows_ = rows->item<std::int64_t>();
-  last_decisions_ = read("evaluation/last_decisions").item<std::int64_t>();
-  evaluation_wall_s_ = read("evaluation/wall_s").item<double>();
+  last_decisions_ = read_tensor(archive, "evaluation/last_decisions").item<std::int64_t>();
+  evaluation_wall_s_ = read_tensor(archive, "evaluation/wall_s").item<double>();
   last_success_.reset();
-  if (const auto last = try_read("evaluation/last_success")) last_success_ = last->item<double>();
+  if (const auto last = try_read_tensor(archive, "evaluation/last_success")) {
+    last_success_ = last->item<double>();
+  }
   best_success_.reset();
   best_actor_ = {};
-  const std::optional<torch::Tensor> best = try_read("evaluation/best_success");
+  const std::optional<torch::Tensor> best = try_read_tensor(archive, "evaluation/best_success");
   if (!best) return;
   best_success_ = best->item<double>();
   const auto read_like = [&](const std::string& key, const torch::Tensor& like, bool is_buffer) {

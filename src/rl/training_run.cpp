@@ -90,15 +90,8 @@ struct StepOutcome {
 
 class Learning;
 
-torch::Tensor read_tensor(torch::serialize::InputArchive& archive, const char* key) {
-  torch::Tensor t;
-  archive.read(key, t);
-  return t;
-}
-
 }  // namespace learning_kinds
 using learning_kinds::Learning;
-using learning_kinds::read_tensor;
 using learning_kinds::StepOutcome;
 
 struct TrainingRun::State {
@@ -635,13 +628,11 @@ void TrainingRun::State::load_checkpoint() {
     episodes = static_cast<int>(read_tensor(archive, "trainer/episodes").item<std::int64_t>());
     wall_offset_s = read_tensor(archive, "trainer/wall_s").item<double>();
     // Checkpoints from before the curriculum existed: it was off, nothing played.
-    // A fresh tensor for each key (a defined one would keep its dtype and reinterpret the
-    // stored bytes).
-    if (torch::Tensor t; archive.try_read("trainer/curriculum_steps", t)) {
-      curriculum_steps = t.item<std::int64_t>();
+    if (const auto t = try_read_tensor(archive, "trainer/curriculum_steps")) {
+      curriculum_steps = t->item<std::int64_t>();
     }
-    if (torch::Tensor t; archive.try_read("trainer/curriculum_next", t)) {
-      curriculum_next = t.item<int>() != 0;
+    if (const auto t = try_read_tensor(archive, "trainer/curriculum_next")) {
+      curriculum_next = t->item<int>() != 0;
     }
     evaluation.load(archive, learning->actor());
     restore_env_seeds(archive, venv);
