@@ -66,7 +66,17 @@ add_custom_command(OUTPUT ${AUVTRACK_SCENARIO_SOURCE}
     -DOUTPUT=${AUVTRACK_SCENARIO_SOURCE} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_scenarios.cmake
   DEPENDS ${AUVTRACK_SCENARIO_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_scenarios.cmake
   COMMENT "Embedding scenarios/*.toml" VERBATIM)
-add_library(auvtrack_core STATIC ${AUVTRACK_CORE_SOURCES} ${AUVTRACK_SCENARIO_SOURCE})
+# The commit of the checkout, for report provenance (cmake/build_info.cmake, src/core/build_info.h):
+# checked at every build, the source rewritten only when it changes.
+set(AUVTRACK_BUILD_INFO_SOURCE ${CMAKE_CURRENT_BINARY_DIR}/generated/build_info.cpp)
+add_custom_target(auvtrack_build_info ALL
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}
+    -DOUTPUT=${AUVTRACK_BUILD_INFO_SOURCE} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${AUVTRACK_BUILD_INFO_SOURCE}
+  COMMENT "Recording the build's commit" VERBATIM)
+add_library(auvtrack_core STATIC ${AUVTRACK_CORE_SOURCES} ${AUVTRACK_SCENARIO_SOURCE}
+  ${AUVTRACK_BUILD_INFO_SOURCE})
+add_dependencies(auvtrack_core auvtrack_build_info)
 target_include_directories(auvtrack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(auvtrack_core PRIVATE ${AUVTRACK_WARNINGS})
 target_link_libraries(auvtrack_core PUBLIC tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json

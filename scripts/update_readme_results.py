@@ -1,180 +1,290 @@
 #!/usr/bin/env python3
-"""Puts the results of a `auvtrack reproduce` or `auvtrack suite` run into README.md, untouched
-by hand.
+"""The README's result tables and docs/results.md, generated from the runs' own reports.
 
-    scripts/update_readme_results.py DIR [SECTION]
+    scripts/update_readme_results.py import reproduce DIR       # an `auvtrack reproduce` run
+    scripts/update_readme_results.py import suite NAME DIR      # an `auvtrack suite` run
+    scripts/update_readme_results.py import ablation NAME DIR...  # suite runs of the ablation
+    scripts/update_readme_results.py render [--check]
 
-A reproduce DIR: copies DIR/figures/fig{3,4,5}_*.png, report.md and report.json to docs/results/
-(for another SECTION than the default "reproduce-results": docs/results/SECTION/) and replaces
-the README text between the markers <!-- SECTION:begin --> and <!-- SECTION:end --> with the
-run's command, date, machine and DIR/report.md's tables.
+`import` copies a run's report (report.json/.md and Fig. 3-5, or suite.json/.md and the suite
+figure) into docs/results/ (a reproduce run: docs/results/; a suite: docs/results/NAME/; an
+ablation: docs/results/NAME/<k>-suite.*), with its provenance made readable: the output folder
+as a relative name, the machine in words (no kernel build string). A report written before
+reports recorded their commit gets none. Then it renders.
 
-A suite DIR (it has suite.json): the same with suite.json, suite.md and
-figures/suite_success.png, the default SECTION "suite-results" (docs/results/suite-results/) and
-suite.md's success tables.
-
-    scripts/update_readme_results.py --ablation SECTION DIR [DIR ...]
-
-Several suite DIRs: the guidance-ablation table of scripts/guidance_ablation.py, with each run's
-command; their suite.json and suite.md go to docs/results/SECTION/<k>-suite.{json,md}.
+`render` writes, from those copies alone, the README's sections between <!-- NAME:begin --> and
+<!-- NAME:end --> (reproduce-results: the paper experiment; suite-results: the suite's system
+success per task and policy, without intervals) and docs/results.md (every table with its
+intervals, the figures, the guidance ablation). `--check` writes nothing and exits 1 when
+README.md or docs/results.md differ from what the copies give (tests/cli/results_docs_test.sh).
 """
 import json
 import pathlib
+import re
 import shutil
 import sys
 
-DEFAULT_SECTION = "reproduce-results"
-SUITE_SECTION = "suite-results"
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+RESULTS = "docs/results"
+# The suite runs the README and docs/results.md show, by their folder under docs/results/.
+SUITE_CLASSICAL = "suite-results"  # the classical controllers on every task
+SUITE_LEARNERS = "suite-learners"  # every learner and classical controller on every task
+ABLATION = "suite-ablation"        # the guidance ablation's suite runs
 
 
-def replace_section(root: pathlib.Path, section_name: str, body: list) -> int:
-    BEGIN, END = f"<!-- {section_name}:begin -->", f"<!-- {section_name}:end -->"
-    readme = root / "README.md"
-    text = readme.read_text()
-    if BEGIN not in text or END not in text:
-        print(f"update_readme_results: README.md lacks the markers {BEGIN} ... {END}", file=sys.stderr)
-        return 1
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    readme.write_text(head + "\n".join([BEGIN, *body, END]) + tail)
+class ResultsError(Exception):
+    pass
+
+
+# ---------------------------------------------------------------------------------------------
+# provenance
+
+def relative_out(command: str) -> str:
+    """`--out /abs/path/name` -> `--out name`: the folder as the reader would name it."""
+    return re.sub(r"--out (/\S*)", lambda m: "--out " + pathlib.PurePath(m.group(1)).name, command)
+
+
+def machine_in_words(machine: str) -> str:
+    """Drops the kernel build string ("..., Linux 6.1.0-...") older reports recorded."""
+    return re.sub(r", (Linux|Darwin) \S+$", "", machine)
+
+
+def clean_report(report: dict) -> dict:
+    report = dict(report)
+    report["command"] = relative_out(report["command"])
+    report["machine"] = machine_in_words(report["machine"])
+    if "out" in report:
+        report["out"] = pathlib.PurePath(report["out"]).name
+    return report
+
+
+def clean_markdown(text: str, report: dict, cleaned: dict) -> str:
+    text = text.replace(report["command"], cleaned["command"])
+    return text.replace(report["machine"], cleaned["machine"])
+
+
+def provenance(report: dict) -> str:
+    commit = f", commit {report['commit']}" if report.get("commit") else ""
+    return f"`{report['command']}` on {report['date']} ({report['machine']}{commit})"
+
+
+def read_json(path: pathlib.Path) -> dict:
+    try:
+        return json.loads(path.read_text())
+    except (OSError, ValueError) as e:
+        raise ResultsError(f"{path}: cannot be read as JSON ({e})")
+
+
+def copy_report(run: pathlib.Path, out: pathlib.Path, stem: str, target_stem: str = None):
+    """Copies RUN/stem.json and stem.md to OUT/target_stem.* with clean provenance."""
+    target_stem = target_stem or stem
+    report = read_json(run / f"{stem}.json")
+    try:
+        md = (run / f"{stem}.md").read_text()
+    except OSError as e:
+        raise ResultsError(f"{run}: no {stem}.md ({e})")
+    cleaned = clean_report(report)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / f"{target_stem}.json").write_text(json.dumps(cleaned, indent=2) + "\n")
+    (out / f"{target_stem}.md").write_text(clean_markdown(md, report, cleaned))
+
+
+def import_run(kind: str, args: list) -> None:
+    if kind == "reproduce" and len(args) == 1:
+        run, out = pathlib.Path(args[0]), ROOT / RESULTS
+        copy_report(run, out, "report")
+        for name in ("fig3_trajectory", "fig4_curves", "fig5_success"):
+            source = run / "figures" / f"{name}.png"
+            if source.exists():
+                shutil.copyfile(source, out / f"{name}.png")
+    elif kind == "suite" and len(args) == 2:
+        name, run = args[0], pathlib.Path(args[1])
+        if not re.fullmatch(r"[a-z0-9-]+", name):
+            raise ResultsError(f"NAME must be lower-case letters, digits and '-' (got {name!r})")
+        out = ROOT / RESULTS / name
+        copy_report(run, out, "suite")
+        source = run / "figures" / "suite_success.png"
+        if source.exists():
+            shutil.copyfile(source, out / "suite_success.png")
+    elif kind == "ablation" and len(args) >= 2:
+        name, runs = args[0], [pathlib.Path(a) for a in args[1:]]
+        if not re.fullmatch(r"[a-z0-9-]+", name):
+            raise ResultsError(f"NAME must be lower-case letters, digits and '-' (got {name!r})")
+        out = ROOT / RESULTS / name
+        for old in out.glob("*-suite.*"):
+            old.unlink()
+        for k, run in enumerate(runs, 1):
+            copy_report(run, out, "suite", f"{k}-suite")
+    else:
+        raise ResultsError(__doc__)
+
+
+# ---------------------------------------------------------------------------------------------
+# rendering
+
+def mean_per_auv(entry: dict) -> float:
+    if "mean_per_auv_success" in entry:
+        return entry["mean_per_auv_success"]["mean"]
+    means = [a["mean"] for a in entry["per_auv_success"]]
+    return sum(means) / len(means)
+
+
+def fixed(x, digits=3) -> str:
+    return "–" if x is None else f"{x:.{digits}f}"
+
+
+def reproduce_readme(report: dict) -> list:
+    rows = ["| algorithm | seeds | mean per-AUV success | system success | collisions / episode |",
+            "|---|---|---|---|---|"]
+    for a in report["algorithms"]:
+        rows.append(f"| {a['name']} | {a['seeds']} | {fixed(mean_per_auv(a))} | "
+                    f"{fixed(a['system_success']['mean'])} | "
+                    f"{fixed(a['collisions_per_episode']['mean'], 2)} |")
+    return [f"From {provenance(report)}: {report['eval_episodes']} evaluation episodes per policy "
+            f"(seed {report['eval_seed']}), mean over seeds × episodes; intervals, per-AUV "
+            f"figures and plots: [docs/results.md](docs/results.md#the-paper-experiment).", "",
+            *rows]
+
+
+def suite_readme(suite: dict) -> list:
+    policies = suite["algorithms"]
+    rows = ["| task | " + " | ".join(policies) + " |", "|---|" + "---|" * len(policies)]
+    for task in suite["tasks"]:
+        by_name = {a["name"]: a for a in task["algorithms"]}
+        means = [by_name[p]["system_success"]["mean"] if p in by_name else None for p in policies]
+        best = max((m for m in means if m is not None), default=None)
+        cells = [("**" + fixed(m) + "**") if m is not None and m == best else fixed(m)
+                 for m in means]
+        rows.append(f"| {task['name']} | " + " | ".join(cells) + " |")
+    seeds = suite["seeds"]
+    return [f"System success per task and policy (bold: the best of a row) from "
+            f"{provenance(suite)}: {seeds} training seed{'s' if seeds > 1 else ''} per learner, "
+            f"{suite['eval_episodes']} evaluation episodes (seed {suite['eval_seed']}); "
+            f"intervals and per-AUV success: [docs/results.md](docs/results.md#the-suite).", "",
+            *rows]
+
+
+def section_of(md: str, start: str, stop: str = None) -> str:
+    lines = md.splitlines()
+    try:
+        a = next(i for i, l in enumerate(lines) if l.startswith(start))
+    except StopIteration:
+        raise ResultsError(f"a report lacks the section starting '{start}'")
+    b = next((i for i, l in enumerate(lines) if i > a and stop and l.startswith(stop)), len(lines))
+    return "\n".join(lines[a:b]).strip()
+
+
+def demote(md: str, levels: int = 2) -> str:
+    return "\n".join(("#" * levels + l) if l.startswith("#") else l for l in md.splitlines())
+
+
+def results_page() -> str:
+    results = ROOT / RESULTS
+    report = read_json(results / "report.json")
+    report_md = (results / "report.md").read_text()
+    parts = ["# Results",
+             "",
+             "Generated by `scripts/update_readme_results.py render` from the runs' reports kept "
+             "in this folder's `results/` (their JSON and Markdown, provenance made readable); a "
+             "test keeps this page and the README's tables equal to what those reports give.",
+             "",
+             "## The paper experiment",
+             "",
+             f"`scripts/main.sh`: {provenance(report)}; budget `{report['budget']}`, training "
+             f"config `{report['config']}`, {report['eval_episodes']} evaluation episodes per "
+             f"policy, evaluation seed {report['eval_seed']}. "
+             f"{report['statistics'][0].upper() + report['statistics'][1:]}. The whole report: "
+             f"[results/report.md](results/report.md).",
+             "",
+             section_of(report_md, "| algorithm", "## Training runs"),
+             ""]
+    for name, caption in [("fig3_trajectory", f"Fig. 3: one evaluation episode "
+                                              f"({report.get('figure3_policy', '')})"),
+                          ("fig4_curves", "Fig. 4: training curves (episode return, mean and 95% "
+                                          "CI over seeds)"),
+                          ("fig5_success", "Fig. 5: success rates with 95% CIs")]:
+        if (results / f"{name}.png").exists():
+            parts += [f"![{caption}](results/{name}.png)", ""]
+    parts += ["## The suite", ""]
+    for folder, title in [(SUITE_LEARNERS, "Every policy on every task"),
+                          (SUITE_CLASSICAL, "The classical controllers")]:
+        suite = read_json(results / folder / "suite.json")
+        suite_md = (results / folder / "suite.md").read_text()
+        parts += [f"### {title}", "",
+                  f"{provenance(suite)}; {suite['eval_episodes']} evaluation episodes per policy "
+                  f"and task, evaluation seed {suite['eval_seed']}, {suite['seeds']} training "
+                  f"seed(s) per learner. Mean over seeds × episodes [95% bootstrap CI]; bold: the "
+                  f"best of a row. The whole report: [results/{folder}/suite.md]"
+                  f"(results/{folder}/suite.md).", "",
+                  demote(section_of(suite_md, "## System success", "## Collisions")), ""]
+        if (results / folder / "suite_success.png").exists():
+            parts += [f"![System success per task and policy](results/{folder}/suite_success.png)",
+                      ""]
+    ablation = sorted((results / ABLATION).glob("*-suite.json"),
+                      key=lambda p: int(p.name.split("-")[0]))
+    if ablation:
+        sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+        import guidance_ablation
+        suites = [read_json(p) for p in ablation]
+        for s, p in zip(suites, ablation):
+            s["_dir"] = str(p)
+        parts += ["## The guidance ablation", "",
+                  "Every learner with the guidance observation (\"with\") and without it (its "
+                  "`-no-guidance` variant, docs/reproduce.md), beside the better classical "
+                  "controller of each task, with the one `tuned` recipe and the `quick` budget; "
+                  f"from {len(suites)} suite runs:", ""]
+        parts += [f"{k}. {provenance(s)}; [results/{ABLATION}/{k}-suite.md]"
+                  f"(results/{ABLATION}/{k}-suite.md)" for k, s in enumerate(suites, 1)]
+        parts += ["", guidance_ablation.ablation_markdown(suites).strip(), ""]
+    return "\n".join(parts).rstrip() + "\n"
+
+
+def replace_section(text: str, name: str, body: list) -> str:
+    begin, end = f"<!-- {name}:begin -->", f"<!-- {name}:end -->"
+    if begin not in text or end not in text:
+        raise ResultsError(f"README.md lacks the markers {begin} ... {end}")
+    head, rest = text.split(begin, 1)
+    _, tail = rest.split(end, 1)
+    return head + "\n".join([begin, *body, end]) + tail
+
+
+def render(check: bool) -> int:
+    results = ROOT / RESULTS
+    readme_path, page_path = ROOT / "README.md", ROOT / "docs" / "results.md"
+    readme = readme_path.read_text()
+    wanted = replace_section(readme, "reproduce-results",
+                             reproduce_readme(read_json(results / "report.json")))
+    wanted = replace_section(wanted, "suite-results",
+                             suite_readme(read_json(results / SUITE_LEARNERS / "suite.json")))
+    page = results_page()
+    if check:
+        stale = [p.relative_to(ROOT).as_posix() for p, new in [(readme_path, wanted),
+                                                               (page_path, page)]
+                 if not p.exists() or p.read_text() != new]
+        if stale:
+            print(f"update_readme_results: {', '.join(stale)} differ from docs/results/'s reports "
+                  f"(run scripts/update_readme_results.py render)", file=sys.stderr)
+            return 1
+        return 0
+    readme_path.write_text(wanted)
+    page_path.write_text(page)
+    print("README.md and docs/results.md rendered from docs/results/")
     return 0
 
 
-def suite_section(run: pathlib.Path, root: pathlib.Path, section_name: str) -> int:
+def main(argv: list) -> int:
     try:
-        suite = json.loads((run / "suite.json").read_text())
-        suite_md = (run / "suite.md").read_text()
-    except (OSError, ValueError) as e:
-        print(f"update_readme_results: {run}: not a finished suite directory ({e})", file=sys.stderr)
-        return 1
-    lines = suite_md.splitlines()
-    # The system and mean per-AUV success tables, with their headings.
-    start = next(i for i, l in enumerate(lines) if l.startswith("## System success"))
-    stop = next(i for i, l in enumerate(lines) if l.startswith("## Collisions"))
-    tables = "\n".join(l.replace("## ", "#### ", 1) if l.startswith("## ") else l
-                       for l in lines[start:stop]).strip()
-    rel_dir = f"docs/results/{section_name}"
-    out_dir = root / rel_dir
-    out_dir.mkdir(parents=True, exist_ok=True)
-    for name in ("suite.json", "suite.md"):
-        shutil.copyfile(run / name, out_dir / name)
-    figure = []
-    source = run / "figures" / "suite_success.png"
-    if source.exists():
-        shutil.copyfile(source, out_dir / "suite_success.png")
-        figure = [f"![System success per task and policy]({rel_dir}/suite_success.png)", ""]
-    status = replace_section(root, section_name, [
-        f"Produced by `{suite['command']}` on {suite['date']} ({suite['machine']}); "
-        f"{suite['eval_episodes']} evaluation episodes per policy and task, evaluation seed "
-        f"{suite['eval_seed']}. Mean over seeds x episodes [95% bootstrap CI]; bold: the best of "
-        f"a row.",
-        "",
-        tables,
-        "",
-        *figure,
-    ])
-    if status == 0:
-        print(f"README.md: suite results of {run} ({len(suite['tasks'])} tasks in {rel_dir}/)")
-    return status
-
-
-def ablation_section(runs, root: pathlib.Path, section_name: str) -> int:
-    sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-    import guidance_ablation
-    try:
-        suites = guidance_ablation.read_suites(runs)
-    except guidance_ablation.AblationError as e:
-        print(f"update_readme_results: {e}", file=sys.stderr)
-        return 1
-    rel_dir = f"docs/results/{section_name}"
-    out_dir = root / rel_dir
-    out_dir.mkdir(parents=True, exist_ok=True)
-    for k, run in enumerate(runs, 1):
-        for name in ("suite.json", "suite.md"):
-            shutil.copyfile(pathlib.Path(run) / name, out_dir / f"{k}-{name}")
-    first = suites[0]
-    body = [f"From {len(suites)} `auvtrack suite` run{'s' if len(suites) > 1 else ''} "
-            f"({first['eval_episodes']} evaluation episodes per policy and task, evaluation seed "
-            f"{first['eval_seed']}; mean [95% bootstrap CI over seeds and episodes]); "
-            f"\"with\" is the learner, \"without\" its `-no-guidance` variant:", ""]
-    body += [f"{k}. `{s['command']}` on {s['date']} ({s['machine']}); {rel_dir}/{k}-suite.md"
-             for k, s in enumerate(suites, 1)]
-    body += ["", guidance_ablation.ablation_markdown(suites), ""]
-    status = replace_section(root, section_name, body)
-    if status == 0:
-        print(f"README.md: guidance ablation of {len(suites)} suite runs ({rel_dir}/)")
-    return status
-
-
-def main() -> int:
-    if len(sys.argv) >= 4 and sys.argv[1] == "--ablation":
-        root = pathlib.Path(__file__).resolve().parent.parent
-        if not sys.argv[2].replace("-", "").isalnum():
-            print(f"update_readme_results: SECTION must be letters, digits and '-' (got {sys.argv[2]!r})",
-                  file=sys.stderr)
-            return 2
-        return ablation_section(sys.argv[3:], root, sys.argv[2])
-    if len(sys.argv) not in (2, 3):
+        if len(argv) >= 3 and argv[0] == "import":
+            import_run(argv[1], argv[2:])
+            return render(False)
+        if argv in (["render"], ["render", "--check"]):
+            return render(len(argv) == 2)
         print(__doc__, file=sys.stderr)
         return 2
-    run = pathlib.Path(sys.argv[1])
-    is_suite = (run / "suite.json").exists()
-    section_name = sys.argv[2] if len(sys.argv) == 3 else (SUITE_SECTION if is_suite else DEFAULT_SECTION)
-    if not section_name.replace("-", "").isalnum():
-        print(f"update_readme_results: SECTION must be letters, digits and '-' (got {section_name!r})",
-              file=sys.stderr)
-        return 2
-    BEGIN, END = f"<!-- {section_name}:begin -->", f"<!-- {section_name}:end -->"
-    root = pathlib.Path(__file__).resolve().parent.parent
-    if is_suite:
-        return suite_section(run, root, section_name)
-    try:
-        report = json.loads((run / "report.json").read_text())
-        report_md = (run / "report.md").read_text()
-    except (OSError, ValueError) as e:
-        print(f"update_readme_results: {run}: not a finished reproduce directory ({e})", file=sys.stderr)
+    except ResultsError as e:
+        print(f"update_readme_results: {e}", file=sys.stderr)
         return 1
-    readme = root / "README.md"
-    text = readme.read_text()
-    if BEGIN not in text or END not in text:
-        print(f"update_readme_results: README.md lacks the markers {BEGIN} ... {END}", file=sys.stderr)
-        return 1
-    # The tables: from the first table line up to the training-runs section.
-    lines = report_md.splitlines()
-    start = next(i for i, l in enumerate(lines) if l.startswith("| algorithm"))
-    stop = next((i for i, l in enumerate(lines) if l.startswith("## Training runs")), len(lines))
-    tables = "\n".join(lines[start:stop]).strip()
-    rel_dir = "docs/results" if section_name == DEFAULT_SECTION else f"docs/results/{section_name}"
-    out_dir = root / rel_dir
-    out_dir.mkdir(parents=True, exist_ok=True)
-    for name in ("report.json", "report.md"):  # provenance, beside the images
-        shutil.copyfile(run / name, out_dir / name)
-    figures = []
-    for name, caption in [("fig3_trajectory", f"Fig. 3: one evaluation episode ({report.get('figure3_policy', '')})"),
-                          ("fig4_curves", "Fig. 4: training curves (episode return, mean and 95% CI over seeds)"),
-                          ("fig5_success", "Fig. 5: success rates with 95% CIs")]:
-        source = run / "figures" / f"{name}.png"
-        if source.exists():
-            shutil.copyfile(source, out_dir / f"{name}.png")
-            figures.append(f"![{caption}]({rel_dir}/{name}.png)")
-    section = "\n".join([
-        BEGIN,
-        f"Produced by `{report['command']}` on {report['date']} ({report['machine']}); "
-        f"budget `{report['budget']}`, training config `{report['config']}`, "
-        f"{report['eval_episodes']} evaluation episodes per policy, evaluation seed "
-        f"{report['eval_seed']}. {report['statistics'][0].upper() + report['statistics'][1:]}.",
-        "",
-        tables,
-        "",
-        *[f + "\n" for f in figures],
-        END,
-    ])
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    readme.write_text(head + section + tail)
-    print(f"README.md: results of {run} ({len(figures)} figures in {rel_dir}/)")
-    return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(main(sys.argv[1:]))

@@ -14,9 +14,9 @@
 #include <type_traits>
 
 #include "core/atomic_file.h"
+#include "core/run_file_names.h"
 #include "eval/evaluate.h"
 #include "eval/reproduce.h"
-#include "rl/run_file_names.h"
 
 namespace auvtrack::cli {
 

@@ -13,8 +13,8 @@
 #include "config/scenario_loader.h"
 #include "config/train_config_loader.h"
 #include "control/policy.h"
+#include "core/run_file_names.h"
 #include "eval/evaluate.h"
-#include "rl/run_file_names.h"
 
 #if AUVTRACK_HAVE_TORCH
 #include "rl/trainer.h"
@@ -30,12 +30,7 @@ void register_learning_commands(CLI::App& app) {
     std::uint64_t seed = 0;
     std::string out;
     std::string resume;
-    std::optional<int> episodes;
-    std::optional<std::int64_t> total_steps;
-    std::optional<std::int64_t> eval_every;
-    std::optional<int> eval_episodes;
-    std::optional<std::int64_t> eval_seed;
-    std::optional<double> stop_at_success;
+    TrainOverrides overrides;  // the [train] keys given as flags (train_flags())
     bool plain = false;
   };
   auto t = std::make_shared<TrainArgs>();
@@ -51,32 +46,23 @@ void register_learning_commands(CLI::App& app) {
   add_seed_option(train, "--seed", t->seed, "Training seed");
   train->add_option("--out", t->out, "Run directory to create (an existing one is refused)");
   train->add_option("--resume", t->resume, "Run directory to continue from its checkpoint");
-  add_integer_option(train, "--episodes", t->episodes, "Stop after this many episodes", 1,
-                     std::numeric_limits<int>::max());
-  add_integer_option(train, "--total-steps", t->total_steps, "Stop after this many env decisions",
-                     1, std::numeric_limits<std::int64_t>::max());
-  // The evaluation keys of [train] (config/train_config.h), as flags that override them, on a
-  // new run and on --resume; validated with the rest of the config (train.<key> in messages).
-  add_integer_option(train, "--eval-every", t->eval_every,
-                     "Evaluate the deterministic policy every this many env decisions "
-                     "(evaluations.csv, best_policy.pt; 0 = off) [train.eval_every]",
-                     0, std::numeric_limits<std::int64_t>::max());
-  add_integer_option(train, "--eval-episodes", t->eval_episodes,
-                     "Episodes per evaluation [train.eval_episodes]", 1,
-                     std::numeric_limits<int>::max());
-  add_integer_option(train, "--eval-seed", t->eval_seed,
-                     "Seed of the evaluation episodes [train.eval_seed]", 0, 1000000000000000);
-  train->add_option("--stop-at-success", t->stop_at_success,
-                    "End the run once an evaluation's mean per-AUV success reaches this, in "
-                    "[0, 1] (0 = off) [train.stop_at_success]");
+  // Flags of [train] keys (config/train_config_loader.h: train_flags, generated from the keys'
+  // field rows), on a new run and on --resume; read and checked with the rest of the config.
+  for (const TrainFlag& flag : train_flags()) {
+    CLI::Option* option = train->add_option_function<std::string>(
+        flag.flag, [t, key = flag.key](const std::string& value) { t->overrides[key] = value; },
+        flag.help);
+    if (flag.integer) {
+      option->transform(
+          integer_in(static_cast<std::uint64_t>(flag.min), static_cast<std::uint64_t>(flag.max)));
+    }
+  }
   train->add_flag("--plain-progress", t->plain, "Log lines instead of a progress bar");
   train->callback([t, train] {
 #if AUVTRACK_HAVE_TORCH
-    rl::TrainOptions options{t->total_steps, t->episodes, t->plain};
-    options.eval_every = t->eval_every;
-    options.eval_episodes = t->eval_episodes;
-    options.eval_seed = t->eval_seed;
-    options.stop_at_success = t->stop_at_success;
+    rl::TrainOptions options;
+    options.overrides = t->overrides;
+    options.force_plain_progress = t->plain;
     rl::install_stop_handlers();
     rl::TrainSummary summary;
     if (!t->resume.empty()) {

@@ -8,22 +8,28 @@
 #include "cli/cli_support.h"
 #include "cli/commands.h"
 #include "config/scenario_loader.h"
+#include "config/tasks.h"
 #include "config/train_config_loader.h"
 #include "control/policy.h"
 #include "core/atomic_file.h"
 #include "eval/evaluate.h"
 #include "eval/field_netcdf.h"
 #include "eval/field_table.h"
+#include "eval/registry.h"
 
 namespace auvtrack::cli {
 
 void register_scenarios(CLI::App& app) {
-  CLI::App* cmd = app.add_subcommand("scenarios", "List the built-in scenario presets");
+  CLI::App* cmd = app.add_subcommand(
+      "scenarios", "List the built-in scenario presets ('suite': a task of `auvtrack suite`)");
   cmd->callback([] {
     for (const PresetInfo& p : scenario_presets()) {
-      fmt::print("{:<16} {}\n", p.name, p.description);
+      fmt::print("{:<18} {:<6} {}\n", p.name, is_suite_task(p.name) ? "suite" : "", p.description);
     }
   });
+  CLI::App* registry = app.add_subcommand(
+      "registry", "Print the learners, policies, suite tasks and vehicle models (Markdown)");
+  registry->callback([] { fmt::print("{}", registry_markdown()); });
 }
 
 void register_field(CLI::App& app) {

@@ -95,7 +95,14 @@ struct TargetConfig {
   double safety_radius_m = 0.05;      // collision radius [m]
 };
 
+// How an AUV moves by its own means through the water: the vehicle models of sim/ (one file
+// each, stepped by the world through the interface of sim/vehicle_model.h).
+enum class VehicleModel {
+  kKinematic,  // the paper's unicycle: constant water speed, the yaw rate obeyed at once
+};
+
 struct AuvConfig {
+  VehicleModel model = VehicleModel::kKinematic;
   std::vector<Vec2> starts_m;              // one initial position per AUV [m]; L = size
   double speed_mps = 0.1;                  // constant water speed v [m/s]
   double yaw_rate_min_radps = -kPi / 3.0;  // ω_min [rad/s]

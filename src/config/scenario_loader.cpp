@@ -43,6 +43,9 @@ constexpr std::array<EnumName<CurrentSource>, 2> kCurrentSources{{
     {"analytic", CurrentSource::kAnalytic},
     {"netcdf", CurrentSource::kNetcdf},
 }};
+constexpr std::array<EnumName<VehicleModel>, 1> kVehicleModels{{
+    {"kinematic", VehicleModel::kKinematic},
+}};
 constexpr std::array<EnumName<TargetMotion>, 3> kTargetMotions{{
     {"straight", TargetMotion::kStraight},
     {"random-turn", TargetMotion::kRandomTurn},
@@ -308,6 +311,12 @@ const std::array kTargetFields{
 const Schema<TargetConfig> kTargetSchema{kTargetFields};
 
 const std::array kAuvFields{
+    Field<AuvConfig>{"model",
+                     enum_member<&AuvConfig::model, kVehicleModels>(),
+                     "",
+                     {},
+                     "vehicle model: kinematic (constant water speed, yaw rate obeyed at once; "
+                     "docs/model.md)"},
     Field<AuvConfig>{"starts_m", &AuvConfig::starts_m, "m", kPosition,
                      "one initial position per AUV: L = the number of starts", true,
                      "must list at least one [x, y] position"},
@@ -712,6 +721,12 @@ Scenario load_scenario(const std::string& preset_name_or_path) {
   return parse_scenario(config_detail::read_text_file(preset_name_or_path, "scenario"),
                         preset_name_or_path,
                         std::filesystem::absolute(preset_name_or_path).parent_path());
+}
+
+std::vector<std::string> vehicle_model_names() {
+  std::vector<std::string> names;
+  for (const auto& entry : kVehicleModels) names.emplace_back(entry.name);
+  return names;
 }
 
 const std::vector<PresetInfo>& scenario_presets() {

@@ -64,6 +64,9 @@ std::string scenario_to_toml(const Scenario& scenario);
 // per key its type, value in the `paper` preset, unit, allowed range and meaning.
 std::string scenario_keys_markdown();
 
+// The names of [auv] model, in declaration order (config/scenario.h: VehicleModel).
+std::vector<std::string> vehicle_model_names();
+
 struct PresetInfo {
   std::string name;
   std::string description;

@@ -11,22 +11,9 @@
 #include <string_view>
 #include <vector>
 
+#include "config/learners.h"
+
 namespace auvtrack {
-
-enum class Algorithm { kMasac, kMaddpg, kMatd3, kMappo };
-
-// The learners' names as every input and output spells them, in the order commands list them:
-// the one table that parsing, printing and CLI choices derive from.
-struct AlgorithmName {
-  std::string_view name;
-  Algorithm value;
-};
-inline constexpr AlgorithmName kAlgorithmNames[] = {
-    {"masac", Algorithm::kMasac},
-    {"maddpg", Algorithm::kMaddpg},
-    {"matd3", Algorithm::kMatd3},
-    {"mappo", Algorithm::kMappo},
-};
 
 // What the learner optimises (the env's reported rewards never change).
 enum class RewardDecomposition {
@@ -192,7 +179,7 @@ struct TrainConfig {
 const char* algorithm_name(Algorithm algorithm);  // "invalid" for a value outside the enum
 // The algorithm named `name` ("masac", ...), or nothing.
 std::optional<Algorithm> algorithm_from_name(std::string_view name);
-// Every learner's name, in kAlgorithmNames order.
+// Every learner's name, in kLearners order.
 std::vector<std::string> learner_algorithm_names();
 const char* critic_view_name(CriticView view);  // as the [train] table spells it
 

@@ -4,7 +4,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <span>
 #include <system_error>
@@ -24,10 +27,10 @@ using config_detail::quoted_list;
 using config_detail::SourceMap;
 using config_detail::TableReader;
 
-constexpr std::array<EnumName<Algorithm>, std::size(kAlgorithmNames)> kAlgorithms = [] {
-  std::array<EnumName<Algorithm>, std::size(kAlgorithmNames)> out{};
+constexpr std::array<EnumName<Algorithm>, std::size(kLearners)> kAlgorithms = [] {
+  std::array<EnumName<Algorithm>, std::size(kLearners)> out{};
   for (std::size_t i = 0; i < out.size(); ++i) {
-    out[i] = {kAlgorithmNames[i].name, kAlgorithmNames[i].value};
+    out[i] = {kLearners[i].name, kLearners[i].algorithm};
   }
   return out;
 }();
@@ -483,15 +486,15 @@ const char* algorithm_name(Algorithm algorithm) {
 }
 
 std::optional<Algorithm> algorithm_from_name(std::string_view name) {
-  for (const AlgorithmName& entry : kAlgorithmNames) {
-    if (entry.name == name) return entry.value;
+  for (const LearnerSpec& entry : kLearners) {
+    if (entry.name == name) return entry.algorithm;
   }
   return std::nullopt;
 }
 
 std::vector<std::string> learner_algorithm_names() {
   std::vector<std::string> names;
-  for (const AlgorithmName& entry : kAlgorithmNames) names.emplace_back(entry.name);
+  for (const LearnerSpec& entry : kLearners) names.emplace_back(entry.name);
   return names;
 }
 
@@ -514,6 +517,73 @@ TrainConfig train_config_from_table(const toml::table& train_table, std::string_
   reader.reject_unknown_keys();
   check_train(base, Checker(&sources));
   return base;
+}
+
+namespace {
+
+// The [train] keys with a flag of `auvtrack train` (and of --resume): the run-length and
+// evaluation keys a user sets per run.
+constexpr std::string_view kTrainFlagKeys[] = {"episodes",      "total_steps", "eval_every",
+                                               "eval_episodes", "eval_seed",   "stop_at_success"};
+
+}  // namespace
+
+const std::vector<TrainFlag>& train_flags() {
+  static const std::vector<TrainFlag> flags = [] {
+    const std::vector<config_detail::KeyInfo> keys = config_detail::train_keys(TrainConfig{});
+    std::vector<TrainFlag> out;
+    for (std::string_view key : kTrainFlagKeys) {
+      const auto info = std::find_if(keys.begin(), keys.end(),
+                                     [&](const config_detail::KeyInfo& k) { return k.key == key; });
+      if (info == keys.end() || !info->is_number || info->is_vector || info->is_list) {
+        throw std::logic_error(fmt::format("train flag '{}' is not a numeric train key", key));
+      }
+      TrainFlag flag;
+      flag.key = key;
+      flag.flag = "--" + flag.key;
+      std::replace(flag.flag.begin(), flag.flag.end(), '_', '-');
+      std::string meaning = info->meaning;
+      if (!meaning.empty()) meaning[0] = static_cast<char>(std::toupper(meaning[0]));
+      flag.help = fmt::format("{} [{}{}; {}]", meaning,
+                              info->unit.empty() || info->unit == "-" ? "" : info->unit + ", ",
+                              info->range, info->path);
+      flag.integer = info->integer;
+      flag.min = info->bounds.min;
+      flag.max = info->bounds.max;
+      out.push_back(std::move(flag));
+    }
+    return out;
+  }();
+  return flags;
+}
+
+TrainConfig apply_train_overrides(const TrainConfig& base, const TrainOverrides& overrides) {
+  if (overrides.empty()) return base;
+  toml::table table;
+  for (const auto& [key, text] : overrides) {
+    const auto flag = std::find_if(train_flags().begin(), train_flags().end(),
+                                   [&](const TrainFlag& f) { return f.key == key; });
+    if (flag == train_flags().end()) {
+      throw ConfigError(fmt::format("command line: train.{}: not a flag's key", key));
+    }
+    const char* begin = text.c_str();
+    char* end = nullptr;
+    errno = 0;
+    if (flag->integer) {
+      const long long value = std::strtoll(begin, &end, 10);
+      if (text.empty() || end != begin + text.size() || errno == ERANGE) {
+        throw ConfigError(fmt::format("{}: must be an integer (got '{}')", flag->flag, text));
+      }
+      table.insert_or_assign(key, static_cast<std::int64_t>(value));
+    } else {
+      const double value = std::strtod(begin, &end);
+      if (text.empty() || end != begin + text.size()) {
+        throw ConfigError(fmt::format("{}: must be a number (got '{}')", flag->flag, text));
+      }
+      table.insert_or_assign(key, value);
+    }
+  }
+  return train_config_from_table(table, "command line", base);
 }
 
 TrainConfig load_train_config(const std::string& preset_name_or_path) {

@@ -27,6 +27,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -57,6 +58,26 @@ TrainConfig load_train_config(const std::string& preset_name_or_path);
 // Semantic checks of a TrainConfig however it was built: ranges and finiteness.
 // Throws ConfigError("key: message"), e.g. "train.gamma: must be in (0, 1) (got 1)".
 void validate_train_config(const TrainConfig& config);
+
+// The [train] keys that `auvtrack train` also takes as flags, each generated from its field
+// row: "--total-steps" for total_steps, its help the key's meaning, unit and range. The list of
+// such keys is declared once (kTrainFlagKeys, train_config_loader.cpp).
+struct TrainFlag {
+  std::string key;   // "total_steps"
+  std::string flag;  // "--total-steps"
+  std::string help;  // "... [decisions, [0, 1e+15]; train.total_steps]"
+  bool integer = false;
+  double min = 0.0;  // the key's range (integers: the flag refuses values outside it)
+  double max = 0.0;
+};
+const std::vector<TrainFlag>& train_flags();
+// A flag's key → its value as given on the command line.
+using TrainOverrides = std::map<std::string, std::string>;
+// `base` with the overrides applied, each read and checked as that key of a train file is
+// (ranges and the cross-key checks); errors are ConfigErrors naming the key, e.g.
+// "command line: train.stop_at_success: must be in [0, 1] (got 2)". A key that is not a flag's,
+// or a value that is not a number, is a ConfigError too.
+TrainConfig apply_train_overrides(const TrainConfig& base, const TrainOverrides& overrides);
 
 // Every field as the content of a [train] table (keys sorted), `preset` included: the form of a
 // run file's [train] table.

@@ -21,17 +21,63 @@ void RandomPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps
   for (double& w : yaw_rates_radps) w = rng_.uniform(env.action_low(), env.action_high());
 }
 
-const std::vector<std::string>& builtin_policy_names() {
-  static const std::vector<std::string> names = {"straight", "random", "lgvf", "lgvf-current"};
+namespace {
+
+template <class P>
+std::unique_ptr<Policy> make(const Scenario&) {
+  return std::make_unique<P>();
+}
+std::unique_ptr<Policy> make_lgvf(const Scenario& s) { return std::make_unique<LgvfPolicy>(s); }
+std::unique_ptr<Policy> make_lgvf_current(const Scenario& s) {
+  return std::make_unique<LgvfPolicy>(s, LgvfGains{.current_aware = true});
+}
+
+// One row per policy; baselines best known first.
+constexpr PolicySpec kPolicies[] = {
+    {"straight", "omega = 0: every AUV keeps its initial heading", false, &make<StraightPolicy>},
+    {"random", "omega uniform in [omega_min, omega_max] at every decision", false,
+     &make<RandomPolicy>},
+    {"lgvf",
+     "Lyapunov guidance vector field around the target, with spacing, avoidance and arena-edge "
+     "reversal (control/lgvf.h)",
+     true, &make_lgvf},
+    {"lgvf-current", "lgvf, its heading corrected for the current measured at each AUV", true,
+     &make_lgvf_current},
+};
+
+std::vector<std::string> names_where(bool baselines_only) {
+  std::vector<std::string> names;
+  for (const PolicySpec& p : kPolicies) {
+    if (!baselines_only || p.baseline) names.emplace_back(p.name);
+  }
   return names;
 }
 
+}  // namespace
+
+std::span<const PolicySpec> builtin_policies() { return kPolicies; }
+
+const std::vector<std::string>& builtin_policy_names() {
+  static const std::vector<std::string> names = names_where(false);
+  return names;
+}
+
+const std::vector<std::string>& classical_baseline_names() {
+  static const std::vector<std::string> names = names_where(true);
+  return names;
+}
+
+std::string builtin_policy_help() {
+  std::string help;
+  for (const PolicySpec& p : kPolicies) {
+    help += fmt::format("{}{}: {}", help.empty() ? "" : "; ", p.name, p.help);
+  }
+  return help;
+}
+
 std::unique_ptr<Policy> make_builtin_policy(const std::string& name, const Scenario& scenario) {
-  if (name == "straight") return std::make_unique<StraightPolicy>();
-  if (name == "random") return std::make_unique<RandomPolicy>();
-  if (name == "lgvf") return std::make_unique<LgvfPolicy>(scenario);
-  if (name == "lgvf-current") {
-    return std::make_unique<LgvfPolicy>(scenario, LgvfGains{.current_aware = true});
+  for (const PolicySpec& p : kPolicies) {
+    if (p.name == name) return p.make(scenario);
   }
   throw std::invalid_argument(fmt::format("unknown policy '{}' (choose one of: {})", name,
                                           fmt::join(builtin_policy_names(), ", ")));

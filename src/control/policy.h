@@ -5,6 +5,7 @@
 #include <memory>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/rng.h"
@@ -38,8 +39,26 @@ class RandomPolicy final : public Policy {
   Rng rng_;
 };
 
-// Names accepted by make_builtin_policy.
+// The built-in policies, each declared once (control/policy.cpp: kPolicies): its name, a
+// one-line help, whether experiments evaluate it beside the learners, and its factory. The
+// CLI's --policy choices and help, the experiments' baseline lists and
+// docs/reference/registry.md derive from it. A policy is one file in control/ and one row of
+// kPolicies (docs/development.md#adding-a-learner-a-policy-or-a-task).
+struct PolicySpec {
+  std::string_view name;
+  std::string_view help;
+  // A classical controller that reproduce, suite and sweep evaluate beside the learners.
+  bool baseline = false;
+  std::unique_ptr<Policy> (*make)(const Scenario& scenario) = nullptr;
+};
+std::span<const PolicySpec> builtin_policies();
+
+// Names accepted by make_builtin_policy, in kPolicies order.
 const std::vector<std::string>& builtin_policy_names();
+// The baselines (PolicySpec::baseline), in kPolicies order: best known first.
+const std::vector<std::string>& classical_baseline_names();
+// "name: help" per policy, for --policy's help.
+std::string builtin_policy_help();
 // Throws std::invalid_argument naming the allowed policies for an unknown name.
 std::unique_ptr<Policy> make_builtin_policy(const std::string& name, const Scenario& scenario);
 

@@ -161,14 +161,24 @@ void AtomicOutputFile::discard() {
   registry_slot_ = -1;
 }
 
+void AtomicOutputFile::write(const void* data, std::size_t size) {
+  out_.write(static_cast<const char*>(data), static_cast<std::streamsize>(size));
+  if (!out_ && write_errno_ == 0) write_errno_ = errno;
+}
+
 void AtomicOutputFile::commit() {
   if (committed_) return;
+  errno = 0;
   out_.flush();
   const bool written = static_cast<bool>(out_);
+  if (!written && write_errno_ == 0) write_errno_ = errno;
   out_.close();
   if (!written || out_.fail()) {
     discard();
-    throw std::runtime_error(fmt::format("error while writing '{}'", path_.string()));
+    throw std::runtime_error(write_errno_ != 0
+                                 ? fmt::format("error while writing '{}': {}", path_.string(),
+                                               std::strerror(write_errno_))
+                                 : fmt::format("error while writing '{}'", path_.string()));
   }
   // The data reach the disk before the name does: a crash leaves the old file or the new one.
   const int fd = ::open(temp_path_.c_str(), O_WRONLY | O_CLOEXEC);

@@ -11,6 +11,7 @@
 // cleanly).
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -26,6 +27,9 @@ class AtomicOutputFile {
   AtomicOutputFile& operator=(const AtomicOutputFile&) = delete;
 
   std::ostream& stream() { return out_; }
+  // Appends raw bytes (a producer that hands out buffers, e.g. an archive writer); the first
+  // failure is kept and reported, with its cause, by commit().
+  void write(const void* data, std::size_t size);
   // Throws std::runtime_error if writing, syncing or renaming failed, or if the path has
   // become something other than a regular file; the temporary file is removed then.
   void commit();
@@ -39,6 +43,7 @@ class AtomicOutputFile {
   std::filesystem::path temp_path_;
   std::ofstream out_;
   int registry_slot_ = -1;  // slot of temp_path_ in the signal-cleanup registry; -1 = none
+  int write_errno_ = 0;     // the cause of the first failed write (0: none or unknown)
   bool committed_ = false;
 };
 

@@ -8,22 +8,16 @@
 #include <functional>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 
+#include "core/csv.h"
+#include "core/statistics.h"
+#include "eval/markdown_format.h"
 #include "eval/metrics_json.h"
-#include "eval/statistics.h"
 
 namespace auvtrack {
 
 namespace {
-
-std::vector<std::string> split_csv_line(const std::string& line) {
-  std::vector<std::string> fields;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) fields.push_back(field);
-  if (!line.empty() && line.back() == ',') fields.emplace_back();
-  return fields;
-}
 
 // Files written before sensing existed lack the estimation_rmse column (their sensing was
 // perfect: the RMSE is 0); they are still read, so that older experiments resume.
@@ -78,7 +72,8 @@ EvaluationResult read_episode_csv(const std::filesystem::path& path, int expecte
   int line_number = 1;
   while (std::getline(in, line)) {
     ++line_number;
-    const std::vector<std::string> f = split_csv_line(line);
+    const std::vector<std::string_view> fields = split_csv_line(line);
+    const std::vector<std::string> f(fields.begin(), fields.end());
     if (f.size() != columns) {
       throw fail(line_number, fmt::format("expected {} fields, found {}", columns, f.size()));
     }
@@ -220,20 +215,6 @@ nlohmann::json algorithm_report_json(const AlgorithmEvaluation& evaluation, int 
           {"never_contact_episodes", never},
           {"return", of([](const EvaluationResult& r, std::size_t e) { return r.returns[e]; })}};
 }
-
-namespace {
-
-std::string fixed_or_dash(const nlohmann::json& value, int digits) {
-  return value.is_number() ? fmt::format("{:.{}f}", value.get<double>(), digits) : "–";
-}
-
-std::string with_ci(const nlohmann::json& summary, int digits) {
-  return fmt::format("{} [{}, {}]", fixed_or_dash(summary["mean"], digits),
-                     fixed_or_dash(summary["ci95"][0], digits),
-                     fixed_or_dash(summary["ci95"][1], digits));
-}
-
-}  // namespace
 
 std::string results_markdown_table(const nlohmann::json& algorithms) {
   if (!algorithms.is_array() || algorithms.empty()) {

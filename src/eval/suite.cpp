@@ -9,12 +9,14 @@
 #include <stdexcept>
 
 #include "config/scenario_loader.h"
+#include "config/tasks.h"
 #include "config/toml_reader.h"
 #include "config/train_config_loader.h"
 #include "core/atomic_file.h"
 #include "core/directory_lock.h"
 #include "core/subprocess.h"
 #include "eval/experiment.h"
+#include "eval/markdown_format.h"
 #include "report/figures.h"
 #include "report/gnuplot.h"
 
@@ -23,9 +25,11 @@ namespace auvtrack {
 namespace fs = std::filesystem;
 
 const std::vector<std::string>& suite_task_names() {
-  static const std::vector<std::string> names = {
-      "paper",     "strong-currents", "drifting-vortices", "evasive-target",
-      "five-auvs", "obstacle-field",  "double-gyre",       "range-only-sonar"};
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const TaskSpec& task : kSuiteTasks) out.emplace_back(task.name);
+    return out;
+  }();
   return names;
 }
 
@@ -133,14 +137,6 @@ double mean_of(const nlohmann::json& summary) {
   return mean.is_number() ? mean.get<double>() : std::nan("");
 }
 
-std::string with_ci(const nlohmann::json& summary, int digits) {
-  const auto number = [&](const nlohmann::json& v) {
-    return v.is_number() ? fmt::format("{:.{}f}", v.get<double>(), digits) : std::string("–");
-  };
-  return fmt::format("{} [{}, {}]", number(summary.at("mean")), number(summary.at("ci95").at(0)),
-                     number(summary.at("ci95").at(1)));
-}
-
 // One table: tasks × policies of the summary `key`; the best mean of a row in bold (highest
 // when `higher_is_better`, else lowest).
 std::string measure_table(const nlohmann::json& suite, const std::string& title,
@@ -184,14 +180,13 @@ std::string measure_table(const nlohmann::json& suite, const std::string& title,
 std::string suite_report_markdown(const nlohmann::json& suite) {
   const std::string budget = suite.at("budget").get<std::string>();
   std::string md = fmt::format(
-      "# auvtrack suite\n\n- command: `{}`\n- date: {}\n- machine: {}\n- budget: {}{}, "
+      "# auvtrack suite\n\n{}- budget: {}{}, "
       "training config `{}` on every task, seeds 1..{}, {} evaluation episodes per policy "
       "(evaluation seed {}, disjoint from training)\n\n"
       "Each cell: mean over seeds × episodes [95% bootstrap CI over both levels]; bold: the "
       "best mean of the row. Success rates as docs/model.md#success-metrics defines them; "
       "every task's own report is in tasks/<task>/report.md.\n\n",
-      suite.at("command").get<std::string>(), suite.at("date").get<std::string>(),
-      suite.at("machine").get<std::string>(), budget,
+      report_context_markdown(suite), budget,
       suite.at("total_steps").get<std::int64_t>() > 0
           ? fmt::format(" ({} env decisions per run)", suite.at("total_steps").get<std::int64_t>())
           : "",
@@ -258,11 +253,9 @@ SuiteOutcome run_suite(const SuiteRequest& request, const ExperimentHooks& hooks
   if (!train_jobs(batch.jobs, batch.learning_runs, training)) return {};
 
   const std::string command = suite_command_line(request);
-  const ReportContext context{command, report_date_now(), machine_description()};
+  const ReportContext context = report_context_now(command);
   nlohmann::json suite = wanted;
-  suite["command"] = context.command;
-  suite["date"] = context.date;
-  suite["machine"] = context.machine;
+  put_report_context(suite, context);
   suite["statistics"] =
       "per task and policy: mean over seeds x episodes with a 95% two-level bootstrap CI (2000 "
       "resamples, each redrawing the training seeds, then the episodes within each drawn seed)";

@@ -15,6 +15,7 @@
 #include "core/atomic_file.h"
 #include "core/directory_lock.h"
 #include "core/rng.h"
+#include "eval/markdown_format.h"
 #include "eval/suite.h"
 #include "report/figures.h"
 #include "report/gnuplot.h"
@@ -468,15 +469,6 @@ double point_mean(const nlohmann::json& point) {
   return sum / static_cast<double>(tasks.size());
 }
 
-std::string fixed(const nlohmann::json& value, int digits) {
-  return value.is_number() ? fmt::format("{:.{}f}", value.get<double>(), digits) : std::string("–");
-}
-
-std::string with_ci(const nlohmann::json& summary) {
-  return fmt::format("{} [{}, {}]", fixed(summary.at("mean"), 3),
-                     fixed(summary.at("ci95").at(0), 3), fixed(summary.at("ci95").at(1), 3));
-}
-
 std::string ranking_table(const nlohmann::json& sweep) {
   const std::vector<std::string> tasks = sweep.at("tasks").get<std::vector<std::string>>();
   std::string md = "| rank | point | overrides | mean system success |";
@@ -489,11 +481,12 @@ std::string ranking_table(const nlohmann::json& sweep) {
     const auto point = std::find_if(points.begin(), points.end(),
                                     [&](const nlohmann::json& p) { return p.at("id") == id; });
     if (point == points.end()) continue;
-    md += fmt::format(
-        "| {} | {} | `{}` | {} |", point->at("rank").get<int>(), point->at("id").get<std::string>(),
-        point->at("overrides_text").get<std::string>(), fixed(point->at("mean_system_success"), 3));
+    md += fmt::format("| {} | {} | `{}` | {} |", point->at("rank").get<int>(),
+                      point->at("id").get<std::string>(),
+                      point->at("overrides_text").get<std::string>(),
+                      fixed_or_dash(point->at("mean_system_success"), 3));
     for (const nlohmann::json& task : point->at("tasks")) {
-      md += fmt::format(" {} |", with_ci(task.at("system_success")));
+      md += fmt::format(" {} |", with_ci(task.at("system_success"), 3));
     }
     md += "\n";
   }
@@ -521,15 +514,14 @@ std::vector<std::size_t> rank_sweep_points(const nlohmann::json& points) {
 std::string sweep_report_markdown(const nlohmann::json& sweep) {
   const std::int64_t total_steps = sweep.at("total_steps").get<std::int64_t>();
   std::string md = fmt::format(
-      "# auvtrack sweep\n\n- command: `{}`\n- date: {}\n- machine: {}\n- base config `{}`, {} "
+      "# auvtrack sweep\n\n{}- base config `{}`, {} "
       "search, {} points; tasks {}; budget {}{}, seeds 1..{} per point and task, {} evaluation "
       "episodes per run (evaluation seed {}, disjoint from training)\n\n"
       "Points ranked by the mean over tasks of the system success; per task: mean over seeds × "
       "episodes [95% bootstrap CI over both levels]. Success rates as "
       "docs/model.md#success-metrics defines them; each point's config is "
       "points/<point>/config.toml, its report per task points/<point>/tasks/<task>/report.md.\n\n",
-      sweep.at("command").get<std::string>(), sweep.at("date").get<std::string>(),
-      sweep.at("machine").get<std::string>(), sweep.at("config").get<std::string>(),
+      report_context_markdown(sweep), sweep.at("config").get<std::string>(),
       sweep.at("search").get<std::string>(), sweep.at("points").size(),
       fmt::join(sweep.at("tasks").get<std::vector<std::string>>(), ", "),
       sweep.at("budget").get<std::string>(),
@@ -625,12 +617,8 @@ SweepOutcome run_sweep(const SweepRequest& request, const ExperimentHooks& hooks
       experiment_training_options(request.jobs, request.plain_progress, hooks, true);
   if (!train_jobs(batch.jobs, batch.learning_runs, training)) return {};
 
-  const ReportContext context{sweep_command_line(request), report_date_now(),
-                              machine_description()};
-  nlohmann::json sweep = {{"command", context.command},
-                          {"date", context.date},
-                          {"machine", context.machine},
-                          {"out", out.string()},
+  const ReportContext context = report_context_now(sweep_command_line(request));
+  nlohmann::json sweep = {{"out", out.string()},
                           {"config", config_argument},
                           {"search", search},
                           {"tasks", nlohmann::json::array()},
@@ -647,6 +635,7 @@ SweepOutcome run_sweep(const SweepRequest& request, const ExperimentHooks& hooks
                            "points ordered by the mean over tasks of the system success mean, "
                            "highest first; ties in point order"},
                           {"points", nlohmann::json::array()}};
+  put_report_context(sweep, context);
   if (!request.random.empty()) {
     sweep["samples"] = *request.samples;
     sweep["search_seed"] = request.search_seed.value_or(kDefaultSearchSeed);
@@ -704,7 +693,7 @@ SweepOutcome run_sweep(const SweepRequest& request, const ExperimentHooks& hooks
       fmt::format("# The best point of the sweep {}: {} ({}), mean system success {} over {}.\n"
                   "# Train with it: {}\n",
                   out.string(), points[best].id, sweep_overrides_text(points[best].overrides),
-                  fixed(sweep["points"][best]["mean_system_success"], 3),
+                  fixed_or_dash(sweep["points"][best]["mean_system_success"], 3),
                   fmt::join(sweep["tasks"].get<std::vector<std::string>>(), ", "),
                   sweep["train_command"].get<std::string>()) +
           train_config_to_toml(configs[best]));

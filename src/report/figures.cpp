@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "report/csv.h"
+#include "core/csv.h"
 #include "report/gnuplot.h"
 #include "sim/current_field.h"
 

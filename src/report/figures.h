@@ -72,7 +72,7 @@ inline constexpr int kMaxCurvePoints = 1000;        // per algorithm, after smoo
 std::vector<double> trailing_moving_average(std::span<const double> values, int window);
 
 // One algorithm's curve: at each episode the mean over seeds of the smoothed metric and its
-// 95% percentile-bootstrap CI over seeds (bootstrap_mean_ci, src/eval/statistics.h).
+// 95% percentile-bootstrap CI over seeds (bootstrap_mean_ci, src/core/statistics.h).
 struct CurveBand {
   std::string algorithm;
   std::vector<int> seeds;  // sorted

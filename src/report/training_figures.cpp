@@ -10,11 +10,11 @@
 #include <optional>
 #include <stdexcept>
 
-#include "eval/statistics.h"
-#include "report/csv.h"
+#include "core/csv.h"
+#include "core/run_file_names.h"
+#include "core/statistics.h"
 #include "report/figures.h"
 #include "report/gnuplot.h"
-#include "rl/run_file_names.h"
 
 namespace auvtrack::report {
 
@@ -319,7 +319,7 @@ void draw_training_curves(const fs::path& reproduce_dir, const std::string& metr
   if (metric.find("success") != std::string::npos) script += "set yrange [0:1]\n";
   script +=
       "set title " +
-      gnuplot_quote("mean over seeds; band: 95% bootstrap CI over seeds (src/eval/statistics.h)") +
+      gnuplot_quote("mean over seeds; band: 95% bootstrap CI over seeds (src/core/statistics.h)") +
       "\n";
   script += "set style fill transparent solid 0.25 noborder\n" + styles;
   script += png_and_svg(files, 900, 600, plot_command(clauses));

@@ -202,56 +202,28 @@ CheckpointHeader read_checkpoint_header(std::span<const std::uint8_t> bytes,
 
 namespace {
 
-// Writes what `produce` gives its writer to a temporary file beside `path`, flushes it to
-// disk and renames it over `path`. The writer always reports every byte taken: LibTorch's
-// zip writer turns a short write into an exception that its destructor raises again
-// (std::terminate); the first error is kept and reported after `produce` returns.
+// Writes what `produce` gives its writer through an AtomicOutputFile (core/atomic_file.h: a
+// temporary file beside `path`, flushed to disk and renamed over it; anything but a regular
+// file at `path` refused). The writer always reports every byte taken: LibTorch's zip writer
+// turns a short write into an exception that its destructor raises again (std::terminate); the
+// first error is kept and reported by commit().
 void write_durably(
     const std::filesystem::path& path,
     const std::function<void(const std::function<std::size_t(const void*, std::size_t)>&)>&
         produce) {
-  // A device, FIFO, directory or symbolic link at `path` is refused, never replaced.
-  refuse_unless_regular_or_absent(path);
-  const std::filesystem::path temp = path.string() + fmt::format(".tmp-{}", ::getpid());
-  const auto fail = [&](const std::string& cause) {
-    std::error_code ignored;
-    std::filesystem::remove(temp, ignored);
-    return RunFileError(fmt::format("cannot write '{}': {}", path.string(), cause));
-  };
-  const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw fail(std::strerror(errno));
-  int write_error = 0;
-  const auto writer = [&](const void* data, std::size_t size) -> std::size_t {
-    const char* p = static_cast<const char*>(data);
-    for (std::size_t left = size; left > 0 && write_error == 0;) {
-      const ssize_t n = ::write(fd, p, left);
-      if (n < 0 && errno == EINTR) continue;
-      if (n < 0) {
-        write_error = errno;
-      } else {
-        p += n;
-        left -= static_cast<std::size_t>(n);
-      }
-    }
-    return size;
-  };
   try {
-    produce(writer);
+    AtomicOutputFile file(path);
+    produce([&](const void* data, std::size_t size) -> std::size_t {
+      file.write(data, size);
+      return size;
+    });
+    file.commit();
   } catch (const std::exception& e) {
-    ::close(fd);
-    throw fail(first_line(e.what()));
+    const std::string what = first_line(e.what());
+    throw RunFileError(what.find(path.string()) != std::string::npos
+                           ? what
+                           : fmt::format("cannot write '{}': {}", path.string(), what));
   }
-  if (write_error == 0 && ::fsync(fd) != 0) write_error = errno;
-  if (::close(fd) != 0 && write_error == 0) write_error = errno;
-  if (write_error != 0) throw fail(std::strerror(write_error));
-  try {
-    refuse_unless_regular_or_absent(path);  // again: something may have appeared meanwhile
-  } catch (const std::runtime_error& e) {
-    throw fail(e.what());
-  }
-  std::error_code error;
-  std::filesystem::rename(temp, path, error);
-  if (error) throw fail(error.message());
 }
 
 }  // namespace

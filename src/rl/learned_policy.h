@@ -8,8 +8,8 @@
 
 #include "config/train_config_loader.h"
 #include "control/policy.h"
+#include "core/run_file_names.h"
 #include "rl/networks.h"
-#include "rl/run_file_names.h"
 
 namespace auvtrack::rl {
 

@@ -34,8 +34,8 @@ torch::Tensor squashed_gaussian_log_prob(const torch::Tensor& z, const torch::Te
 }
 
 ActorHead actor_head_of(Algorithm algorithm) {
-  const bool deterministic = algorithm == Algorithm::kMaddpg || algorithm == Algorithm::kMatd3;
-  return deterministic ? ActorHead::kDeterministic : ActorHead::kSquashedGaussian;
+  return learner_spec(algorithm).deterministic_actor ? ActorHead::kDeterministic
+                                                     : ActorHead::kSquashedGaussian;
 }
 
 MultiAgentActorImpl::MultiAgentActorImpl(const ActorShape& shape)

@@ -1,13 +1,13 @@
-// How the files of a training run directory (rl/run_file_names.h) are read and written.
+// How the files of a training run directory (core/run_file_names.h) are read and written.
 #pragma once
 
 #include <filesystem>
 
 #include "config/train_config_loader.h"
+#include "core/run_file_names.h"
 #include "env/tracking_env.h"
 #include "env/vector_env.h"
 #include "rl/checkpoint.h"
-#include "rl/run_file_names.h"
 
 namespace auvtrack::rl {
 

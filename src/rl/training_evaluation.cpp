@@ -7,7 +7,7 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "eval/evaluate.h"
+#include "control/rollout.h"
 #include "rl/checkpoint.h"
 #include "rl/learned_policy.h"
 #include "rl/run_files.h"

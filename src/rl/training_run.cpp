@@ -20,11 +20,8 @@
 #include "rl/checkpoint.h"
 #include "rl/episode_log.h"
 #include "rl/learned_policy.h"
+#include "rl/learners.h"
 #include "rl/learning_reward.h"
-#include "rl/maddpg.h"
-#include "rl/mappo.h"
-#include "rl/masac.h"
-#include "rl/matd3.h"
 #include "rl/run_files.h"
 #include "rl/torch_threads.h"
 #include "rl/trainer.h"
@@ -177,28 +174,15 @@ class Learning {
 // ---------------------------------------------------------------------------------------------
 // Off-policy: replay, updates at the update-to-data ratio
 
-std::unique_ptr<OffPolicyAgent> make_off_policy_agent(const State& s) {
-  const TrainConfig& c = s.run.train;
-  const std::uint64_t seed = stream_seed(s.run.seed, SeedStream::kAgent);
-  const int agents = s.venv.num_agents(), obs = s.venv.observation_size();
-  switch (c.algorithm) {
-    case Algorithm::kMasac:
-      return std::make_unique<Masac>(c, agents, obs, s.reward_heads, seed);
-    case Algorithm::kMaddpg:
-      return std::make_unique<Maddpg>(c, agents, obs, s.reward_heads, seed);
-    case Algorithm::kMatd3:
-      return std::make_unique<Matd3>(c, agents, obs, s.reward_heads, seed);
-    case Algorithm::kMappo:
-      break;
-  }
-  throw std::invalid_argument(
-      fmt::format("algorithm '{}' is not off-policy", algorithm_name(c.algorithm)));
+AgentShape agent_shape(const State& s) {
+  return {s.venv.num_agents(), s.venv.observation_size(), s.venv.state_size(), s.reward_heads,
+          stream_seed(s.run.seed, SeedStream::kAgent)};
 }
 
 class OffPolicyLearning final : public Learning {
  public:
   explicit OffPolicyLearning(const State& s)
-      : agent_(make_off_policy_agent(s)),
+      : agent_(make_off_policy_agent(s.run.train, agent_shape(s))),
         replay_(s.run.train.buffer_size, s.venv.num_agents(), s.venv.observation_size(), 1,
                 s.reward_heads),
         rng_(stream_seed(s.run.seed, SeedStream::kReplay)) {}
@@ -293,21 +277,10 @@ class OffPolicyLearning final : public Learning {
 // ---------------------------------------------------------------------------------------------
 // On-policy: rollouts, one update per full rollout
 
-std::unique_ptr<OnPolicyAgent> make_on_policy_agent(const State& s) {
-  const TrainConfig& c = s.run.train;
-  if (c.algorithm != Algorithm::kMappo) {
-    throw std::invalid_argument(
-        fmt::format("algorithm '{}' is not on-policy", algorithm_name(c.algorithm)));
-  }
-  return std::make_unique<Mappo>(c, s.venv.num_agents(), s.venv.observation_size(),
-                                 s.venv.state_size(), s.reward_heads,
-                                 stream_seed(s.run.seed, SeedStream::kAgent));
-}
-
 class OnPolicyLearning final : public Learning {
  public:
   explicit OnPolicyLearning(const State& s)
-      : agent_(make_on_policy_agent(s)),
+      : agent_(make_on_policy_agent(s.run.train, agent_shape(s))),
         rollout_(s.run.train.rollout_steps, s.venv.num_envs(), s.venv.num_agents(),
                  s.venv.observation_size(), s.venv.state_size(), s.reward_heads) {}
 
@@ -397,7 +370,9 @@ class OnPolicyLearning final : public Learning {
 };
 
 std::unique_ptr<Learning> make_learning(const State& s) {
-  if (s.run.train.algorithm == Algorithm::kMappo) return std::make_unique<OnPolicyLearning>(s);
+  if (learner_spec(s.run.train.algorithm).family == LearnerFamily::kOnPolicy) {
+    return std::make_unique<OnPolicyLearning>(s);
+  }
   return std::make_unique<OffPolicyLearning>(s);
 }
 
@@ -654,16 +629,18 @@ namespace {
 constexpr const char* kLockHolder = "`auvtrack train`";
 
 void apply_overrides(RunConfig& run, const TrainOptions& options) {
-  if (options.total_steps) run.train.total_steps = *options.total_steps;
-  if (options.episodes) run.train.episodes = *options.episodes;
-  if (options.eval_every) run.train.eval_every = *options.eval_every;
-  if (options.eval_episodes) run.train.eval_episodes = *options.eval_episodes;
-  if (options.eval_seed) run.train.eval_seed = *options.eval_seed;
-  if (options.stop_at_success) run.train.stop_at_success = *options.stop_at_success;
+  run.train = apply_train_overrides(run.train, options.overrides);
   validate_train_config(run.train);
 }
 
 }  // namespace
+
+TrainOptions::TrainOptions(std::optional<std::int64_t> total_steps, std::optional<int> episodes,
+                           bool plain_progress)
+    : force_plain_progress(plain_progress) {
+  if (total_steps) overrides["total_steps"] = std::to_string(*total_steps);
+  if (episodes) overrides["episodes"] = std::to_string(*episodes);
+}
 
 TrainingRun::TrainingRun(std::unique_ptr<State> state) : state_(std::move(state)) {}
 
@@ -704,11 +681,12 @@ std::unique_ptr<TrainingRun> TrainingRun::resume(const std::filesystem::path& di
         "before it continues; give a larger {} (the run's config.toml is unchanged)",
         dir.string(), state->env_steps, state->episodes, option, limit, option));
   };
-  if (options.total_steps && *options.total_steps <= state->env_steps) {
-    refuse_limit("--total-steps", *options.total_steps);
+  if (options.overrides.count("total_steps") && run.train.total_steps > 0 &&
+      run.train.total_steps <= state->env_steps) {
+    refuse_limit("--total-steps", run.train.total_steps);
   }
-  if (options.episodes && *options.episodes <= state->episodes) {
-    refuse_limit("--episodes", *options.episodes);
+  if (options.overrides.count("episodes") && run.train.episodes <= state->episodes) {
+    refuse_limit("--episodes", run.train.episodes);
   }
   if (state->evaluation.success_reached()) {
     throw std::runtime_error(fmt::format(

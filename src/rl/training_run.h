@@ -36,14 +36,15 @@
 namespace auvtrack::rl {
 
 struct TrainOptions {
-  std::optional<std::int64_t> total_steps;  // overrides train.total_steps
-  std::optional<int> episodes;              // overrides train.episodes
+  TrainOptions() = default;
+  // The two limits most callers set: train.total_steps and train.episodes.
+  TrainOptions(std::optional<std::int64_t> total_steps, std::optional<int> episodes,
+               bool plain_progress);
+  // [train] keys set for this run, on a new run and on --resume (train_flags(),
+  // config/train_config_loader.h: the `train` command's flags): key → value text, applied and
+  // checked as the key is in a train file.
+  TrainOverrides overrides;
   bool force_plain_progress = false;
-  // Initialised, so that {total_steps, episodes, plain} needs nothing more.
-  std::optional<std::int64_t> eval_every = std::nullopt;  // overrides train.eval_every
-  std::optional<int> eval_episodes = std::nullopt;        // overrides train.eval_episodes
-  std::optional<std::int64_t> eval_seed = std::nullopt;   // overrides train.eval_seed
-  std::optional<double> stop_at_success = std::nullopt;   // overrides train.stop_at_success
 };
 
 // Why train() returned.

@@ -4,6 +4,8 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <variant>
 
 namespace auvtrack {
 
@@ -40,24 +42,6 @@ void reset_world(const WorldModel& model, std::uint64_t seed, WorldState& state)
   state.arcs_started = false;
 }
 
-ArcStepper::ArcStepper(double heading_rad, double speed_mps, double yaw, double dt_s)
-    : yaw_rate_radps(yaw) {
-  const double half_turn = 0.5 * yaw * dt_s;
-  const double sinc = std::abs(half_turn) > 1e-6 ? std::sin(half_turn) / half_turn
-                                                 : 1.0 - half_turn * half_turn / 6.0;
-  chord_m = speed_mps * dt_s * sinc;
-  turn_rad = 2.0 * half_turn;
-  turn = {std::cos(turn_rad), std::sin(turn_rad)};
-  restart(heading_rad, dt_s);
-}
-
-void ArcStepper::restart(double heading_rad, double dt_s) {
-  const double half_turn = 0.5 * yaw_rate_radps * dt_s;
-  mid_direction = {std::cos(heading_rad + half_turn), std::sin(heading_rad + half_turn)};
-  start_heading_rad = heading_rad;
-  start_mid_direction = mid_direction;
-}
-
 namespace {
 
 // One physics step of one vehicle in two halves around the current evaluation, shared by
@@ -69,33 +53,30 @@ struct StepStart {
   Vec2 predicted_mid;
 };
 
-inline StepStart start_step(const CurrentField& field, double dt_s, const ArcStepper& arc,
+inline StepStart start_step(const CurrentField& field, double dt_s, Vec2 own_displacement,
                             const VehicleState& v) {
-  const Vec2 own_displacement = arc.chord_m * arc.mid_direction;
   return {own_displacement,
           v.position_m + 0.5 * own_displacement + (0.5 * dt_s) * field.drift(v.current_mps)};
 }
 
-// Second half: moves the vehicle with the current sampled at the midpoint and advances the
-// arc. The ground velocity is only observed after the last step of a decision, so
-// step_world() asks for it there alone.
+// Second half: moves the vehicle with the current sampled at the midpoint; the caller then lets
+// the vehicle's model advance its own state (heading, arc). The ground velocity is only
+// observed after the last step of a decision, so step_world() asks for it there alone.
 inline void finish_step(const CurrentField& field, double dt_s, const StepStart& start,
-                        Vec2 current_mid, bool set_ground_velocity, ArcStepper& arc,
-                        VehicleState& v) {
+                        Vec2 current_mid, bool set_ground_velocity, VehicleState& v) {
   v.current_mps = current_mid;
   const Vec2 drift = field.drift(current_mid);
   v.position_m += start.own_displacement + dt_s * drift;
-  v.heading_rad += arc.turn_rad;
   if (set_ground_velocity) v.ground_velocity_mps = (1.0 / dt_s) * start.own_displacement + drift;
-  arc.mid_direction = rotate(arc.mid_direction, arc.turn.x, arc.turn.y);
 }
 
 }  // namespace
 
 void advance_vehicle(const CurrentField& field, const CurrentField::Snapshot& current_mid,
                      double dt_s, ArcStepper& arc, VehicleState& v) {
-  const StepStart start = start_step(field, dt_s, arc, v);
-  finish_step(field, dt_s, start, current_mid.velocity(start.predicted_mid), true, arc, v);
+  const StepStart start = start_step(field, dt_s, arc.displacement(), v);
+  finish_step(field, dt_s, start, current_mid.velocity(start.predicted_mid), true, v);
+  arc.advance(v.heading_rad);
 }
 
 namespace {
@@ -253,26 +234,6 @@ void record_contacts(const Scenario& s, WorldState& state) {
   }
 }
 
-bool same_bits(double a, double b) {
-  return std::bit_cast<std::uint64_t>(a) == std::bit_cast<std::uint64_t>(b);
-}
-
-// Puts `arc` at the start of a decision exactly as ArcStepper(heading, speed, yaw, Δt) would.
-// The constructor is a function of its arguments alone (speed and Δt are the scenario's), so
-// what depends only on arguments equal, bit for bit, to those of the arc's last start is kept:
-// the turn when the yaw rate repeats (a saturated command), and the mid-step direction too
-// when the heading also repeats (a target moving straight).
-void start_arc(double heading_rad, double speed_mps, double yaw_rate_radps, double dt_s,
-               bool started, ArcStepper& arc) {
-  if (!started || !same_bits(arc.yaw_rate_radps, yaw_rate_radps)) {
-    arc = ArcStepper(heading_rad, speed_mps, yaw_rate_radps, dt_s);
-  } else if (!same_bits(arc.start_heading_rad, heading_rad)) {
-    arc.restart(heading_rad, dt_s);
-  } else {
-    arc.mid_direction = arc.start_mid_direction;
-  }
-}
-
 }  // namespace
 
 double wrap_angle(double heading_rad) {
@@ -287,21 +248,31 @@ double wrap_angle(double heading_rad) {
   return std::remainder(heading_rad, kTwoPi);
 }
 
-void step_world(const WorldModel& model, WorldState& state,
-                std::span<const double> yaw_rates_radps) {
+namespace {
+
+// One decision with the AUVs moved by vehicle model M (sim/vehicle_model.h); the target is
+// always kinematic.
+template <VehicleModelType M>
+void step_world_with(const WorldModel& model, WorldState& state,
+                     std::span<const double> yaw_rates_radps) {
   const Scenario& s = model.scenario;
   const CurrentField& field = model.current;
   const double dt = s.time.physics_dt_s;
   state.contacts.assign(state.auvs.size(), AuvContacts{});
   state.left_arena = false;
   const std::size_t n = state.auvs.size();
-  state.auv_arcs.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    start_arc(state.auvs[i].heading_rad, s.auv.speed_mps, yaw_rates_radps[i], dt,
-              state.arcs_started, state.auv_arcs[i]);
+  using States = std::vector<typename M::State>;
+  if (!std::holds_alternative<States>(state.auv_models)) {
+    state.auv_models.template emplace<States>();
+    state.arcs_started = false;
   }
-  start_arc(state.target.heading_rad, s.target.speed_mps, target_yaw_rate(s, state), dt,
-            state.arcs_started, state.target_arc);
+  States& auv_states = std::get<States>(state.auv_models);
+  auv_states.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    M::start_decision(s, yaw_rates_radps[i], dt, state.arcs_started, state.auvs[i], auv_states[i]);
+  }
+  state.target_arc.start(state.target.heading_rad, s.target.speed_mps, target_yaw_rate(s, state),
+                         dt, state.arcs_started);
   state.arcs_started = true;
   plan_contact_checks(model, state);
   const double decision_start_s = s.decision_dt_s() * state.decision_step;
@@ -320,18 +291,27 @@ void step_world(const WorldModel& model, WorldState& state,
     // currents in one vectorized evaluation; a last odd vehicle is paired with itself.
     const bool last = sub + 1 == steps;
     for (std::size_t k = 0; k <= n; k += 2) {
-      ArcStepper& arc_a = k == 0 ? state.target_arc : state.auv_arcs[k - 1];
       VehicleState& a = k == 0 ? state.target : state.auvs[k - 1];
       const bool pair = k + 1 <= n;
-      ArcStepper& arc_b = pair ? state.auv_arcs[k] : arc_a;
       VehicleState& b = pair ? state.auvs[k] : a;
-      const StepStart start_a = start_step(field, dt, arc_a, a);
-      const StepStart start_b = start_step(field, dt, arc_b, b);
+      const Vec2 own_a =
+          k == 0 ? state.target_arc.displacement() : M::own_displacement(auv_states[k - 1]);
+      const Vec2 own_b = pair ? M::own_displacement(auv_states[k]) : own_a;
+      const StepStart start_a = start_step(field, dt, own_a, a);
+      const StepStart start_b = start_step(field, dt, own_b, b);
       Vec2 current_a, current_b;
       state.current.velocity_pair(start_a.predicted_mid, start_b.predicted_mid, current_a,
                                   current_b);
-      finish_step(field, dt, start_a, current_a, last, arc_a, a);
-      if (pair) finish_step(field, dt, start_b, current_b, last, arc_b, b);
+      finish_step(field, dt, start_a, current_a, last, a);
+      if (k == 0) {
+        state.target_arc.advance(a.heading_rad);
+      } else {
+        M::finish_step(auv_states[k - 1], a);
+      }
+      if (pair) {
+        finish_step(field, dt, start_b, current_b, last, b);
+        M::finish_step(auv_states[k], b);
+      }
     }
     state.time_s = decision_start_s + dt * (sub + 1);  // no accumulated rounding
     record_contacts(s, state);
@@ -339,6 +319,17 @@ void step_world(const WorldModel& model, WorldState& state,
   for (VehicleState& v : state.auvs) v.heading_rad = wrap_angle(v.heading_rad);
   state.target.heading_rad = wrap_angle(state.target.heading_rad);
   ++state.decision_step;
+}
+
+}  // namespace
+
+void step_world(const WorldModel& model, WorldState& state,
+                std::span<const double> yaw_rates_radps) {
+  switch (model.scenario.auv.model) {
+    case VehicleModel::kKinematic:
+      return step_world_with<KinematicVehicle>(model, state, yaw_rates_radps);
+  }
+  throw std::invalid_argument("step_world: unknown vehicle model");
 }
 
 }  // namespace auvtrack

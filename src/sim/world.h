@@ -11,6 +11,8 @@
 #include "config/scenario.h"
 #include "core/rng.h"
 #include "sim/current_field.h"
+#include "sim/kinematic_vehicle.h"
+#include "sim/vehicle_model.h"
 
 namespace auvtrack {
 
@@ -25,25 +27,6 @@ struct VehicleState {
   double heading_rad = 0.0;
   Vec2 ground_velocity_mps{};  // over the last physics step (own velocity + drift)
   Vec2 current_mps{};          // current at the last step's midpoint (also the next predictor)
-};
-
-// The own-motion part of physics steps at constant speed and yaw rate: each step's
-// displacement is the exact circular-arc chord 2·(v/ω)·sin(ωΔt/2) along the mid-step
-// heading. The mid-step direction is rotated by ωΔt from step to step, so a decision
-// costs one sin/cos per vehicle rather than one per physics step.
-struct ArcStepper {
-  ArcStepper() = default;
-  ArcStepper(double heading_rad, double speed_mps, double yaw_rate_radps, double dt_s);
-  // The same arc started from another heading, exactly as the constructor would start it:
-  // only the mid-step direction depends on the heading.
-  void restart(double heading_rad, double dt_s);
-  double yaw_rate_radps = 0.0;
-  double chord_m = 0.0;                // length of one step's own displacement
-  double turn_rad = 0.0;               // ωΔt
-  Vec2 turn{1.0, 0.0};                 // (cos ωΔt, sin ωΔt)
-  Vec2 mid_direction{1.0, 0.0};        // unit vector of the current step's mid-step heading
-  double start_heading_rad = 0.0;      // the heading it was (re)started from
-  Vec2 start_mid_direction{1.0, 0.0};  // mid_direction at that start
 };
 
 // What happened to one AUV during the last decision (any of its physics steps).
@@ -76,12 +59,13 @@ struct WorldState {
   Rng rng;                            // the target's random turns
   CurrentField::Snapshot current;     // scratch, refreshed every physics step
   ArcStepper target_arc;              // scratch: the target's arc (kept while ω holds)
-  std::vector<ArcStepper> auv_arcs;   // scratch, one per AUV
+  // The AUVs' vehicle-model states (sim/vehicle_model.h), one per AUV, of the scenario's model.
+  VehicleModelStates auv_models;
   // Scratch of step_world(): the tests the broad phase kept for this decision and the
   // vehicles that might leave the arena (−1 = the target).
   std::vector<ContactCheck> contact_checks;
   std::vector<int> arena_checks;
-  bool arcs_started = false;  // target_arc and auv_arcs hold a decision's arcs (not after reset)
+  bool arcs_started = false;  // target_arc and auv_models hold a decision's state (not after reset)
 };
 
 // Puts the world at t = 0: vehicles at their starts, AUV headings drawn uniformly in
@@ -93,7 +77,7 @@ void reset_world(const WorldModel& model, std::uint64_t seed, WorldState& state)
 void step_world(const WorldModel& model, WorldState& state,
                 std::span<const double> yaw_rates_radps);
 
-// Moves a vehicle one physics step: its own arc plus the current drift sampled at the
+// Moves a kinematic vehicle one physics step: its own arc plus the current drift sampled at the
 // step's midpoint (predicted with the previous step's current), then advances the arc.
 void advance_vehicle(const CurrentField& field, const CurrentField::Snapshot& current_mid,
                      double dt_s, ArcStepper& arc, VehicleState& v);

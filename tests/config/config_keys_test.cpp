@@ -403,6 +403,7 @@ half_width_m = 20.0
 [auv]
 heading_max_rad = 4.71238898038469
 heading_min_rad = 3.141592653589793
+model = "kinematic"
 safety_radius_m = 0.05
 speed_mps = 0.1
 starts_m = [[16.0, 16.0], [16.0, 15.0], [16.0, 14.0]]
@@ -524,6 +525,7 @@ half_width_m = 20.0
 [auv]
 heading_max_rad = 4.71238898038469
 heading_min_rad = 3.141592653589793
+model = "kinematic"
 safety_radius_m = 0.05
 speed_mps = 0.1
 starts_m = [[16.0, 16.0], [16.0, 15.0], [16.0, 14.0]]
@@ -645,6 +647,7 @@ half_width_m = 20.0
 [auv]
 heading_max_rad = 4.71238898038469
 heading_min_rad = 3.141592653589793
+model = "kinematic"
 safety_radius_m = 0.05
 speed_mps = 0.1
 starts_m = [[16.0, 16.0], [16.0, 15.0], [16.0, 14.0]]

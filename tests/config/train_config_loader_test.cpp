@@ -3,6 +3,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -968,6 +969,55 @@ TEST(TrainConfigLoad, UnknownNameListsThePresets) {
             "file (did you mean 'paper'?)");
   EXPECT_THAT(LoadError("best"),
               AllOf(HasSubstr("unknown train config 'best'"), Not(HasSubstr("did you mean"))));
+}
+
+// The train command's flags come from the keys' field rows: name, range and help.
+TEST(TrainFlagsTest, EveryFlagIsItsKeysRowSpelledAsAFlag) {
+  std::vector<std::string> keys;
+  for (const TrainFlag& f : train_flags()) keys.push_back(f.key);
+  EXPECT_EQ(keys, (std::vector<std::string>{"episodes", "total_steps", "eval_every",
+                                            "eval_episodes", "eval_seed", "stop_at_success"}));
+  const std::vector<config_detail::KeyInfo> info = config_detail::train_keys(TrainConfig{});
+  for (const TrainFlag& f : train_flags()) {
+    SCOPED_TRACE(f.key);
+    std::string flag = "--" + f.key;
+    std::replace(flag.begin(), flag.end(), '_', '-');
+    EXPECT_EQ(f.flag, flag);
+    const auto row = std::find_if(info.begin(), info.end(),
+                                  [&](const config_detail::KeyInfo& k) { return k.key == f.key; });
+    ASSERT_NE(row, info.end());
+    EXPECT_THAT(f.help, HasSubstr(row->range));
+    EXPECT_THAT(f.help, HasSubstr("train." + f.key));
+    EXPECT_EQ(f.integer, row->integer);
+    EXPECT_EQ(f.min, row->bounds.min);
+    EXPECT_EQ(f.max, row->bounds.max);
+  }
+}
+
+TEST(TrainFlagsTest, OverridesAreReadAndCheckedAsTheKeysAre) {
+  const TrainConfig base;
+  const TrainConfig c = apply_train_overrides(
+      base, {{"total_steps", "1234"}, {"eval_every", "100"}, {"stop_at_success", "0.5"}});
+  EXPECT_EQ(c.total_steps, 1234);
+  EXPECT_EQ(c.eval_every, 100);
+  EXPECT_EQ(c.stop_at_success, 0.5);
+  EXPECT_EQ(c.episodes, base.episodes);
+  const auto error = [&](const TrainOverrides& o) {
+    try {
+      apply_train_overrides(base, o);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_THAT(error({{"stop_at_success", "2"}}),
+              HasSubstr("train.stop_at_success: must be in [0, 1] (got 2)"));
+  EXPECT_THAT(error({{"stop_at_success", "0.5"}}), HasSubstr("train.stop_at_success: needs"));
+  EXPECT_THAT(error({{"episodes", "0"}}), HasSubstr("train.episodes: must be in [1,"));
+  EXPECT_THAT(error({{"stop_at_success", "half"}}),
+              HasSubstr("--stop-at-success: must be a number (got 'half')"));
+  EXPECT_THAT(error({{"episodes", "2.5"}}), HasSubstr("--episodes: must be an integer"));
+  EXPECT_THAT(error({{"gamma", "0.5"}}), HasSubstr("train.gamma: not a flag's key"));
 }
 
 }  // namespace

@@ -273,7 +273,8 @@ struct FinishedExperiment {
     }
   }
   nlohmann::json report() const {
-    return experiment_report_json(plan, dir, runs, scenario, {"auvtrack reproduce", "today", "m"});
+    return experiment_report_json(plan, dir, runs, scenario,
+                                  {"auvtrack reproduce", "today", "m", "abc123"});
   }
 };
 

@@ -10,8 +10,8 @@
 #include <functional>
 
 #include "control/policy.h"
+#include "core/statistics.h"
 #include "eval/evaluate.h"
-#include "eval/statistics.h"
 #include "rl/learned_policy.h"
 #include "rl/trainer.h"
 #include "run_fixtures.h"

@@ -189,7 +189,7 @@ TEST(TrainingEvaluationTest, StopsOnceAnEvaluationReachesTheThreshold) {
     EXPECT_THAT(e.what(), HasSubstr("already reached stop_at_success 0.5"));
   }
   TrainOptions on = quiet();
-  on.stop_at_success = 0.0;
+  on.overrides["stop_at_success"] = "0.0";
   const TrainSummary more = resume_run(dir, on);
   EXPECT_EQ(more.stop_reason, StopReason::kEpisodes);
   EXPECT_EQ(evaluated_decisions(dir), (std::vector<std::int64_t>{30, 60, 90}));
@@ -286,20 +286,20 @@ TEST(TrainingEvaluationTest, BadSettingsAreRefusedNamingTheKey) {
     return std::string("accepted");
   };
   TrainOptions o = quiet();
-  o.eval_every = -1;
+  o.overrides["eval_every"] = "-1";
   EXPECT_THAT(refusal(o), HasSubstr("train.eval_every: must be in [0,"));
   o = quiet();
-  o.eval_every = 10;
-  o.eval_episodes = 0;
+  o.overrides["eval_every"] = "10";
+  o.overrides["eval_episodes"] = "0";
   EXPECT_THAT(refusal(o), HasSubstr("train.eval_episodes: must be in [1,"));
   o = quiet();
-  o.eval_every = 10;
-  o.stop_at_success = 1.5;
+  o.overrides["eval_every"] = "10";
+  o.overrides["stop_at_success"] = "1.5";
   EXPECT_THAT(refusal(o), HasSubstr("train.stop_at_success: must be in [0, 1] (got 1.5)"));
-  o.stop_at_success = -0.1;
+  o.overrides["stop_at_success"] = "-0.1";
   EXPECT_THAT(refusal(o), HasSubstr("train.stop_at_success: must be in [0, 1]"));
   o = quiet();
-  o.stop_at_success = 0.8;
+  o.overrides["stop_at_success"] = "0.8";
   EXPECT_THAT(refusal(o), HasSubstr("train.stop_at_success: needs evaluations"));
 }
 

@@ -103,8 +103,9 @@ TEST(DoubleGyreTest, TheCurrentFieldAddsItToTheVortices) {
   EXPECT_TRUE(CurrentField(s).is_steady());
 }
 
-// scenarios/double-gyre.toml loads with the file loader and sets every key.
-TEST(DoubleGyreTest, TheSuiteScenarioFileLoadsAndSetsEveryKey) {
+// scenarios/double-gyre.toml (the paper's preset plus its differences) loads with the file
+// loader; it sets every key of the double gyre itself and drops the paper's vortices.
+TEST(DoubleGyreTest, TheSuiteScenarioFileLoadsAndSetsTheGyre) {
   const std::filesystem::path root = test::repository_root();
   ASSERT_FALSE(root.empty()) << "set AUVTRACK_SOURCE_DIR to the checkout";
   const std::filesystem::path path = root / "scenarios" / "double-gyre.toml";
@@ -114,18 +115,12 @@ TEST(DoubleGyreTest, TheSuiteScenarioFileLoadsAndSetsEveryKey) {
   EXPECT_TRUE(s.current.vortices.empty());
   EXPECT_FALSE(CurrentField(s).is_steady());
   const toml::table file = toml::parse_file(path.string());
-  std::function<void(const toml::table&, const toml::table&, const std::string&)> every_key =
-      [&](const toml::table& written, const toml::table& resolved, const std::string& prefix) {
-        for (const auto& [key, value] : resolved) {
-          const std::string name = prefix + std::string(key.str());
-          if (value.is_array() && value.as_array()->empty()) continue;  // no [[current.vortex]]
-          ASSERT_TRUE(written.contains(key.str())) << name << " is not set";
-          if (value.is_table()) {
-            every_key(*written[key.str()].as_table(), *value.as_table(), name + ".");
-          }
-        }
-      };
-  every_key(file, scenario_to_table(s), "");
+  const toml::table* gyre = file["current"]["double_gyre"].as_table();
+  ASSERT_NE(gyre, nullptr);
+  const toml::table resolved = scenario_to_table(s);
+  for (const auto& [key, value] : *resolved["current"]["double_gyre"].as_table()) {
+    EXPECT_TRUE(gyre->contains(key.str())) << "current.double_gyre." << key.str() << " is not set";
+  }
 }
 
 }  // namespace

@@ -1,8 +1,8 @@
-#include "report/csv.h"
+#include "core/csv.h"
 
 #include <charconv>
 
-namespace auvtrack::report {
+namespace auvtrack {
 
 std::vector<std::string_view> split_csv_line(std::string_view line) {
   if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
@@ -28,4 +28,4 @@ std::optional<double> parse_number(std::string_view field) {
   return value;
 }
 
-}  // namespace auvtrack::report
+}  // namespace auvtrack

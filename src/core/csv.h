@@ -1,4 +1,5 @@
-// The small CSV reading the figures need: comma-separated fields, numbers in C locale.
+// The one CSV reader of the project (figures, experiment reports): comma-separated fields, numbers
+// in C locale.
 #pragma once
 
 #include <optional>
@@ -6,7 +7,7 @@
 #include <string_view>
 #include <vector>
 
-namespace auvtrack::report {
+namespace auvtrack {
 
 // Splits one line at commas (no quoting: the project's CSVs hold names and numbers only);
 // a trailing '\r' is dropped.
@@ -15,4 +16,4 @@ std::vector<std::string_view> split_csv_line(std::string_view line);
 // The whole field as a number ("nan" and "inf" included); nullopt when it is not one.
 std::optional<double> parse_number(std::string_view field);
 
-}  // namespace auvtrack::report
+}  // namespace auvtrack

@@ -1,0 +1,85 @@
+#include "eval/experiment_evaluation.h"
+
+#include <fmt/chrono.h>
+#include <fmt/format.h>
+#include <sys/utsname.h>
+
+#include <algorithm>
+#include <charconv>
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <ctime>
+#include <fstream>
+#include <iterator>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "config/scenario_loader.h"
+#include "config/toml_reader.h"
+#include "config/train_config_loader.h"
+#include "core/atomic_file.h"
+#include "core/csv.h"
+#include "core/directory_lock.h"
+#include "core/progress.h"
+#include "core/run_file_names.h"
+#include "core/subprocess.h"
+#include "eval/experiment.h"
+#include "eval/job_runner.h"
+#include "report/figures.h"
+#include "report/gnuplot.h"
+
+namespace auvtrack {
+
+namespace fs = std::filesystem;
+
+void evaluate_runs(const std::vector<ExperimentRun>& runs, const Scenario& scenario,
+                   const ExperimentPlan& plan, const EvaluationOptions& options) {
+  const std::vector<ExperimentRun> pending = runs_to_evaluate(runs);
+  if (pending.empty()) return;
+  std::mutex progress_mutex;
+  std::int64_t done_episodes = 0;
+  ProgressReporter progress("evaluation episodes",
+                            static_cast<std::int64_t>(pending.size()) * plan.eval_episodes,
+                            options.plain_progress);
+  const EpisodeProgress count_episode = [&](int) {
+    std::lock_guard lock(progress_mutex);
+    progress.update(++done_episodes, fmt::format("{} policies", pending.size()));
+  };
+  const auto evaluate_one = [&](int k) {
+    const ExperimentRun& run = pending[static_cast<std::size_t>(k)];
+    try {
+      LoadedPolicy loaded;
+      if (run.learns()) {
+        if (!options.load_learned_policy) {
+          throw std::runtime_error("this auvtrack was built without LibTorch");
+        }
+        loaded = options.load_learned_policy(run.dir);
+      } else {
+        loaded = {make_builtin_policy(run.algorithm, scenario), scenario, run.algorithm};
+      }
+      fs::create_directories(run.dir);
+      AtomicOutputFile trajectory(run.dir / "trajectory.csv");
+      write_trajectory_header(trajectory.stream());
+      const EvaluationResult result =
+          evaluate_policy(loaded.scenario, *loaded.policy, plan.eval_episodes, plan.eval_seed,
+                          &trajectory.stream(), 0, count_episode);
+      trajectory.commit();
+      AtomicOutputFile csv(run.dir / "eval.csv");
+      write_episode_csv(csv.stream(), result);
+      csv.commit();
+    } catch (const std::exception& e) {
+      throw std::runtime_error(fmt::format("evaluating {}: {}", run.dir.string(), e.what()));
+    }
+  };
+  JobRunner(kEvaluationThreads).run(static_cast<int>(pending.size()), evaluate_one);
+  progress.finish(
+      fmt::format("evaluated {} policies × {} episodes", pending.size(), plan.eval_episodes));
+}
+
+}  // namespace auvtrack

@@ -1,0 +1,31 @@
+// Evaluating every run of an experiment on the plan's evaluation episodes.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "config/scenario.h"
+#include "eval/evaluate.h"
+#include "eval/experiment_plan.h"
+
+namespace auvtrack {
+
+struct EvaluationOptions {
+  bool plain_progress = false;
+  LearnedPolicyLoader load_learned_policy;  // needed when a run learns
+};
+// Evaluates `runs` (runs_to_evaluate) on the plan's evaluation episodes, kEvaluationThreads
+// at a time: writes eval.csv (write_episode_csv) and trajectory.csv (episode 0) in each run
+// directory. A learned policy acts in its run's scenario (the experiment's, plus the
+// observation elements its training config added: same physics, same episodes).
+void evaluate_runs(const std::vector<ExperimentRun>& runs, const Scenario& scenario,
+                   const ExperimentPlan& plan, const EvaluationOptions& options);
+
+}  // namespace auvtrack
