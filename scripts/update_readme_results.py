@@ -19,12 +19,15 @@ intervals, the figures, the guidance ablation). `--check` writes nothing and exi
 README.md or docs/results.md differ from what the copies give (tests/cli/results_docs_test.sh).
 """
 import json
+import os
 import pathlib
 import re
 import shutil
 import sys
 
-ROOT = pathlib.Path(__file__).resolve().parent.parent
+# The checkout (AUVTRACK_RESULTS_ROOT: another tree with README.md and docs/, for tests).
+ROOT = pathlib.Path(os.environ.get("AUVTRACK_RESULTS_ROOT") or
+                    pathlib.Path(__file__).resolve().parent.parent)
 RESULTS = "docs/results"
 # The suite runs the README and docs/results.md show, by their folder under docs/results/.
 SUITE_CLASSICAL = "suite-results"  # the classical controllers on every task
@@ -75,6 +78,11 @@ def read_json(path: pathlib.Path) -> dict:
         raise ResultsError(f"{path}: cannot be read as JSON ({e})")
 
 
+def copy_file(source: pathlib.Path, target: pathlib.Path):
+    if source.resolve() != target.resolve():
+        shutil.copyfile(source, target)
+
+
 def copy_report(run: pathlib.Path, out: pathlib.Path, stem: str, target_stem: str = None):
     """Copies RUN/stem.json and stem.md to OUT/target_stem.* with clean provenance."""
     target_stem = target_stem or stem
@@ -96,7 +104,7 @@ def import_run(kind: str, args: list) -> None:
         for name in ("fig3_trajectory", "fig4_curves", "fig5_success"):
             source = run / "figures" / f"{name}.png"
             if source.exists():
-                shutil.copyfile(source, out / f"{name}.png")
+                copy_file(source, out / f"{name}.png")
     elif kind == "suite" and len(args) == 2:
         name, run = args[0], pathlib.Path(args[1])
         if not re.fullmatch(r"[a-z0-9-]+", name):
@@ -105,16 +113,20 @@ def import_run(kind: str, args: list) -> None:
         copy_report(run, out, "suite")
         source = run / "figures" / "suite_success.png"
         if source.exists():
-            shutil.copyfile(source, out / "suite_success.png")
+            copy_file(source, out / "suite_success.png")
     elif kind == "ablation" and len(args) >= 2:
         name, runs = args[0], [pathlib.Path(a) for a in args[1:]]
         if not re.fullmatch(r"[a-z0-9-]+", name):
             raise ResultsError(f"NAME must be lower-case letters, digits and '-' (got {name!r})")
         out = ROOT / RESULTS / name
+        reports = [(read_json(run / "suite.json"), (run / "suite.md").read_text()) for run in runs]
         for old in out.glob("*-suite.*"):
             old.unlink()
-        for k, run in enumerate(runs, 1):
-            copy_report(run, out, "suite", f"{k}-suite")
+        out.mkdir(parents=True, exist_ok=True)
+        for k, (report, md) in enumerate(reports, 1):
+            cleaned = clean_report(report)
+            (out / f"{k}-suite.json").write_text(json.dumps(cleaned, indent=2) + "\n")
+            (out / f"{k}-suite.md").write_text(clean_markdown(md, report, cleaned))
     else:
         raise ResultsError(__doc__)
 
@@ -226,8 +238,6 @@ def results_page() -> str:
         sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
         import guidance_ablation
         suites = [read_json(p) for p in ablation]
-        for s, p in zip(suites, ablation):
-            s["_dir"] = str(p)
         parts += ["## The guidance ablation", "",
                   "Every learner with the guidance observation (\"with\") and without it (its "
                   "`-no-guidance` variant, docs/reproduce.md), beside the better classical "
