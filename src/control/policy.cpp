@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "control/lgvf.h"
+#include "control/pursuit.h"
 
 namespace auvtrack {
 
@@ -43,6 +44,8 @@ constexpr PolicySpec kPolicies[] = {
      true, &make_lgvf},
     {"lgvf-current", "lgvf, its heading corrected for the current measured at each AUV", true,
      &make_lgvf_current},
+    {"pursuit", "every AUV turns at once toward the nearest point of the standoff circle", false,
+     &make<PursuitPolicy>},
 };
 
 std::vector<std::string> names_where(bool baselines_only) {
