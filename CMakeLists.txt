@@ -66,7 +66,61 @@ add_custom_command(OUTPUT ${AUVTRACK_SCENARIO_SOURCE}
     -DOUTPUT=${AUVTRACK_SCENARIO_SOURCE} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_scenarios.cmake
   DEPENDS ${AUVTRACK_SCENARIO_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_scenarios.cmake
   COMMENT "Embedding scenarios/*.toml" VERBATIM)
-add_library(auvtrack_core STATIC ${AUVTRACK_CORE_SOURCES} ${AUVTRACK_SCENARIO_SOURCE})
+# report.html (docs/report.md) inlines the page's own script (report-assets/report.{js,css}) and
+# the charting library uPlot, which `npm ci` installs into the build folder at configure time at
+# the version report-assets/package-lock.json pins. Without npm, or when the install fails (no
+# registry), the build goes on and the reports say that they have no interactive charts.
+option(AUVTRACK_REPORT_CHARTS "Inline the charting library (npm ci at configure time) into report.html" ON)
+set(AUVTRACK_REPORT_NPM_DIR ${CMAKE_CURRENT_BINARY_DIR}/report-assets)
+set(AUVTRACK_CHART_DIR "")
+if(AUVTRACK_REPORT_CHARTS)
+  find_program(AUVTRACK_NPM npm)
+  if(AUVTRACK_NPM)
+    file(MAKE_DIRECTORY ${AUVTRACK_REPORT_NPM_DIR})
+    configure_file(report-assets/package.json ${AUVTRACK_REPORT_NPM_DIR}/package.json COPYONLY)
+    configure_file(report-assets/package-lock.json ${AUVTRACK_REPORT_NPM_DIR}/package-lock.json
+      COPYONLY)
+    file(SHA256 ${CMAKE_CURRENT_SOURCE_DIR}/report-assets/package-lock.json lock_hash)
+    set(stamp ${AUVTRACK_REPORT_NPM_DIR}/npm-ci.stamp)
+    set(installed "")
+    if(EXISTS ${stamp})
+      file(READ ${stamp} installed)
+    endif()
+    if(NOT installed STREQUAL lock_hash)
+      message(STATUS "report.html: npm ci (uPlot, playwright-core) in ${AUVTRACK_REPORT_NPM_DIR}")
+      execute_process(COMMAND ${AUVTRACK_NPM} ci --ignore-scripts --no-audit --no-fund
+        WORKING_DIRECTORY ${AUVTRACK_REPORT_NPM_DIR} RESULT_VARIABLE npm_result
+        OUTPUT_QUIET ERROR_VARIABLE npm_error)
+      if(npm_result EQUAL 0)
+        file(WRITE ${stamp} "${lock_hash}")
+      else()
+        message(WARNING "report.html: npm ci failed (${npm_error}); reports are built without "
+          "interactive charts")
+      endif()
+    endif()
+    if(EXISTS ${AUVTRACK_REPORT_NPM_DIR}/node_modules/uplot/dist/uPlot.iife.min.js
+        AND EXISTS ${stamp})
+      set(AUVTRACK_CHART_DIR ${AUVTRACK_REPORT_NPM_DIR}/node_modules/uplot)
+    endif()
+  else()
+    message(STATUS "report.html: npm not found; reports are built without interactive charts")
+  endif()
+endif()
+set(AUVTRACK_REPORT_ASSETS_SOURCE ${CMAKE_CURRENT_BINARY_DIR}/generated/report_assets.cpp)
+set(AUVTRACK_REPORT_ASSET_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/report-assets/report.js
+  ${CMAKE_CURRENT_SOURCE_DIR}/report-assets/report.css
+  ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_report_assets.cmake)
+if(AUVTRACK_CHART_DIR)
+  list(APPEND AUVTRACK_REPORT_ASSET_DEPENDS ${AUVTRACK_CHART_DIR}/dist/uPlot.iife.min.js)
+endif()
+add_custom_command(OUTPUT ${AUVTRACK_REPORT_ASSETS_SOURCE}
+  COMMAND ${CMAKE_COMMAND} -DPAGE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/report-assets
+    -DCHART_DIR=${AUVTRACK_CHART_DIR} -DOUTPUT=${AUVTRACK_REPORT_ASSETS_SOURCE}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_report_assets.cmake
+  DEPENDS ${AUVTRACK_REPORT_ASSET_DEPENDS}
+  COMMENT "Embedding report.html's scripts" VERBATIM)
+add_library(auvtrack_core STATIC ${AUVTRACK_CORE_SOURCES} ${AUVTRACK_SCENARIO_SOURCE}
+  ${AUVTRACK_REPORT_ASSETS_SOURCE})
 target_include_directories(auvtrack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(auvtrack_core PRIVATE ${AUVTRACK_WARNINGS})
 target_link_libraries(auvtrack_core PUBLIC tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
@@ -145,6 +199,11 @@ if(AUVTRACK_BUILD_TESTS)
     get_filename_component(name ${script} NAME_WE)
     add_test(NAME cli.${name} COMMAND bash ${script} $<TARGET_FILE:auvtrack>)
   endforeach()
+  # report.html in a real browser (Debian's chromium driven by playwright-core from the npm
+  # install above); the test skips, saying why, where either is absent.
+  add_test(NAME report.browser COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/report/browser/run.sh
+    $<TARGET_FILE:auvtrack> ${AUVTRACK_REPORT_NPM_DIR} ${CMAKE_CURRENT_BINARY_DIR}/test-artifacts)
+  set_tests_properties(report.browser PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 endif()
 
 if(AUVTRACK_BUILD_BENCH)

@@ -17,6 +17,7 @@
 #include "eval/field_table.h"
 #include "report/figures.h"
 #include "report/gnuplot.h"
+#include "report/html_report.h"
 
 namespace auvtrack::cli {
 
@@ -198,6 +199,18 @@ void register_render(CLI::App& app) {
   });
 }
 
+// `auvtrack report --html DIR`: DIR/report.html from the folder's own files (docs/report.md).
+void register_report_html(CLI::App& app) {
+  auto dir = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand(
+      "report", "Regenerate the self-contained report.html of a reproduce, suite or sweep folder");
+  cmd->add_option("--html", *dir, "Results folder DIR: writes DIR/report.html")->required();
+  cmd->callback([dir] {
+    const std::filesystem::path out = report::write_html_report(*dir);
+    fmt::print("wrote {}\n", out.string());
+  });
+}
+
 }  // namespace
 
 void register_report_commands(CLI::App& app) {
@@ -209,6 +222,7 @@ void register_report_commands(CLI::App& app) {
   register_plot_curves(plot);
   register_plot_success(plot);
   register_render(app);
+  register_report_html(app);
 }
 
 }  // namespace auvtrack::cli

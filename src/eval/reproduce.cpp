@@ -27,11 +27,13 @@
 #include "core/directory_lock.h"
 #include "core/progress.h"
 #include "core/subprocess.h"
+#include "eval/episode_replays.h"
 #include "eval/experiment.h"
 #include "eval/job_runner.h"
 #include "report/csv.h"
 #include "report/figures.h"
 #include "report/gnuplot.h"
+#include "report/html_report.h"
 #include "rl/run_file_names.h"
 
 namespace auvtrack {
@@ -581,6 +583,7 @@ void evaluate_runs(const std::vector<ExperimentRun>& runs, const Scenario& scena
           evaluate_policy(loaded.scenario, *loaded.policy, plan.eval_episodes, plan.eval_seed,
                           &trajectory.stream(), 0, count_episode);
       trajectory.commit();
+      write_replay_trajectories(run.dir, loaded.scenario, *loaded.policy, plan.eval_seed, result);
       AtomicOutputFile csv(run.dir / "eval.csv");
       write_episode_csv(csv.stream(), result);
       csv.commit();
@@ -990,6 +993,7 @@ ReproduceOutcome run_reproduce(const ReproduceRequest& request, const Experiment
                                   plan.any_learning());
   }
   write_file_atomically(dir / "report.md", md);
+  report::write_html_report(dir);
   return {true, results_markdown_table(report["algorithms"])};
 }
 

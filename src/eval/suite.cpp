@@ -17,6 +17,7 @@
 #include "eval/experiment.h"
 #include "report/figures.h"
 #include "report/gnuplot.h"
+#include "report/html_report.h"
 
 namespace auvtrack {
 
@@ -288,6 +289,7 @@ SuiteOutcome run_suite(const SuiteRequest& request, const ExperimentHooks& hooks
     md += "\n## Figure\n\n![System success per task and policy](figures/suite_success.png)\n";
   }
   write_file_atomically(out / "suite.md", md);
+  report::write_html_report(out);
   return {true, measure_table(suite, "System success", "system_success", 3, true)};
 }
 

@@ -18,6 +18,7 @@
 #include "eval/suite.h"
 #include "report/figures.h"
 #include "report/gnuplot.h"
+#include "report/html_report.h"
 
 namespace auvtrack {
 
@@ -719,6 +720,7 @@ SweepOutcome run_sweep(const SweepRequest& request, const ExperimentHooks& hooks
         std::min(points.size(), report::kSweepFigurePoints));
   }
   write_file_atomically(out / "sweep.md", md);
+  report::write_html_report(out);
   return {true, ranking_table(sweep)};
 }
 
