@@ -90,6 +90,7 @@
         'charting library (npm was absent, or the npm registry could not be reached, when its ' +
         'build was configured). The tables, the replays and the static figures are complete.');
     }
+    for (const m of data.missing || []) missing.push(m);
     for (const e of data.experiments) {
       for (const m of e.missing || []) missing.push((e.path ? e.path + ': ' : '') + m);
     }

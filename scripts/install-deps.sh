@@ -12,6 +12,7 @@ packages=(
   python3-torch
   libnetcdf-dev netcdf-bin
   libopenmpi-dev openmpi-bin procps
+  chromium nodejs
 )
 
 missing=()

@@ -357,9 +357,6 @@ nlohmann::json experiment_json(const fs::path& root, const fs::path& dir,
     missing.push_back("no training curves (no run has metrics.csv: classical policies only)");
   }
   section["figures"] = figures_of(dir);
-  if (section["figures"].empty()) {
-    missing.push_back("no figures (the run was made without gnuplot's figures, or --no-figures)");
-  }
   section["missing"] = missing;
   return section;
 }
@@ -461,6 +458,13 @@ nlohmann::json html_report_data(const fs::path& dir, const HtmlReportOptions& op
   for (const fs::path& e : experiment_dirs) experiments.push_back(experiment_json(dir, e, options));
   data["experiments"] = experiments;
   data["figures"] = kind == "reproduce" ? nlohmann::json::array() : figures_of(dir);
+  nlohmann::json missing = nlohmann::json::array();
+  bool any_figure = !data["figures"].empty();
+  for (const nlohmann::json& e : experiments) any_figure = any_figure || !e["figures"].empty();
+  if (!any_figure) {
+    missing.push_back("no figures (no figures/*.png: made without gnuplot, or with --no-figures)");
+  }
+  data["missing"] = missing;
   const ReportAssets& assets = report_assets();
   data["charts"] = assets.charts;
   data["chart_library"] = assets.charts ? std::string(assets.chart_name) : std::string();

@@ -150,9 +150,8 @@ TEST_F(HtmlReportTest, ReproduceWritesThePageAndItsDataIsTheReports) {
   EXPECT_FALSE(e["instances_randomized"].get<bool>());
   EXPECT_CONTAINS(e["scenario_toml"].get<std::string>(), "max_decisions = 60");
   // What this folder lacks is said: no figures, no training curves.
-  const std::string missing = e["missing"].dump();
-  EXPECT_CONTAINS(missing, "no figures");
-  EXPECT_CONTAINS(missing, "no training curves");
+  EXPECT_CONTAINS(data["missing"].dump(), "no figures");
+  EXPECT_CONTAINS(e["missing"].dump(), "no training curves");
   EXPECT_EQ(data["charts"].get<bool>(), report_assets().charts);
   // The page's own script and, where built with it, the charting library are inline.
   EXPECT_CONTAINS(page, "auvtrack-data");
