@@ -139,9 +139,11 @@
       }
     }
     const parts = [el('h2', {}, 'Results'),
-      el('p', {}, 'One row per task and policy; click a column to sort. ' + (data.statistics || ''))];
+      el('p', {}, 'One row per task and policy; click a column to sort.' +
+        (data.statistics ? ' Statistics: ' + data.statistics + '.' : ''))];
     parts.push(sortableTable('results-table', columns, rows));
-    if (data.experiments.length > 1) parts.push(aggregateTable());
+    // A sweep's points share a policy name: its own table below ranks them over the tasks.
+    if (data.experiments.length > 1 && data.kind !== 'sweep') parts.push(aggregateTable());
     if (data.summary && Array.isArray(data.summary.points)) parts.push(sweepTable(data.summary));
     return el('section', { id: 'results' }, parts);
   }
