@@ -62,6 +62,14 @@ int main(int argc, char** argv) {
                 load_train_config(std::string(kDefaultTrainPresetName)), 42};
   write_seed(out / "train_config_fuzz", "run-config.toml", run_config_to_toml(run));
 
+  // report_inputs_fuzz: a replays.json as the evaluation writes it, and a metrics.csv's columns.
+  write_seed(out / "report_inputs_fuzz", "replays.json",
+             "J{\"episodes\": [{\"episode\": 0, \"file\": \"episode0.csv\", \"roles\": "
+             "[\"first\", \"median\"], \"system_success\": 0.5}, {\"episode\": 7, \"file\": "
+             "\"episode7.csv\", \"roles\": [\"worst\"]}]}\n");
+  write_seed(out / "report_inputs_fuzz", "curve.csv",
+             "Cepisode,x,y\n1,10,-5.5\n2,20,nan\n\n3,30,1e3\n");
+
   int line_number = 0;
   for (const auto& args : kCommandLines) {
     std::string text;

@@ -15,6 +15,7 @@
 #include "report/csv.h"
 #include "report/figures.h"
 #include "report/report_assets.h"
+#include "report/report_inputs.h"
 #include "sim/current_field.h"
 
 namespace auvtrack::report {
@@ -101,41 +102,12 @@ nlohmann::json figures_of(const fs::path& folder) {
   return figures;
 }
 
-// The column of `name` in a CSV header, or nullopt.
-std::optional<std::size_t> column_of(const std::vector<std::string_view>& header,
-                                     std::string_view name) {
-  const auto it = std::find(header.begin(), header.end(), name);
-  if (it == header.end()) return std::nullopt;
-  return static_cast<std::size_t>(it - header.begin());
-}
-
 // Columns `x` and `y` of a CSV file with a header; errors name the file and the line.
 std::vector<std::pair<double, double>> read_columns(const fs::path& path, std::string_view x,
                                                     std::string_view y) {
   std::ifstream in(path);
-  std::string line;
-  if (!in || !std::getline(in, line)) {
-    throw std::runtime_error(fmt::format("{}: cannot be read or is empty", path.string()));
-  }
-  const std::vector<std::string_view> header = split_csv_line(line);
-  const auto cx = column_of(header, x), cy = column_of(header, y);
-  if (!cx || !cy) {
-    throw std::runtime_error(
-        fmt::format("{}:1: no '{}' column", path.string(), cx ? std::string(y) : std::string(x)));
-  }
-  std::vector<std::pair<double, double>> rows;
-  for (int number = 2; std::getline(in, line); ++number) {
-    if (line.empty()) continue;
-    const std::vector<std::string_view> fields = split_csv_line(line);
-    const auto vx = std::max(*cx, *cy) < fields.size() ? parse_number(fields[*cx]) : std::nullopt;
-    const auto vy = std::max(*cx, *cy) < fields.size() ? parse_number(fields[*cy]) : std::nullopt;
-    if (!vx || !vy) {
-      throw std::runtime_error(
-          fmt::format("{}:{}: '{}' and '{}' must be numbers", path.string(), number, x, y));
-    }
-    rows.emplace_back(*vx, *vy);
-  }
-  return rows;
+  if (!in) throw std::runtime_error(fmt::format("{}: cannot be read", path.string()));
+  return parse_csv_columns(in, path.string(), x, y);
 }
 
 // At most `max_points` points: the means of consecutive runs of rows (x: the run's last).
@@ -242,22 +214,13 @@ nlohmann::json run_replays(const fs::path& run_dir, const std::string& label,
   nlohmann::json replays = nlohmann::json::array();
   const fs::path index_path = run_dir / kReplaysDir / kReplaysIndexFile;
   if (fs::exists(index_path)) {
-    const nlohmann::json index = read_json(index_path);
-    if (!index.contains("episodes") || !index["episodes"].is_array()) {
-      throw std::runtime_error(fmt::format("{}: no array 'episodes'", index_path.string()));
-    }
-    for (const nlohmann::json& e : index["episodes"]) {
-      if (!e.is_object() || !e.contains("file") || !e["file"].is_string() ||
-          !e.contains("episode") || !e["episode"].is_number_integer()) {
-        throw std::runtime_error(
-            fmt::format("{}: an episode without 'file' and 'episode'", index_path.string()));
-      }
-      const fs::path csv = run_dir / kReplaysDir / e["file"].get<std::string>();
+    for (const ReplayIndexEntry& e :
+         parse_replay_index(read_text(index_path), index_path.string())) {
+      const fs::path csv = run_dir / kReplaysDir / e.file;
       nlohmann::json replay = replay_json(read_trajectory_csv(csv), options.max_replay_frames);
-      replay["episode"] = e["episode"];
-      replay["roles"] = e.value("roles", nlohmann::json::array());
-      replay["metrics"] = e;
-      replay["metrics"].erase("file");
+      replay["episode"] = e.episode;
+      replay["roles"] = e.roles;
+      replay["metrics"] = e.metrics;
       // An instance file beside the trajectory (randomized instances): shown with the replay.
       fs::path instance = csv;
       instance.replace_extension(".toml");

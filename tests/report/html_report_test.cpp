@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -13,6 +15,7 @@
 #include "eval/reproduce.h"
 #include "report/figures.h"
 #include "report/report_assets.h"
+#include "report/report_inputs.h"
 #include "report_test_util.h"
 
 namespace auvtrack::report {
@@ -99,6 +102,49 @@ TEST(ReplayEpisodesTest, WritesTheEpisodesAsEvaluated) {
       error_of([&] { write_replay_trajectories(other_dir.path(), scenario, *other, 7, tampered); }),
       "replayed differently");
   EXPECT_FALSE(fs::exists(other_dir / "replays/replays.json"));
+}
+
+TEST(ReportInputsTest, ReplayIndexEntriesAreChecked) {
+  const auto entries = parse_replay_index(
+      R"({"episodes": [{"episode": 3, "file": "episode3.csv", "roles": ["worst"], "x": 1}]})",
+      "r.json");
+  ASSERT_EQ(entries.size(), 1u);
+  EXPECT_EQ(entries[0].episode, 3);
+  EXPECT_EQ(entries[0].file, "episode3.csv");
+  EXPECT_EQ(entries[0].roles, nlohmann::json({"worst"}));
+  EXPECT_FALSE(entries[0].metrics.contains("file"));
+  EXPECT_EQ(entries[0].metrics["x"], 1);
+  const auto error = [](const std::string& text) {
+    return error_of([&] { parse_replay_index(text, "r.json"); });
+  };
+  EXPECT_CONTAINS(error("{"), "r.json: not JSON");
+  EXPECT_CONTAINS(error("[]"), "r.json: no array 'episodes'");
+  EXPECT_CONTAINS(error(R"({"episodes": [1]})"), "episode 0: not an object");
+  EXPECT_CONTAINS(error(R"({"episodes": [{"episode": -1, "file": "a.csv"}]})"),
+                  "'episode' must be an integer >= 0");
+  EXPECT_CONTAINS(error(R"({"episodes": [{"episode": 1}]})"), "no string 'file'");
+  EXPECT_CONTAINS(error(R"({"episodes": [{"episode": 1, "file": "../../etc/x.csv"}]})"),
+                  "'file' must be a plain .csv file name (got '../../etc/x.csv')");
+  EXPECT_CONTAINS(error(R"({"episodes": [{"episode": 1, "file": "a.toml"}]})"), "plain .csv");
+  EXPECT_CONTAINS(error(R"({"episodes": [{"episode": 1, "file": "a.csv", "roles": [2]}]})"),
+                  "'roles' must be an array of strings");
+}
+
+TEST(ReportInputsTest, CsvColumnsByName) {
+  std::istringstream good("episode,env_steps,return\n1,60,-5.5\n\n2,120,nan\n");
+  const auto rows = parse_csv_columns(good, "m.csv", "env_steps", "return");
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0], (std::pair<double, double>{60.0, -5.5}));
+  EXPECT_TRUE(std::isnan(rows[1].second));
+  const auto error = [](const std::string& text) {
+    std::istringstream in(text);
+    return error_of([&] { parse_csv_columns(in, "m.csv", "env_steps", "return"); });
+  };
+  EXPECT_CONTAINS(error(""), "m.csv: cannot be read or is empty");
+  EXPECT_CONTAINS(error("episode,return\n"), "m.csv:1: no 'env_steps' column");
+  EXPECT_CONTAINS(error("env_steps,return\n1,2\n3\n"),
+                  "m.csv:3: 'env_steps' and 'return' must be numbers");
+  EXPECT_CONTAINS(error("env_steps,return\n1,x\n"), "m.csv:2:");
 }
 
 // A real experiment folder of the classical policies (reproduce, no figures).
