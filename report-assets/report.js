@@ -69,7 +69,8 @@
       });
       body.append(tr);
     }
-    return el('table', { id: id, class: 'sortable' }, el('thead', {}, head), body);
+    return el('div', { class: 'table-wrap' },
+      el('table', { id: id, class: 'sortable' }, el('thead', {}, head), body));
   }
 
   // ---------------------------------------------------------------------------------------

@@ -311,8 +311,7 @@ nlohmann::json experiment_json(const fs::path& root, const fs::path& dir,
     } else {
       run["evaluations"] = nullptr;
     }
-    run["replays"] =
-        run_replays(run_dir, (path == "." ? "" : path + ": ") + label, options, missing);
+    run["replays"] = run_replays(run_dir, label, options, missing);
     runs.push_back(run);
   }
   section["runs"] = runs;
