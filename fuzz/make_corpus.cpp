@@ -39,6 +39,7 @@ const std::vector<std::vector<std::string>> kCommandLines = {
     {"plot", "curves", "--from", "exp", "--metric", "return", "--window", "5", "--out", "c.png"},
     {"plot", "success", "--report", "exp/report.json", "--out", "s.png"},
     {"render", "--trajectory", "t.csv", "--frame-every", "3", "--out", "r.gif"},
+    {"report", "--html", "exp"},
 };
 
 }  // namespace

@@ -4,7 +4,9 @@
 (function () {
   'use strict';
 
+  performance.mark('auvtrack-start');
   const data = JSON.parse(document.getElementById('auvtrack-data').textContent);
+  performance.mark('auvtrack-parsed');
   const app = document.getElementById('app');
   const hasCharts = typeof window.uPlot === 'function';
   const palette = ['#1f77b4', '#d62728', '#2ca02c', '#9467bd', '#ff7f0e', '#8c564b', '#e377c2',
@@ -280,6 +282,33 @@
   // ---------------------------------------------------------------------------------------
   // Episode replay player
 
+  // The little-endian base64 arrays of a replay (html_report.cpp, replay_json), decoded once.
+  function bytesOf(b64) {
+    const text = atob(b64);
+    const bytes = new Uint8Array(text.length);
+    for (let i = 0; i < text.length; i++) bytes[i] = text.charCodeAt(i);
+    return new DataView(bytes.buffer);
+  }
+  function decodeReplay(rep) {
+    if (rep.decoded) return rep.decoded;
+    const n = rep.frames;
+    const steps = bytesOf(rep.step), times = bytesOf(rep.t);
+    const vehicle = (b64) => {
+      const view = bytesOf(b64), out = new Float64Array(3 * n);
+      for (let i = 0; i < 3 * n; i++) {
+        out[i] = view.getInt16(2 * i, true) * (i % 3 === 2 ? rep.heading_scale_rad : rep.position_scale_m);
+      }
+      return out;
+    };
+    rep.decoded = {
+      step: Array.from({ length: n }, (_, k) => steps.getInt32(4 * k, true)),
+      t: Array.from({ length: n }, (_, k) => times.getFloat32(4 * k, true)),
+      target: vehicle(rep.target),
+      auvs: rep.auvs.map(vehicle)
+    };
+    return rep.decoded;
+  }
+
   function replaySection() {
     const section = el('section', { id: 'replays' }, el('h2', {}, 'Episode replays'));
     const choices = [];
@@ -319,7 +348,7 @@
         el('div', { class: 'side' }, el('div', { class: 'controls' }, play, ' ', speed, ' ', clock),
           scrub, legend, about)));
 
-    const state = { experiment: null, run: null, replay: null, frame: 0, playing: false,
+    const state = { experiment: null, run: null, replay: null, frames: null, frame: 0, playing: false,
       last: 0, position: 0 };
 
     function fillRuns() {
@@ -339,8 +368,9 @@
       state.experiment = data.experiments[Number(taskSelect.value)];
       state.run = state.experiment.runs[Number(runSelect.value)];
       state.replay = state.run.replays[Number(episodeSelect.value)];
+      state.frames = decodeReplay(state.replay);
       state.position = 0;
-      scrub.max = state.replay.t.length - 1;
+      scrub.max = state.frames.t.length - 1;
       describe();
       show(0);
     }
@@ -355,7 +385,7 @@
       }
       if (rep.decimation > 1) {
         about.append(el('p', { class: 'meta' }, 'Every ' + rep.decimation + 'th decision shown (' +
-          rep.t.length + ' frames).'));
+          rep.frames + ' frames).'));
       }
       if (rep.instance_toml) {
         about.append(el('details', {}, el('summary', {}, 'This episode\'s instance (TOML)'),
@@ -373,14 +403,14 @@
 
     const ctx = canvas.getContext('2d');
     function show(frame) {
-      state.frame = Math.max(0, Math.min(frame, state.replay.t.length - 1));
+      state.frame = Math.max(0, Math.min(frame, state.frames.t.length - 1));
       scrub.value = state.frame;
       draw();
     }
     function vehicleAt(flat, k) { return { x: flat[3 * k], y: flat[3 * k + 1], h: flat[3 * k + 2] }; }
 
     function draw() {
-      const rep = state.replay, sc = state.experiment.scenario, k = state.frame;
+      const rep = state.frames, sc = state.experiment.scenario, k = state.frame;
       const W = canvas.width, H = canvas.height, pad = 16;
       const target = vehicleAt(rep.target, k);
       let half = sc ? sc.arena_half_width_m : 0;
@@ -499,8 +529,8 @@
       const elapsed = state.last ? now - state.last : 0;
       state.last = now;
       state.position += elapsed / 1000 * 30 * Number(speed.value);  // 30 frames a second at 1×
-      if (state.position >= state.replay.t.length - 1) {
-        state.position = state.replay.t.length - 1;
+      if (state.position >= state.frames.t.length - 1) {
+        state.position = state.frames.t.length - 1;
         show(state.position);
         pause();
         return;
@@ -509,7 +539,7 @@
       requestAnimationFrame(tick);
     }
     function start() {
-      if (state.frame >= state.replay.t.length - 1) state.position = 0;
+      if (state.frame >= state.frames.t.length - 1) state.position = 0;
       state.playing = true;
       state.last = 0;
       play.textContent = 'Pause';
@@ -557,4 +587,5 @@
   app.replaceChildren(...header(), resultsSection(), curvesSection(), replaySection(),
     figuresSection());
   document.body.dataset.ready = '1';
+  performance.mark('auvtrack-ready');
 })();

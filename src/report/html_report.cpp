@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 #include <vector>
 
 #include "config/scenario_loader.h"
@@ -175,7 +178,22 @@ nlohmann::json scenario_json(const Scenario& scenario, const HtmlReportOptions& 
             {"snapshots", snapshots}}}};
 }
 
-// One replayed episode, decimated to at most `max_frames` frames (the last always kept).
+// Little-endian bytes of integers, base64-encoded: the replays' compact form (the page decodes
+// them with atob and typed arrays).
+template <typename Int>
+void append_little_endian(std::string& bytes, Int value) {
+  using Unsigned = std::make_unsigned_t<Int>;
+  const auto bits = static_cast<Unsigned>(value);
+  for (std::size_t b = 0; b < sizeof(Int); ++b) {
+    bytes += static_cast<char>((bits >> (8 * b)) & 0xff);
+  }
+}
+
+// One replayed episode, decimated to at most `max_frames` frames (the last always kept). Each
+// vehicle is base64 of int16 triplets (x, y, heading) per frame: positions in units of
+// position_scale_m (the largest |coordinate| of the episode maps to 32767, so the error is at
+// most half a unit: 0.3 mm in a 20 m arena), headings wrapped to [−π, π] in units of
+// heading_scale_rad (π/32767); steps are base64 int32 and times base64 float32.
 nlohmann::json replay_json(const Trajectory& trajectory, int max_frames) {
   const std::size_t frames = trajectory.target.size();
   const std::size_t stride =
@@ -184,25 +202,50 @@ nlohmann::json replay_json(const Trajectory& trajectory, int max_frames) {
   std::vector<std::size_t> kept;
   for (std::size_t k = 0; k < frames; k += stride) kept.push_back(k);
   if (!kept.empty() && kept.back() != frames - 1) kept.push_back(frames - 1);
-  const auto vehicle = [&](const std::vector<TrajectoryPoint>& points) {
-    nlohmann::json flat = nlohmann::json::array();
+  double largest = 0.0;
+  const auto measure = [&](const std::vector<TrajectoryPoint>& points) {
     for (std::size_t k : kept) {
-      flat.push_back(rounded(points[k].position_m.x, 3));
-      flat.push_back(rounded(points[k].position_m.y, 3));
-      flat.push_back(rounded(points[k].heading_rad, 3));
+      largest =
+          std::max({largest, std::abs(points[k].position_m.x), std::abs(points[k].position_m.y)});
     }
-    return flat;
   };
-  nlohmann::json t = nlohmann::json::array(), step = nlohmann::json::array();
+  measure(trajectory.target);
+  for (const auto& points : trajectory.auvs) measure(points);
+  if (!std::isfinite(largest)) {
+    throw std::runtime_error("a trajectory position is not a finite number");
+  }
+  const double position_scale = std::max(largest, 1e-3) / 32767.0;
+  const double heading_scale = kPi / 32767.0;
+  const auto vehicle = [&](const std::vector<TrajectoryPoint>& points) {
+    std::string bytes;
+    for (std::size_t k : kept) {
+      const double heading = std::remainder(points[k].heading_rad, 2.0 * kPi);  // [−π, π]
+      append_little_endian(
+          bytes, static_cast<std::int16_t>(std::lround(points[k].position_m.x / position_scale)));
+      append_little_endian(
+          bytes, static_cast<std::int16_t>(std::lround(points[k].position_m.y / position_scale)));
+      append_little_endian(bytes, static_cast<std::int16_t>(std::lround(
+                                      std::isfinite(heading) ? heading / heading_scale : 0.0)));
+    }
+    return base64(bytes);
+  };
+  std::string steps, times;
   for (std::size_t k : kept) {
-    t.push_back(rounded(trajectory.target[k].time_s, 3));
-    step.push_back(trajectory.target[k].step);
+    append_little_endian(steps, static_cast<std::int32_t>(trajectory.target[k].step));
+    const float time = static_cast<float>(trajectory.target[k].time_s);
+    std::uint32_t bits = 0;
+    std::memcpy(&bits, &time, sizeof bits);
+    append_little_endian(times, bits);
   }
   nlohmann::json auvs = nlohmann::json::array();
   for (const auto& points : trajectory.auvs) auvs.push_back(vehicle(points));
   return {{"decimation", stride},
-          {"t", t},
-          {"step", step},
+          {"frames", kept.size()},
+          {"encoding", "base64 little-endian: step int32, t float32, vehicles int16 x,y,heading"},
+          {"position_scale_m", position_scale},
+          {"heading_scale_rad", heading_scale},
+          {"step", base64(steps)},
+          {"t", base64(times)},
           {"target", vehicle(trajectory.target)},
           {"auvs", auvs}};
 }

@@ -16,7 +16,7 @@ namespace auvtrack::report {
 inline constexpr const char* kHtmlReportFile = "report.html";
 
 struct HtmlReportOptions {
-  int max_replay_frames = 300;  // frames kept of one replayed episode (evenly spaced, last kept)
+  int max_replay_frames = 200;  // frames kept of one replayed episode (evenly spaced, last kept)
   int max_curve_points = 300;   // points of one training curve (means of consecutive episodes)
   int field_grid = 15;          // current-field arrows per arena side
   int field_times = 9;          // field snapshots over an episode of a time-varying current

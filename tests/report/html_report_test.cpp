@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -38,6 +40,54 @@ max_decisions = 60
 [auv]
 starts_m = [[4.0, 4.0], [4.0, 3.0], [3.0, 4.0]]
 )";
+
+// The page's decoding of the replays' base64 little-endian arrays.
+std::string unbase64(const nlohmann::json& value) {
+  const std::string text = value.get<std::string>();
+  static const std::string kAlphabet =
+      "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string bytes;
+  unsigned bits = 0;
+  int count = 0;
+  for (char c : text) {
+    if (c == '=') break;
+    bits = bits << 6 | static_cast<unsigned>(kAlphabet.find(c));
+    count += 6;
+    if (count >= 8) {
+      count -= 8;
+      bytes += static_cast<char>(bits >> count & 0xff);
+    }
+  }
+  return bytes;
+}
+std::vector<int> int16s(const nlohmann::json& value) {
+  const std::string b = unbase64(value);
+  std::vector<int> out;
+  for (std::size_t i = 0; i + 1 < b.size(); i += 2) {
+    out.push_back(static_cast<std::int16_t>(static_cast<unsigned char>(b[i]) |
+                                            static_cast<unsigned char>(b[i + 1]) << 8));
+  }
+  return out;
+}
+std::vector<int> int32s(const nlohmann::json& value) {
+  const std::string b = unbase64(value);
+  std::vector<int> out;
+  for (std::size_t i = 0; i + 3 < b.size(); i += 4) {
+    std::uint32_t v = 0;
+    for (int k = 3; k >= 0; --k) v = v << 8 | static_cast<unsigned char>(b[i + k]);
+    out.push_back(static_cast<std::int32_t>(v));
+  }
+  return out;
+}
+std::vector<float> float32s(const nlohmann::json& value) {
+  std::vector<float> out;
+  for (int bits : int32s(value)) {
+    float f = 0.0f;
+    std::memcpy(&f, &bits, sizeof f);
+    out.push_back(f);
+  }
+  return out;
+}
 
 EpisodeMetrics episode_with_success(double success) {
   EpisodeMetrics m;
@@ -188,9 +238,30 @@ TEST_F(HtmlReportTest, ReproduceWritesThePageAndItsDataIsTheReports) {
     ASSERT_FALSE(run["replays"].empty()) << run["label"];
     const nlohmann::json& first = run["replays"][0];
     EXPECT_EQ(first["episode"], 0);
-    EXPECT_EQ(first["t"].size(), 61u);  // 60 decisions and the start, under the frame limit
-    EXPECT_EQ(first["auvs"].size(), 3u);
-    EXPECT_EQ(first["auvs"][0].size(), 3 * 61u);
+    EXPECT_EQ(first["frames"], 61);  // 60 decisions and the start, under the frame limit
+    ASSERT_EQ(first["auvs"].size(), 3u);
+    // The compact form decodes to the trajectory CSV's numbers, within half a unit.
+    const Trajectory csv =
+        read_trajectory_csv(exp / run["dir"].get<std::string>() / "trajectory.csv");
+    const std::vector<int> steps = int32s(first["step"]);
+    ASSERT_EQ(steps.size(), 61u);
+    EXPECT_EQ(steps.back(), 60);
+    const std::vector<float> times = float32s(first["t"]);
+    EXPECT_FLOAT_EQ(times.back(), static_cast<float>(csv.target.back().time_s));
+    const double scale = first["position_scale_m"].get<double>();
+    const double heading_scale = first["heading_scale_rad"].get<double>();
+    for (std::size_t i = 0; i < 3; ++i) {
+      const std::vector<int> v = int16s(first["auvs"][i]);
+      ASSERT_EQ(v.size(), 3 * 61u);
+      for (std::size_t k = 0; k < 61; ++k) {
+        const TrajectoryPoint& p = csv.auvs[i][k];
+        EXPECT_NEAR(v[3 * k] * scale, p.position_m.x, 0.5 * scale + 1e-12);
+        EXPECT_NEAR(v[3 * k + 1] * scale, p.position_m.y, 0.5 * scale + 1e-12);
+        EXPECT_NEAR(std::remainder(v[3 * k + 2] * heading_scale - p.heading_rad, 2 * kPi), 0.0,
+                    heading_scale);
+      }
+    }
+    EXPECT_LT(scale, 1e-3);
     EXPECT_TRUE(first["instance_toml"].is_null());
   }
   EXPECT_FALSE(e["instances_randomized"].get<bool>());
@@ -239,9 +310,12 @@ TEST_F(HtmlReportTest, LongEpisodesAreDecimatedKeepingTheLast) {
   const nlohmann::json data = html_report_data(exp, options);
   const nlohmann::json& replay = data["experiments"][0]["runs"][0]["replays"][0];
   EXPECT_EQ(replay["decimation"], 3);  // ceil(61 / 25)
-  EXPECT_EQ(replay["step"].front(), 0);
-  EXPECT_EQ(replay["step"].back(), 60);
-  EXPECT_LE(replay["t"].size(), 26u);
+  const std::vector<int> steps = int32s(replay["step"]);
+  EXPECT_EQ(steps.front(), 0);
+  EXPECT_EQ(steps[1], 3);
+  EXPECT_EQ(steps.back(), 60);
+  EXPECT_EQ(replay["frames"], steps.size());
+  EXPECT_LE(steps.size(), 26u);
 }
 
 TEST_F(HtmlReportTest, TheFieldIsSampledAtSeveralTimesOnlyWhereItVaries) {

@@ -29,7 +29,7 @@ const { chromium } = require('playwright-core');
   await pick('#replay-episode', role);
   await page.evaluate((f) => {
     const r = window.auvtrackReplay;
-    r.show(Math.round((r.state.replay.t.length - 1) * f));
+    r.show(Math.round((r.state.frames.t.length - 1) * f));
   }, Number(fraction || 0.6));
   const box = await (await page.$('#replays')).boundingBox();
   await page.screenshot({ path: out, fullPage: true, clip: { x: box.x, y: box.y, width: box.width, height: Math.min(box.height, 760) } });
