@@ -340,7 +340,7 @@
     section.append(
       el('p', {}, 'The first, the median and the worst evaluation episode (by mean per-AUV ' +
         'success) of every evaluated policy. Arrows: the current (its speed by the arrow length); ' +
-        'grey discs: obstacles; green ring: the success band around the target, dashed: the ' +
+        'sand: land; grey discs: obstacles; green ring: the success band around the target, dashed: the ' +
         'standoff circle.'),
       el('div', { class: 'controls' }, el('label', {}, 'Task ', taskSelect),
         el('label', {}, 'Policy ', runSelect), el('label', {}, 'Episode ', episodeSelect)),
@@ -456,6 +456,12 @@
             ctx.lineTo(ax + dx * len - 4 * (dx + 0.5 * dy), ay + dy * len - 4 * (dy - 0.5 * dx));
             ctx.stroke();
           }
+        }
+        ctx.fillStyle = '#c9b99a';
+        for (const [x, y] of sc.land ? sc.land.nodes : []) {
+          ctx.beginPath();
+          ctx.arc(X(x), Y(y), Math.max(1, sc.land.radius_m * s), 0, 2 * Math.PI);
+          ctx.fill();
         }
         ctx.fillStyle = '#9a9a9a';
         for (const o of sc.obstacles) {

@@ -20,6 +20,7 @@
 #include "report/report_assets.h"
 #include "report/report_inputs.h"
 #include "sim/current_field.h"
+#include "sim/gridded_current.h"
 
 namespace auvtrack::report {
 
@@ -161,8 +162,21 @@ nlohmann::json scenario_json(const Scenario& scenario, const HtmlReportOptions& 
     }
     snapshots.push_back({{"t", t}, {"u", u}, {"v", v}});
   }
+  // The land of a gridded current: disks at its land nodes (docs/currents.md, land), those that
+  // reach into the arena.
+  nlohmann::json land_nodes = nlohmann::json::array();
+  double land_radius = 0.0;
+  if (scenario.current.grid) {
+    land_radius = scenario.current.grid->land_radius_m();
+    for (const Vec2& p : scenario.current.grid->land_nodes()) {
+      if (std::abs(p.x) <= half + land_radius && std::abs(p.y) <= half + land_radius) {
+        land_nodes.push_back({rounded(p.x, 3), rounded(p.y, 3)});
+      }
+    }
+  }
   return {{"name", scenario.name},
           {"description", scenario.description},
+          {"land", {{"radius_m", land_radius}, {"nodes", land_nodes}}},
           {"arena_half_width_m", half},
           {"num_auvs", scenario.num_auvs()},
           {"decision_dt_s", scenario.decision_dt_s()},

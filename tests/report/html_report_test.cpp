@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "../sim/netcdf_fixtures.h"
 #include "config/scenario_loader.h"
 #include "control/policy.h"
 #include "eval/episode_replays.h"
@@ -332,6 +333,47 @@ TEST_F(HtmlReportTest, TheFieldIsSampledAtSeveralTimesOnlyWhereItVaries) {
   EXPECT_FALSE(moving["steady"].get<bool>());
   ASSERT_EQ(moving["snapshots"].size(), 9u);
   EXPECT_NE(moving["snapshots"][0]["u"], moving["snapshots"][8]["u"]);
+}
+
+// Still water on x, y = −10 … 10 m every 2 m with one land node at (4, 2) (a fill value).
+class HtmlReportLandTest : public test::NetcdfFiles {};
+
+TEST_F(HtmlReportLandTest, TheLandOfAGriddedCurrentIsDrawn) {
+  std::string axis, u;
+  for (int k = -10; k <= 10; k += 2) axis += (k > -10 ? ", " : "") + std::to_string(k);
+  for (int j = -10; j <= 10; j += 2) {
+    for (int i = -10; i <= 10; i += 2) {
+      u += std::string(i > -10 || j > -10 ? ", " : "") + (i == 4 && j == 2 ? "-999" : "0.01");
+    }
+  }
+  const fs::path nc =
+      ncgen("land",
+            "netcdf land {\ndimensions:\n x = 11 ;\n y = 11 ;\nvariables:\n"
+            " double x(x) ;\n  x:units = \"m\" ;\n double y(y) ;\n  y:units = \"m\" ;\n"
+            " double u(y, x) ;\n  u:units = \"m/s\" ;\n  u:_FillValue = -999. ;\n"
+            " double v(y, x) ;\n  v:units = \"m/s\" ;\n"
+            "data:\n x = " +
+                axis + " ;\n y = " + axis + " ;\n u = " + u + " ;\n v = " + u + " ;\n}\n");
+  const Scenario scenario = load(
+      fmt::format("[arena]\nhalf_width_m = 10.0\n[time]\nmax_decisions = 20\n[auv]\nstarts_m = "
+                  "[[-4.0, -4.0]]\n[current]\nsource = \"netcdf\"\nfile = \"{}\"\n",
+                  nc.string()));
+  ASSERT_EQ(scenario.current.grid->land_nodes().size(), 1u);
+  const fs::path exp = fs::path(::testing::TempDir()) / "auvtrack-land-report";
+  fs::remove_all(exp);
+  ReproduceRequest request;
+  request.scenario = (nc.parent_path() / "scenario.toml").string();
+  request.algorithms = "lgvf";
+  request.eval_episodes = 1;
+  request.out = exp.string();
+  request.plain_progress = true;
+  request.figures = false;
+  ASSERT_TRUE(run_reproduce(request, {}).finished);
+  const nlohmann::json data = read_html_report_data(read_text(exp / "report.html"));
+  const nlohmann::json& land = data["experiments"][0]["scenario"]["land"];
+  EXPECT_EQ(land["nodes"], nlohmann::json::parse("[[4.0, 2.0]]"));
+  EXPECT_EQ(land["radius_m"], scenario.current.grid->land_radius_m());
+  fs::remove_all(exp);
 }
 
 TEST_F(HtmlReportTest, MarkupInTheDataCannotCloseItsScript) {
