@@ -12,12 +12,14 @@
 // DIR/runs/<algo>-seed<K>/ the run directories (config.toml, metrics.csv, checkpoints,
 //                          policy.pt; evaluations.csv when the config evaluates during
 //                          training), plus trained.json once training finished,
-//                          eval.csv (per-episode metrics) and trajectory.csv (episode 0)
-// DIR/runs/lgvf/           eval.csv and trajectory.csv of the guidance-law baseline
+//                          eval.csv (per-episode metrics), trajectory.csv (episode 0) and
+//                          replays/ (the first, median and worst episodes)
+// DIR/runs/lgvf/           eval.csv, trajectory.csv and replays/ of the guidance-law baseline
 // DIR/logs/<run>.log       each training process's output
 // DIR/figures/             Fig. 2–5 (PNG, SVG, the gnuplot scripts and their data), and the
 //                          evaluated success against wall time when runs evaluated during
 //                          training
+// DIR/report.html          the self-contained HTML report (report/html_report.h)
 #pragma once
 
 #include <cstdint>
@@ -204,8 +206,8 @@ struct EvaluationOptions {
   LearnedPolicyLoader load_learned_policy;  // needed when a run learns
 };
 // Evaluates `runs` (runs_to_evaluate) on the plan's evaluation episodes, kEvaluationThreads
-// at a time: writes eval.csv (write_episode_csv) and trajectory.csv (episode 0) in each run
-// directory. A learned policy acts in its run's scenario (the experiment's, plus the
+// at a time: writes eval.csv (write_episode_csv), trajectory.csv (episode 0) and replays/ (the
+// first, median and worst episodes, eval/episode_replays.h) in each run directory. A learned policy acts in its run's scenario (the experiment's, plus the
 // observation elements its training config added: same physics, same episodes).
 void evaluate_runs(const std::vector<ExperimentRun>& runs, const Scenario& scenario,
                    const ExperimentPlan& plan, const EvaluationOptions& options);
