@@ -304,6 +304,16 @@ TEST_F(HtmlReportTest, AnOlderFolderReplaysItsTrajectoryCsv) {
   EXPECT_CONTAINS(data["experiments"][0]["missing"].dump(), "only episode 0 has a trajectory");
 }
 
+TEST_F(HtmlReportTest, AnInstanceFileBesideAReplayIsShownWithIt) {
+  const fs::path exp = reproduce(2);
+  write_text(exp / "runs/lgvf/replays/episode0.toml", "name = \"instance 0\"\n");
+  const nlohmann::json data = html_report_data(exp);
+  const nlohmann::json& replays = data["experiments"][0]["runs"][0]["replays"];
+  EXPECT_EQ(replays[0]["instance_toml"], "name = \"instance 0\"\n");
+  for (std::size_t k = 1; k < replays.size(); ++k)
+    EXPECT_TRUE(replays[k]["instance_toml"].is_null());
+}
+
 TEST_F(HtmlReportTest, LongEpisodesAreDecimatedKeepingTheLast) {
   const fs::path exp = reproduce(2);
   HtmlReportOptions options;
