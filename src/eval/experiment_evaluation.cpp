@@ -29,6 +29,7 @@
 #include "core/progress.h"
 #include "core/run_file_names.h"
 #include "core/subprocess.h"
+#include "eval/episode_replays.h"
 #include "eval/experiment.h"
 #include "eval/job_runner.h"
 #include "report/figures.h"
@@ -70,6 +71,7 @@ void evaluate_runs(const std::vector<ExperimentRun>& runs, const Scenario& scena
           evaluate_policy(loaded.scenario, *loaded.policy, plan.eval_episodes, plan.eval_seed,
                           &trajectory.stream(), 0, count_episode);
       trajectory.commit();
+      write_replay_trajectories(run.dir, loaded.scenario, *loaded.policy, plan.eval_seed, result);
       AtomicOutputFile csv(run.dir / "eval.csv");
       write_episode_csv(csv.stream(), result);
       csv.commit();

@@ -22,8 +22,8 @@ struct EvaluationOptions {
   LearnedPolicyLoader load_learned_policy;  // needed when a run learns
 };
 // Evaluates `runs` (runs_to_evaluate) on the plan's evaluation episodes, kEvaluationThreads
-// at a time: writes eval.csv (write_episode_csv) and trajectory.csv (episode 0) in each run
-// directory. A learned policy acts in its run's scenario (the experiment's, plus the
+// at a time: writes eval.csv (write_episode_csv), trajectory.csv (episode 0) and replays/ (the
+// first, median and worst episodes, eval/episode_replays.h) in each run directory. A learned policy acts in its run's scenario (the experiment's, plus the
 // observation elements its training config added: same physics, same episodes).
 void evaluate_runs(const std::vector<ExperimentRun>& runs, const Scenario& scenario,
                    const ExperimentPlan& plan, const EvaluationOptions& options);

@@ -33,6 +33,7 @@
 #include "eval/job_runner.h"
 #include "report/figures.h"
 #include "report/gnuplot.h"
+#include "report/html_report.h"
 
 namespace auvtrack {
 
@@ -86,6 +87,7 @@ ReproduceOutcome run_reproduce(const ReproduceRequest& request, const Experiment
                                   plan.any_learning());
   }
   write_file_atomically(dir / "report.md", md);
+  report::write_html_report(dir);
   return {true, results_markdown_table(report["algorithms"])};
 }
 
