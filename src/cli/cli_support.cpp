@@ -7,6 +7,7 @@
 #include <iostream>
 
 #include "config/train_config_loader.h"
+#include "core/name_list.h"
 #include "core/subprocess.h"
 #include "eval/integer_option.h"
 #include "eval/job_launcher.h"
@@ -34,6 +35,19 @@ CLI::Validator integer_in(std::uint64_t min, std::uint64_t max) {
         return {};
       },
       fmt::format("in [{}, {}]", min, max));
+}
+
+CLI::Validator name_list() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        try {
+          parse_name_list("", text);
+        } catch (const std::invalid_argument& e) {
+          return std::string(e.what()).substr(2);  // without the empty option name's ": "
+        }
+        return {};
+      },
+      "LIST");
 }
 
 CLI::Option* add_seed_option(CLI::App* cmd, const std::string& name, std::uint64_t& target,

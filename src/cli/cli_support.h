@@ -23,6 +23,9 @@ namespace auvtrack::cli {
 // Checks a whole-number option (integer_option_problem: decimal digits only, in [min, max])
 // and passes it on in plain decimal (CLI11 would read "010" as octal).
 CLI::Validator integer_in(std::uint64_t min, std::uint64_t max);
+// A comma-separated list option (core/name_list.h): an empty list, an empty entry or an entry
+// given twice is refused (leaving the option out gives its default).
+CLI::Validator name_list();
 
 namespace detail {
 template <class T>

@@ -19,7 +19,8 @@ void register_reproduce(CLI::App& app) {
   cmd->add_option("--scenario", r->scenario, "Preset name or TOML file")->capture_default_str();
   cmd->add_option("--algos", r->algorithms,
                   fmt::format("Comma-separated: {}", algorithm_list_help()))
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(name_list());
   add_integer_option(cmd, "--seeds", r->seeds, "Training seeds per learning algorithm (1..N)", 1,
                      100)
       ->capture_default_str();

@@ -18,10 +18,12 @@ void register_suite(CLI::App& app) {
       "suite", "Train and evaluate every policy on every task of the suite (resumable)");
   cmd->add_option("--tasks", r->tasks,
                   fmt::format("Comma-separated presets or TOML files (default: {})",
-                              fmt::join(suite_task_names(), ",")));
+                              fmt::join(suite_task_names(), ",")))
+      ->check(name_list());
   cmd->add_option(
-      "--algos", r->algorithms,
-      fmt::format("Comma-separated (default: all but the variants): {}", algorithm_list_help()));
+         "--algos", r->algorithms,
+         fmt::format("Comma-separated (default: all but the variants): {}", algorithm_list_help()))
+      ->check(name_list());
   add_integer_option(cmd, "--seeds", r->seeds, "Training seeds per learner and task (1..N)", 1, 100)
       ->capture_default_str();
   cmd->add_option("--budget", r->budget,

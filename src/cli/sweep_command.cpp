@@ -38,7 +38,8 @@ void register_sweep(CLI::App& app) {
       fmt::format("Random search: seed of the draws (default {})", kDefaultSearchSeed), 0,
       std::numeric_limits<std::uint64_t>::max());
   cmd->add_option("--tasks", r->tasks, "Comma-separated presets or TOML files")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(name_list());
   add_integer_option(cmd, "--seeds", r->seeds, "Training seeds per point and task (1..N)", 1, 100)
       ->capture_default_str();
   cmd->add_option("--budget", r->budget,

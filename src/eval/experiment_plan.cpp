@@ -26,6 +26,7 @@
 #include "core/atomic_file.h"
 #include "core/csv.h"
 #include "core/directory_lock.h"
+#include "core/name_list.h"
 #include "core/progress.h"
 #include "core/run_file_names.h"
 #include "core/subprocess.h"
@@ -78,28 +79,16 @@ std::string algorithm_list_help() {
 
 std::vector<std::string> parse_algorithm_list(const std::string& list) {
   const std::vector<std::string>& baselines = classical_baseline_names();
-  const auto known = [&](const std::string& name) {
-    return is_learning_algorithm(name) ||
-           std::find(baselines.begin(), baselines.end(), name) != baselines.end();
-  };
-  std::vector<std::string> out;
-  std::set<std::string> seen;
-  std::stringstream in(list);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    if (item.empty()) throw std::invalid_argument("--algos: empty name in the list");
-    if (!known(item)) {
+  const std::vector<std::string> names = parse_name_list("--algos", list);
+  for (const std::string& name : names) {
+    if (!is_learning_algorithm(name) &&
+        std::find(baselines.begin(), baselines.end(), name) == baselines.end()) {
       throw std::invalid_argument(
           fmt::format("--algos: unknown algorithm '{}' (known: {}, and a learner's name + '{}')",
-                      item, fmt::join(experiment_algorithm_names(), ", "), kWithoutGuidanceSuffix));
+                      name, fmt::join(experiment_algorithm_names(), ", "), kWithoutGuidanceSuffix));
     }
-    if (!seen.insert(item).second) {
-      throw std::invalid_argument(fmt::format("--algos: '{}' is listed twice", item));
-    }
-    out.push_back(item);
   }
-  if (out.empty()) throw std::invalid_argument("--algos: no algorithm given");
-  return out;
+  return names;
 }
 
 std::int64_t quick_budget_steps(Algorithm algorithm) {

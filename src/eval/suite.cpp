@@ -14,6 +14,7 @@
 #include "config/train_config_loader.h"
 #include "core/atomic_file.h"
 #include "core/directory_lock.h"
+#include "core/name_list.h"
 #include "core/subprocess.h"
 #include "eval/experiment.h"
 #include "eval/markdown_format.h"
@@ -47,20 +48,8 @@ bool is_task_name(const std::string& name) {
 }  // namespace
 
 std::vector<SuiteTask> parse_task_list(const std::string& list) {
-  std::vector<std::string> items;
-  if (list.empty()) {
-    items = suite_task_names();
-  } else {
-    std::stringstream in(list);
-    std::string item;
-    while (std::getline(in, item, ',')) {
-      if (item.empty()) throw std::invalid_argument("--tasks: empty entry in the list");
-      items.push_back(item);
-    }
-    if (!list.empty() && list.back() == ',') {
-      throw std::invalid_argument("--tasks: empty entry in the list");
-    }
-  }
+  const std::vector<std::string> items =
+      list.empty() ? suite_task_names() : parse_name_list("--tasks", list);
   std::vector<SuiteTask> tasks;
   std::set<std::string> names;
   for (const std::string& item : items) {

@@ -28,10 +28,11 @@ expect_error "reproduce eval-seed" "--eval-seed: $seed_range (got '9223372036854
 # Counts: the range in the message is the option's own, never a 309-digit number.
 expect_error "eval episodes 0" "--episodes: must be an integer in [1, $int_max] (got '0')" \
   "$bin" eval --policy lgvf --episodes 0
-expect_error "train episodes 0" "--episodes: must be an integer in [1, $int_max] (got '0')" \
+# train's flags of [train] keys take the key's own range (docs/reference/train-keys.md).
+expect_error "train episodes 0" "--episodes: must be an integer in [1, 1000000000] (got '0')" \
   "$bin" train --seed 1 --episodes 0 --out "$dir/t"
 expect_error "train total-steps" \
-  "--total-steps: must be an integer in [1, $int64_max] (got '99999999999999999999')" \
+  "--total-steps: must be an integer in [0, 1000000000000000] (got '99999999999999999999')" \
   "$bin" train --seed 1 --total-steps 99999999999999999999 --out "$dir/t"
 expect_error "reproduce total-steps" "--total-steps: must be an integer in [1, $int64_max] (got '-3')" \
   "$bin" reproduce --algos lgvf --total-steps -3 --out "$dir/r"

@@ -54,7 +54,7 @@ TEST(ExperimentAlgorithms, AreTheLearnersThenTheBaseline) {
       std::string::npos);
   EXPECT_NE(error_of([] { parse_algorithm_list("lgvf,lgvf"); }).find("'lgvf' is listed twice"),
             std::string::npos);
-  EXPECT_NE(error_of([] { parse_algorithm_list("masac,,lgvf"); }).find("empty name"),
+  EXPECT_NE(error_of([] { parse_algorithm_list("masac,,lgvf"); }).find("empty entry"),
             std::string::npos);
   EXPECT_NE(error_of([] { parse_algorithm_list(""); }).find("no algorithm"), std::string::npos);
 }
