@@ -48,14 +48,16 @@ find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
-# The NetCDF C library (libnetcdf-dev): gridded currents (src/sim/gridded_current.cpp) and the
-# field export (src/eval/field_netcdf.cpp).
+# The NetCDF C library (libnetcdf-dev): the data-I/O layer src/io/ (the gridded current's reader
+# and the field export's writer); zlib (zlib1g-dev) for the CRC-32 of a scenario's NetCDF file.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(NETCDF REQUIRED IMPORTED_TARGET netcdf)
+find_package(ZLIB REQUIRED)
 
-# Core library: config, sim, env, control, eval, report. No torch here (only rl/ may include it).
+# Core library: io, config, sim, env, control, eval, report. No torch here (only rl/ may include
+# it).
 file(GLOB AUVTRACK_CORE_SOURCES CONFIGURE_DEPENDS
-  src/core/*.cpp src/config/*.cpp src/sim/*.cpp src/env/*.cpp
+  src/core/*.cpp src/io/*.cpp src/config/*.cpp src/sim/*.cpp src/env/*.cpp
   src/control/*.cpp src/eval/*.cpp src/report/*.cpp)
 # The built-in scenarios are the files scenarios/*.toml, embedded as string literals
 # (cmake/embed_scenarios.cmake); a file added, removed or edited regenerates the source.
@@ -70,7 +72,7 @@ add_library(auvtrack_core STATIC ${AUVTRACK_CORE_SOURCES} ${AUVTRACK_SCENARIO_SO
 target_include_directories(auvtrack_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_options(auvtrack_core PRIVATE ${AUVTRACK_WARNINGS})
 target_link_libraries(auvtrack_core PUBLIC tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json
-  fmt::fmt Threads::Threads PkgConfig::NETCDF)
+  fmt::fmt Threads::Threads PkgConfig::NETCDF ZLIB::ZLIB)
 set_target_properties(auvtrack_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 if(AUVTRACK_WITH_TORCH)
@@ -122,7 +124,7 @@ if(AUVTRACK_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   file(GLOB AUVTRACK_TEST_SOURCES CONFIGURE_DEPENDS
-    tests/core/*_test.cpp tests/config/*_test.cpp tests/sim/*_test.cpp tests/env/*_test.cpp
+    tests/core/*_test.cpp tests/io/*_test.cpp tests/config/*_test.cpp tests/sim/*_test.cpp tests/env/*_test.cpp
     tests/control/*_test.cpp tests/eval/*_test.cpp tests/report/*_test.cpp)
   add_executable(auvtrack_tests ${AUVTRACK_TEST_SOURCES})
   target_compile_options(auvtrack_tests PRIVATE ${AUVTRACK_WARNINGS})

@@ -2,6 +2,7 @@
 # library code they call is instrumented by the top-level AUVTRACK_FUZZ flags; scripts/fuzz.sh
 # builds and runs them.
 set(AUVTRACK_FUZZ_TARGETS scenario_fuzz train_config_fuzz cli_args_fuzz)
+set(AUVTRACK_FUZZ_OWN_TARGETS netcdf_fuzz)  # built below from its own sources
 if(AUVTRACK_WITH_TORCH)
   list(APPEND AUVTRACK_FUZZ_TARGETS checkpoint_header_fuzz)
 endif()
@@ -39,6 +40,42 @@ if(TARGET checkpoint_header_fuzz)
   auvtrack_fuzz_use_checkpoints(checkpoint_header_fuzz)
 endif()
 
+# The NetCDF reader's target compiles the data-I/O layer itself (src/io/ depends only on core/
+# headers), so that a fuzz build of it does not wait for the whole library.
+file(GLOB AUVTRACK_FUZZ_IO_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/io/*.cpp)
+list(FILTER AUVTRACK_FUZZ_IO_SOURCES EXCLUDE REGEX "/field_netcdf_writer\\.cpp$")
+add_executable(netcdf_fuzz netcdf_fuzz.cpp ${AUVTRACK_FUZZ_IO_SOURCES})
+target_compile_options(netcdf_fuzz PRIVATE ${AUVTRACK_WARNINGS})
+target_link_options(netcdf_fuzz PRIVATE -fsanitize=fuzzer)
+target_include_directories(netcdf_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(netcdf_fuzz PRIVATE fmt::fmt PkgConfig::NETCDF ZLIB::ZLIB)
+# Its seeds: every fuzz/netcdf_seeds/*.cdl in the formats it can be written in (CDL with
+# unsigned or 64-bit integers only as CDF5 and netCDF-4), by ncgen at build time.
+find_program(AUVTRACK_NCGEN ncgen REQUIRED)
+file(GLOB AUVTRACK_NETCDF_SEED_CDL CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/netcdf_seeds/*.cdl)
+set(AUVTRACK_NETCDF_SEEDS)
+foreach(cdl ${AUVTRACK_NETCDF_SEED_CDL})
+  get_filename_component(stem ${cdl} NAME_WE)
+  set(kinds classic 64-bit-offset cdf5 netCDF-4)
+  if(stem STREQUAL "extended")
+    set(kinds cdf5 netCDF-4)
+  endif()
+  foreach(kind ${kinds})
+    set(ncgen_kind ${kind})
+    if(kind STREQUAL "64-bit-offset")
+      set(ncgen_kind "64-bit offset")
+    endif()
+    set(out ${CMAKE_CURRENT_BINARY_DIR}/netcdf_seeds/${stem}-${kind}.nc)
+    add_custom_command(OUTPUT ${out}
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/netcdf_seeds
+      COMMAND ${AUVTRACK_NCGEN} -k "${ncgen_kind}" -o ${out} ${cdl}
+      DEPENDS ${cdl} COMMENT "ncgen ${stem} (${kind})" VERBATIM)
+    list(APPEND AUVTRACK_NETCDF_SEEDS ${out})
+  endforeach()
+endforeach()
+add_custom_target(netcdf_fuzz_seeds ALL DEPENDS ${AUVTRACK_NETCDF_SEEDS})
+add_dependencies(netcdf_fuzz netcdf_fuzz_seeds)
+
 # Write the seed corpora into a folder: presets as TOML and command lines (no LibTorch needed, so
 # the other targets can run before LibTorch code is built), and checkpoint headers.
 add_executable(fuzz_make_corpus make_corpus.cpp)
@@ -52,7 +89,7 @@ if(TARGET checkpoint_header_fuzz)
 endif()
 
 # The targets of this configuration, one a line, for scripts/fuzz.sh.
-string(REPLACE ";" "\n" AUVTRACK_FUZZ_TARGET_LINES "${AUVTRACK_FUZZ_TARGETS}")
+string(REPLACE ";" "\n" AUVTRACK_FUZZ_TARGET_LINES "${AUVTRACK_FUZZ_TARGETS};${AUVTRACK_FUZZ_OWN_TARGETS}")
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/targets.txt "${AUVTRACK_FUZZ_TARGET_LINES}\n")
 
 # The TOML parser (toml++ compiled in) is emitted in the config loaders' objects. There it is

@@ -30,7 +30,7 @@ if ((${#need[@]})); then
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${need[@]}"
 fi
 
-all_targets=(scenario_fuzz train_config_fuzz cli_args_fuzz checkpoint_header_fuzz)
+all_targets=(scenario_fuzz train_config_fuzz cli_args_fuzz checkpoint_header_fuzz netcdf_fuzz)
 targets=("$@")
 if ((${#targets[@]} == 0)); then targets=("${all_targets[@]}"); fi
 for t in "${targets[@]}"; do
@@ -47,13 +47,22 @@ if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=cc
 CC=clang CXX=clang++ cmake -S . -B "$build" -DAUVTRACK_FUZZ=ON -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g" -DAUVTRACK_BUILD_TESTS=OFF \
   -DAUVTRACK_BUILD_BENCH=OFF -DAUVTRACK_BUILD_PYTHON=OFF "${launcher[@]}" >/dev/null
-seed_writers=(fuzz_make_corpus)
-if [[ " ${targets[*]} " == *" checkpoint_header_fuzz "* ]]; then
-  seed_writers+=(fuzz_make_checkpoint_corpus)
-fi
+seed_writers=()
+for t in "${targets[@]}"; do
+  case $t in
+    netcdf_fuzz) ;;  # its seeds are made by the build (ncgen), in $build/fuzz/netcdf_seeds
+    checkpoint_header_fuzz) seed_writers+=(fuzz_make_corpus fuzz_make_checkpoint_corpus) ;;
+    *) seed_writers+=(fuzz_make_corpus) ;;
+  esac
+done
+mapfile -t seed_writers < <(printf '%s\n' "${seed_writers[@]}" | sort -u | sed '/^$/d')
 cmake --build "$build" -j"${FUZZ_JOBS:-$(nproc)}" --target "${seed_writers[@]}" "${targets[@]}"
 rm -rf "$build/fuzz/seeds"
 for w in "${seed_writers[@]}"; do "$build/fuzz/$w" "$build/fuzz/seeds"; done
+if [[ " ${targets[*]} " == *" netcdf_fuzz "* ]]; then
+  mkdir -p "$build/fuzz/seeds/netcdf_fuzz"
+  cp "$build"/fuzz/netcdf_seeds/*.nc "$build/fuzz/seeds/netcdf_fuzz/"
+fi
 
 # Sanitizers: every report aborts; third-party suppressions as explained in sanitizers/*.supp.
 asan_base="abort_on_error=1:detect_leaks=1:suppressions=$root/sanitizers/asan.supp"
@@ -94,7 +103,19 @@ for t in "${targets[@]}"; do
   set +e
   before=$(find "$artifacts" -type f | wc -l)
   # shellcheck disable=SC2086  # FUZZ_FLAGS is a list of flags
-  "$bin" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=4096 -print_final_stats=1 \
+  # The NetCDF target: a 64 MiB budget per read in the harness, so 1 GiB of RSS or a single
+  # allocation of 512 MiB is a finding (the library allocating what a header declares). Without
+  # libFuzzer's per-input leak check: HDF5's free lists keep memory across calls, so it reran
+  # almost every netCDF-4 input (leaks of our code are the sanitizer build's to find).
+  # LeakSanitizer is off for it too: at exit it reported those free lists, in every libFuzzer
+  # -fork child.
+  limits=(-timeout=10 -rss_limit_mb=4096)
+  asan=$ASAN_OPTIONS
+  if [ "$t" = netcdf_fuzz ]; then
+    limits=(-timeout=10 -rss_limit_mb=1024 -malloc_limit_mb=512 -detect_leaks=0)
+    asan="$ASAN_OPTIONS:detect_leaks=0"
+  fi
+  ASAN_OPTIONS=$asan "$bin" -max_total_time="$seconds" "${limits[@]}" -print_final_stats=1 \
     -artifact_prefix="$artifacts/" ${FUZZ_FLAGS:-} "$corpus" "$seeds" >"$log" 2>&1
   rc=$?
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)

@@ -10,7 +10,7 @@ packages=(
   gnuplot-nox
   python3 python3-dev python3-numpy python3-pybind11 pybind11-dev
   python3-torch
-  libnetcdf-dev netcdf-bin
+  libnetcdf-dev netcdf-bin zlib1g-dev
   libopenmpi-dev openmpi-bin procps
 )
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <limits>
 
 #include "config/train_config_loader.h"
 #include "core/subprocess.h"
@@ -56,6 +57,32 @@ CLI::Option* add_time_option(CLI::App* cmd, double& target, const std::string& d
   return cmd->add_option("--time", target, description)
       ->check(finite_non_negative)
       ->capture_default_str();
+}
+
+CLI::Validator finite_in(double min, double max, const std::string& unit, bool min_exclusive) {
+  // Above 0: from the smallest normal double (1e-320 is positive but subnormal).
+  const double low = min_exclusive && min == 0.0 ? std::numeric_limits<double>::min() : min;
+  const std::string range = fmt::format("in [{:g}, {:g}] {}", low, max, unit);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double value = std::strtod(text.c_str(), &end);
+        const bool above = min_exclusive ? value > min && value >= low : value >= min;
+        if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(value) || !above ||
+            !(value <= max)) {
+          return fmt::format("must be a finite number {} (got '{}')", range, text);
+        }
+        return {};
+      },
+      range);
+}
+
+CLI::Validator non_empty_path() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        return text.empty() ? "must name a folder (got '')" : std::string();
+      },
+      "PATH");
 }
 
 void add_force_flag(CLI::App* cmd, bool& force) {
@@ -134,7 +161,7 @@ std::shared_ptr<LauncherRequest> add_launcher_options(CLI::App* cmd) {
   cmd->add_option("--rank-timeout", l->rank_timeout_s,
                   "With --launcher mpi: seconds of silence after which a rank counts as lost "
                   "and its trainings run elsewhere")
-      ->check(CLI::Range(1.0, 86400.0))
+      ->check(finite_in(1.0, 86400.0, "s"))
       ->capture_default_str();
   return l;
 }

@@ -55,6 +55,13 @@ CLI::Option* add_seed_option(CLI::App* cmd, const std::string& name, std::uint64
 
 // "--time": seconds, finite and >= 0.
 CLI::Option* add_time_option(CLI::App* cmd, double& target, const std::string& description);
+// A number in [min, max] (nan, inf and text refused), in `unit`; a bound of 0 excluded when
+// `min_exclusive` (then the smallest accepted is the smallest normal double, so that a
+// subnormal such as 1e-320 is refused with the same message).
+CLI::Validator finite_in(double min, double max, const std::string& unit,
+                         bool min_exclusive = false);
+// A path that is not empty (--out '' would be the working directory's parent's "" entry).
+CLI::Validator non_empty_path();
 
 // The rule for every output file an option names: an existing path is replaced only with
 // --force, otherwise the command refuses before doing any work. add_force_flag adds that

@@ -2,6 +2,7 @@
 #include <fmt/core.h>
 
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -53,7 +54,7 @@ void register_field(CLI::App& app) {
                      "netcdf: samples in time, --time-step-s apart", 1, kMaxFieldTimeSteps)
       ->capture_default_str();
   cmd->add_option("--time-step-s", opt->time_step_s, "netcdf: seconds between time samples, > 0")
-      ->check(CLI::PositiveNumber)
+      ->check(finite_in(0.0, std::numeric_limits<double>::max(), "s", true))
       ->capture_default_str();
   cmd->add_option("--out", opt->out, "Output file")->required();
   add_force_flag(cmd, opt->force);

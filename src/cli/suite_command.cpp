@@ -32,6 +32,7 @@ void register_suite(CLI::App& app) {
                   "The one training config of every learner on every task: preset or TOML")
       ->capture_default_str();
   cmd->add_option("--out", r->out, "Suite directory (rerun the same command to resume)")
+      ->check(non_empty_path())
       ->required();
   const auto launcher = add_experiment_run_options(cmd, *r, *no_figures);
   cmd->callback([r, no_figures, launcher] {

@@ -54,8 +54,6 @@ enum class CurrentSource {
   kNetcdf,    // a NetCDF file, added to the analytic model (docs/currents.md)
 };
 
-class GriddedCurrent;  // sim/gridded_current.h
-
 struct CurrentConfig {
   CurrentCoupling coupling = CurrentCoupling::kAdvection;
   Vec2 background_mps{};  // uniform current added to the vortices [m/s]
@@ -74,8 +72,13 @@ struct CurrentConfig {
   Vec2 origin_lon_lat_deg{};  // [deg]
   int depth_index = 0;
   std::string start_time;
-  // The grid read from `file` by the scenario loader (null for source = kAnalytic); immutable.
-  std::shared_ptr<const GriddedCurrent> grid;
+  // The content of `file` this scenario was made with, "crc32:<8 hex digits>" ("" = not yet
+  // known: the loader fills it in when it reads the file, and refuses a file whose checksum
+  // differs from a given one, so that a run folder never meets another file under the same
+  // path).
+  std::string file_checksum;
+  // The most memory one load of `file` may take [MiB] (io/netcdf_current_reader.h).
+  int max_memory_mib = 1024;  // kDefaultGridMemoryMib
 };
 
 enum class TargetMotion {

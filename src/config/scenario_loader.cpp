@@ -10,7 +10,8 @@
 #include "config/field_list.h"
 #include "config/presets.h"
 #include "config/toml_reader.h"
-#include "sim/gridded_current.h"
+#include "core/limits.h"
+#include "io/netcdf_current_reader.h"
 
 namespace auvtrack {
 
@@ -165,7 +166,6 @@ using config_detail::Schema;
 using config_detail::SubTable;
 
 constexpr double kMaxLengthM = 1e6;
-constexpr double kMaxSpeedMps = 100.0;
 constexpr double kMaxAngleRad = 1e3;
 constexpr double kMaxRateRadps = 100.0;
 constexpr double kMaxReward = 1e6;      // a reward constant per step
@@ -266,6 +266,16 @@ const std::array kCurrentFields{
                          {},
                          "file time of t = 0, e.g. \"2024-01-01T06:00:00\" (UTC); \"\" = the "
                          "file's first time"},
+    Field<CurrentConfig>{"file_checksum",
+                         &CurrentConfig::file_checksum,
+                         "",
+                         {},
+                         "\"crc32:<hex>\" of `file`'s content: filled in when it is read, checked "
+                         "when given (\"\" = not yet known)"},
+    Field<CurrentConfig>{"max_memory_mib", &CurrentConfig::max_memory_mib, "MiB",
+                         closed(1, 1 << 20),
+                         "the most memory one load of `file` may take; a larger grid is refused "
+                         "before it is read"},
 };
 const std::array kDoubleGyreFields{
     Field<DoubleGyreConfig>{"amplitude_mps", &DoubleGyreConfig::amplitude_mps, "m/s",
@@ -577,17 +587,19 @@ double episode_duration_s(const Scenario& s) {
   return s.decision_dt_s() * static_cast<double>(s.time.max_decisions);
 }
 
-// source = "netcdf": reads current.file (made absolute: a relative path is taken from
+// source = "netcdf": makes current.file absolute (a relative path is taken from
 // `base_directory`, the scenario file's folder, or else the working directory).
-void load_current_grid(Scenario& s, const std::filesystem::path& base_directory,
-                       const Checker& check) {
+void resolve_current_file(Scenario& s, const std::filesystem::path& base_directory,
+                          const Checker& check) {
   CurrentConfig& c = s.current;
-  c.grid.reset();
   if (c.source != CurrentSource::kNetcdf) {
     if (!c.file.empty()) {
       check.fail("current.file",
                  "is set but current.source is \"analytic\" (set source = "
                  "\"netcdf\" to read it)");
+    }
+    if (!c.file_checksum.empty()) {
+      check.fail("current.file_checksum", "is set but current.source is \"analytic\"");
     }
     return;
   }
@@ -600,54 +612,47 @@ void load_current_grid(Scenario& s, const std::filesystem::path& base_directory,
     path = base_directory.empty() ? std::filesystem::absolute(path) : base_directory / path;
   }
   c.file = path.lexically_normal().string();
-  GriddedCurrentRequest request;
-  request.path = c.file;
-  request.u_variable = c.u_variable;
-  request.v_variable = c.v_variable;
-  request.origin_lon_lat_deg = c.origin_lon_lat_deg;
-  request.depth_index = c.depth_index;
-  request.start_time = c.start_time;
-  request.duration_s = episode_duration_s(s);
-  request.arena_half_width_m = s.arena_half_width_m;
-  request.land_margin_m = std::max(s.auv.safety_radius_m, s.target.safety_radius_m);
-  try {
-    c.grid = GriddedCurrent::load(request);
-  } catch (const GriddedCurrentError& e) {
-    check.fail("current.file", e.what());
-  }
 }
 
-// The loaded grid against the rest of the scenario (also for scenarios built in code).
-void check_current_grid(const Scenario& s, const Checker& check) {
+// The grid of current.file (io/'s cache reads a file once per request) against the rest of the
+// scenario: the reader checks coverage of the arena and the episode; here the checksum and the
+// starts off land. With `fill_checksum`, an empty current.file_checksum is set to the file's.
+std::shared_ptr<const CurrentGrid> checked_grid(Scenario& s, const Checker& check,
+                                                bool fill_checksum) {
   const CurrentConfig& c = s.current;
-  if (c.source == CurrentSource::kNetcdf && !c.grid) {
-    check.fail("current.file", "the grid is not loaded (the scenario loader reads it)");
+  if (c.source != CurrentSource::kNetcdf) {
+    if (!c.file.empty()) {
+      check.fail("current.file",
+                 "is set but current.source is \"analytic\" (set source = "
+                 "\"netcdf\" to read it)");
+    }
+    return nullptr;
   }
-  if (c.source != CurrentSource::kNetcdf && c.grid) {
-    check.fail("current.source", "is \"analytic\" but a grid is loaded");
+  if (c.file.empty()) {
+    check.fail("current.file", "must name a NetCDF file when current.source = \"netcdf\"");
   }
-  if (!c.grid) return;
-  const GriddedCurrent& grid = *c.grid;
-  const double h = s.arena_half_width_m;
-  const double slack = 1e-9 * std::max(1.0, h);
-  if (grid.x_m().front() > -h + slack || grid.x_m().back() < h - slack ||
-      grid.y_m().front() > -h + slack || grid.y_m().back() < h - slack) {
-    check.fail("current.file", fmt::format("{}: the grid does not cover the arena |x|, |y| <= {} m",
-                                           grid.description(), h));
+  std::shared_ptr<const CurrentGrid> grid;
+  try {
+    grid = load_current_grid(current_grid_request(s));
+  } catch (const NetcdfError& e) {
+    check.fail("current.file", e.what());
   }
-  if (!grid.is_steady() &&
-      (grid.times_s().front() > 0.0 || grid.times_s().back() < episode_duration_s(s))) {
-    check.fail("current.file", fmt::format("{}: its times do not cover the episode [0, {}] s",
-                                           grid.description(), episode_duration_s(s)));
+  if (c.file_checksum.empty()) {
+    if (fill_checksum) s.current.file_checksum = grid->checksum;
+  } else if (c.file_checksum != grid->checksum) {
+    check.fail("current.file_checksum",
+               fmt::format("is {} but '{}' now has {}: the file changed since this scenario was "
+                           "written (restore it, or remove the key to accept the new file)",
+                           c.file_checksum, c.file, grid->checksum));
   }
   auto off_land = [&](std::string_view key, Vec2 p, double safety_radius) {
-    for (const Vec2 node : grid.land_nodes()) {
+    for (const Vec2 node : grid->land_nodes) {
       const double distance = norm(p - node);
-      if (distance < grid.land_radius_m() + safety_radius) {
+      if (distance < grid->land_radius_m + safety_radius) {
         check.fail(key, fmt::format("[{}, {}] is on land: {:.4g} m from the land node [{:.6g}, "
                                     "{:.6g}] of current.file, less than its radius {:.4g} m plus "
                                     "the safety radius",
-                                    p.x, p.y, distance, node.x, node.y, grid.land_radius_m()));
+                                    p.x, p.y, distance, node.x, node.y, grid->land_radius_m));
       }
     }
   };
@@ -655,6 +660,7 @@ void check_current_grid(const Scenario& s, const Checker& check) {
   for (std::size_t i = 0; i < s.auv.starts_m.size(); ++i) {
     off_land(fmt::format("auv.starts_m[{}]", i), s.auv.starts_m[i], s.auv.safety_radius_m);
   }
+  return grid;
 }
 
 }  // namespace
@@ -678,8 +684,8 @@ Scenario read_scenario_document(const toml::table& table, std::string_view sourc
   root.reject_unknown_keys();
   const Checker check(&sources);
   config_detail::check_scenario(scenario, check);
-  load_current_grid(scenario, base_directory, check);
-  check_current_grid(scenario, check);
+  resolve_current_file(scenario, base_directory, check);
+  checked_grid(scenario, check, true);
   return scenario;
 }
 
@@ -697,7 +703,29 @@ Scenario scenario_from_table(const toml::table& file_table, std::string_view sou
 
 void validate_scenario(const Scenario& scenario) {
   config_detail::check_scenario(scenario, Checker(nullptr));
-  check_current_grid(scenario, Checker(nullptr));
+  Scenario copy = scenario;
+  checked_grid(copy, Checker(nullptr), false);
+}
+
+GriddedCurrentRequest current_grid_request(const Scenario& s) {
+  const CurrentConfig& c = s.current;
+  GriddedCurrentRequest request;
+  request.path = c.file;
+  request.u_variable = c.u_variable;
+  request.v_variable = c.v_variable;
+  request.origin_lon_lat_deg = c.origin_lon_lat_deg;
+  request.depth_index = c.depth_index;
+  request.start_time = c.start_time;
+  request.duration_s = episode_duration_s(s);
+  request.arena_half_width_m = s.arena_half_width_m;
+  request.max_bytes = static_cast<std::size_t>(std::max(c.max_memory_mib, 1)) << 20;
+  return request;
+}
+
+std::shared_ptr<const CurrentGrid> load_scenario_grid(const Scenario& scenario) {
+  if (scenario.current.source != CurrentSource::kNetcdf) return nullptr;
+  Scenario copy = scenario;
+  return checked_grid(copy, Checker(nullptr), false);
 }
 
 Scenario load_scenario(const std::string& preset_name_or_path) {

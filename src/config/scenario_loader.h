@@ -21,20 +21,17 @@
 #include <string_view>
 #include <vector>
 
+#include "config/config_error.h"
 #include "config/scenario.h"
+#include "io/netcdf_current_reader.h"
 
 namespace auvtrack {
 
-// Any problem with a scenario; what() is the complete, formatted message.
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
 // Parses TOML text; `source_name` (a path, or e.g. "preset 'paper'") prefixes error messages.
 // A relative current.file is taken from `base_directory` (empty: the working directory) and
-// stored absolute; with current.source = "netcdf" the file is read here, once
-// (docs/currents.md), and its errors are ConfigErrors at current.file.
+// stored absolute; with current.source = "netcdf" the file is read here through io/'s grid
+// cache (docs/currents.md), its errors are ConfigErrors at current.file, and
+// current.file_checksum is filled in (or, when given, checked against the file).
 Scenario parse_scenario(std::string_view toml_text, std::string_view source_name,
                         const std::filesystem::path& base_directory = {});
 
@@ -53,6 +50,14 @@ Scenario load_scenario(const std::string& preset_name_or_path);
 // Semantic checks of a Scenario however it was built: ranges, finiteness and start geometry.
 // Throws ConfigError("key: message"), e.g. "auv.speed_mps: must be in (0, 100] (got -1)".
 void validate_scenario(const Scenario& scenario);
+
+// What the world model reads for a scenario with current.source = "netcdf": the file, its
+// variables and placement, the episode's duration, the arena and current.max_memory_mib.
+GriddedCurrentRequest current_grid_request(const Scenario& scenario);
+// The grid of such a scenario through io/'s cache (read once per file and request), checked
+// against the scenario like the loader checks it; null for current.source = "analytic".
+// Throws ConfigError naming current.file (and current.file_checksum when the file changed).
+std::shared_ptr<const CurrentGrid> load_scenario_grid(const Scenario& scenario);
 
 // The full resolved configuration in the file schema (keys sorted within each table).
 toml::table scenario_to_table(const Scenario& scenario);

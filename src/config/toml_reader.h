@@ -24,8 +24,8 @@
 #include <utility>
 #include <vector>
 
+#include "config/config_error.h"
 #include "config/scenario.h"
-#include "config/scenario_loader.h"  // ConfigError
 #include "core/vec2.h"
 
 namespace auvtrack::config_detail {

@@ -10,6 +10,7 @@
 #include <system_error>
 
 #include "config/field_list.h"
+#include "config/scenario_loader.h"
 #include "config/toml_reader.h"
 
 namespace auvtrack {

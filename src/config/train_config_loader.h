@@ -31,8 +31,8 @@
 #include <string_view>
 #include <vector>
 
+#include "config/config_error.h"
 #include "config/scenario.h"
-#include "config/scenario_loader.h"  // ConfigError
 #include "config/train_config.h"
 
 namespace auvtrack {

@@ -264,9 +264,8 @@ void LgvfPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) 
                                      .edge_influence_m = gains_.wall_influence_m,
                                      .edge_margin_m = gains_.wall_margin_m,
                                      .push = gains_.obstacle_push};
-    bool modified =
-        bend_around_obstacles_and_edges(avoidance, sc.obstacles, w.time_s, sc.current.grid.get(),
-                                        sc.auv.safety_radius_m, h, q, s, d);
+    bool modified = bend_around_obstacles_and_edges(avoidance, sc.obstacles, w.time_s, field.grid(),
+                                                    sc.auv.safety_radius_m, h, q, s, d);
     if (gains_.auv_repulsion_gain > 0.0) {
       modified |= repel_from_auvs(w.auvs, i, auv_contact, gains_.auv_repulsion_distance_m,
                                   gains_.auv_repulsion_gain, d);

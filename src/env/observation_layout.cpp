@@ -8,6 +8,7 @@
 
 #include "config/scenario_loader.h"
 #include "env/guidance_field.h"
+#include "sim/current_field.h"
 #include "sim/gridded_current.h"
 
 namespace auvtrack {
@@ -171,6 +172,14 @@ int first_index(const ObservationSegment& segment) {
 
 std::span<const ObservationSegment> observation_segments() { return kSegments; }
 
+// The world model's grid has land near the arena (the same grid TrackingEnv's model holds: the
+// file is read once, through io/'s cache).
+static bool scenario_has_land(const Scenario& scenario) {
+  if (scenario.current.source != CurrentSource::kNetcdf) return false;
+  const CurrentField field(scenario);
+  return !field.grid()->land_nodes().empty();
+}
+
 int segment_count(const ObservationSegment& segment, const Scenario& scenario) {
   switch (segment.presence) {
     case SegmentPresence::kAlways:
@@ -185,7 +194,7 @@ int segment_count(const ObservationSegment& segment, const Scenario& scenario) {
       if (scenario.sensing.mode == SensingMode::kPerfect) return 0;
       break;
     case SegmentPresence::kLand:
-      if (!scenario.current.grid || scenario.current.grid->land_nodes().empty()) return 0;
+      if (!scenario_has_land(scenario)) return 0;
       break;
   }
   switch (segment.repeat) {
@@ -294,9 +303,9 @@ void ObservationLayout::write(const ObservationInputs& in, float* out) const {
           const double direction = in.guidance_direction;
           Vec2 d = lyapunov_guidance_field(me.position_m - target_position, r0, direction);
           if (in.guidance_avoids) {
-            bend_around_obstacles_and_edges(SurfaceAvoidance{}, s.obstacles, world.time_s,
-                                            s.current.grid.get(), safety, s.arena_half_width_m,
-                                            me.position_m, direction, d);
+            bend_around_obstacles_and_edges(SurfaceAvoidance{}, s.obstacles, world.time_s, in.land,
+                                            safety, s.arena_half_width_m, me.position_m, direction,
+                                            d);
             repel_from_auvs(world.auvs, i, 2.0 * safety, kAuvRepulsionDistanceM, kAuvRepulsionGain,
                             d);
           }
@@ -348,7 +357,7 @@ void ObservationLayout::write(const ObservationInputs& in, float* out) const {
           break;
         case SegmentWriterKind::kLand: {
           // Present only with land, so the search finds a node.
-          const GriddedCurrent& grid = *s.current.grid;
+          const GriddedCurrent& grid = *in.land;
           int nearest = 0;
           grid.nearest_land_nodes(me.position_m, std::numeric_limits<double>::infinity(),
                                   {&nearest, 1});

@@ -20,6 +20,8 @@
 
 namespace auvtrack {
 
+class GriddedCurrent;  // sim/gridded_current.h
+
 // static_cast<float>(std::tanh(x)), bit for bit, mostly without the library tanh (the
 // observation's squashed features; see the .cpp for why it is exact).
 float tanh_as_float(double x);
@@ -29,6 +31,7 @@ float tanh_as_float(double x);
 struct ObservationInputs {
   const Scenario& scenario;
   const WorldState& world;
+  const GriddedCurrent* land;  // the world model's gridded current (null: none)
   const TargetEstimate& target;
   std::span<const double> distances_to_target;  // d_i to the estimated target position
   std::span<const Vec2> headings;               // (cos φ_i, sin φ_i)

@@ -182,8 +182,8 @@ void TrackingEnv::compute_rewards() {
 }
 
 void TrackingEnv::write_observations(float* out) const {
-  observation_layout_.write({model_.scenario, world_, target_estimate_, estimated_distance_,
-                             heading_, guidance_direction_, guidance_avoids_},
+  observation_layout_.write({model_.scenario, world_, model_.current.grid(), target_estimate_,
+                             estimated_distance_, heading_, guidance_direction_, guidance_avoids_},
                             out);
 }
 

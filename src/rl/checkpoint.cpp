@@ -2,12 +2,18 @@
 
 #include <fcntl.h>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <toml++/toml.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
 #include <functional>
+#include <set>
+#include <sstream>
+#include <string>
 #include <system_error>
+#include <vector>
 
 #include "config/scenario_loader.h"
 #include "core/atomic_file.h"
@@ -76,6 +82,39 @@ bool read_at(int fd, std::uint64_t offset, std::size_t size, std::uint8_t* out) 
   return true;
 }
 
+std::string text_of(const toml::node& node) {
+  std::ostringstream out;
+  node.visit([&](const auto& value) { out << value; });
+  return out.str();
+}
+
+// The dotted keys whose values differ between two TOML texts ("seed, train.gamma"), or "the
+// keys" when one does not parse.
+std::string differing_keys(const std::string& a, const std::string& b) {
+  std::vector<std::string> keys;
+  std::function<void(const toml::table&, const toml::table&, const std::string&)> walk =
+      [&](const toml::table& x, const toml::table& y, const std::string& prefix) {
+        std::set<std::string> names;
+        for (const auto& [k, v] : x) names.insert(std::string(k.str()));
+        for (const auto& [k, v] : y) names.insert(std::string(k.str()));
+        for (const std::string& name : names) {
+          const toml::node* u = x.get(name);
+          const toml::node* w = y.get(name);
+          if (u && w && u->is_table() && w->is_table()) {
+            walk(*u->as_table(), *w->as_table(), prefix + name + ".");
+          } else if (!u || !w || text_of(*u) != text_of(*w)) {
+            keys.push_back(prefix + name);
+          }
+        }
+      };
+  try {
+    walk(toml::parse(a), toml::parse(b), "");
+  } catch (const toml::parse_error&) {
+    return "the keys";
+  }
+  return keys.empty() ? std::string("the keys") : fmt::format("{}", fmt::join(keys, ", "));
+}
+
 void verify_file(const std::filesystem::path& path) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) {
@@ -113,6 +152,7 @@ void write_header(torch::serialize::OutputArchive& archive, const CheckpointHead
   archive.write("header/shared_actor", c10::IValue(h.shared_actor));
   archive.write("header/actor_agent_index", c10::IValue(h.actor_agent_index));
   archive.write("header/critic_view", c10::IValue(h.critic_view));
+  if (!h.run_toml.empty()) archive.write("header/run_toml", c10::IValue(h.run_toml));
 }
 
 CheckpointHeader read_header(torch::serialize::InputArchive& archive,
@@ -137,6 +177,8 @@ CheckpointHeader read_header(torch::serialize::InputArchive& archive,
         read_value(archive, "header/actor_agent_index", where, is_bool, &with_index).toBool();
     h.critic_view =
         read_value(archive, "header/critic_view", where, is_string, &joint).toStringRef();
+    const c10::IValue none(std::string{});
+    h.run_toml = read_value(archive, "header/run_toml", where, is_string, &none).toStringRef();
     return h;
   } catch (const c10::Error& e) {
     throw damaged(where, first_line(e.what_without_backtrace()));
@@ -175,6 +217,12 @@ void check_header(torch::serialize::InputArchive& archive, const CheckpointHeade
         fmt::format("checkpoint '{}' holds a critic with the {} view; the run's config.toml "
                     "says {}",
                     where, h.critic_view, expected.critic_view));
+  }
+  if (expected.kind == "training" && !h.run_toml.empty() && h.run_toml != expected.run_toml) {
+    throw std::runtime_error(fmt::format(
+        "checkpoint '{}' was trained with other values of {} than the run's config.toml now "
+        "holds: restore them (only the budget and evaluation keys may change on resume)",
+        where, differing_keys(h.run_toml, expected.run_toml)));
   }
 }
 

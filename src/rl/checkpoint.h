@@ -41,6 +41,9 @@ struct CheckpointHeader {
   bool shared_actor = false;
   bool actor_agent_index = true;      // files written before this key existed had the index
   std::string critic_view = "joint";  // training checkpoints; older files: "joint"
+  // Training checkpoints: the run's config.toml less the keys a resume may change
+  // (checkpoint_dependencies, rl/run_files.h); "" in older files, which are not checked for it.
+  std::string run_toml;
 };
 
 void write_header(torch::serialize::OutputArchive& archive, const CheckpointHeader& header);
@@ -49,7 +52,7 @@ void write_header(torch::serialize::OutputArchive& archive, const CheckpointHead
 CheckpointHeader read_header(torch::serialize::InputArchive& archive,
                              const std::filesystem::path& path);
 // Reads the header and checks it against `expected`; throws std::runtime_error saying what
-// differs (scenario, algorithm, shape) and naming `path`.
+// differs (scenario, algorithm, shape, the keys of run_toml that differ) and naming `path`.
 void check_header(torch::serialize::InputArchive& archive, const CheckpointHeader& expected,
                   const std::filesystem::path& path);
 

@@ -1,7 +1,9 @@
 #include "rl/run_files.h"
 
 #include <fmt/format.h>
+#include <toml++/toml.h>
 
+#include <sstream>
 #include <stdexcept>
 
 #include "config/scenario_loader.h"
@@ -24,7 +26,18 @@ CheckpointHeader training_header(const RunConfig& run, const TrackingEnv& env) {
   CheckpointHeader h = policy_header(run, env);
   h.kind = "training";
   h.critic_view = critic_view_name(run.train.critic_view);
+  h.run_toml = checkpoint_dependencies(run);
   return h;
+}
+
+std::string checkpoint_dependencies(const RunConfig& run) {
+  toml::table table = toml::parse(run_config_to_toml(run));
+  if (toml::table* train = table["train"].as_table()) {
+    for (const std::string_view key : kKeysResumeMayChange) train->erase(key);
+  }
+  std::ostringstream out;
+  out << table;
+  return out.str();
 }
 
 CheckpointHeader policy_header(const RunConfig& run, const TrackingEnv& env) {

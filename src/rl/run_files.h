@@ -1,7 +1,10 @@
 // How the files of a training run directory (rl/run_file_names.h) are read and written.
 #pragma once
 
+#include <array>
 #include <filesystem>
+#include <string>
+#include <string_view>
 
 #include "config/train_config_loader.h"
 #include "env/tracking_env.h"
@@ -14,6 +17,17 @@ namespace auvtrack::rl {
 // Reads DIR/config.toml with clear errors for a missing directory or file.
 RunConfig read_run_config(const std::filesystem::path& run_dir);
 
+// The keys of config.toml that a resume may change: the budget and the evaluation schedule (the
+// options of `train --resume`). Every other key — the seed, every other train key and the whole
+// scenario — is one the checkpoint depends on: checkpoint_dependencies lists them, and resuming
+// with any of them changed is refused (check_header).
+inline constexpr std::array<std::string_view, 6> kKeysResumeMayChange{
+    "total_steps", "episodes", "eval_every", "eval_episodes", "eval_seed", "stop_at_success"};
+// The run's config.toml without the [train] keys of kKeysResumeMayChange.
+std::string checkpoint_dependencies(const RunConfig& run);
+
+// The training checkpoint's header: the policy header plus the critic view and
+// checkpoint_dependencies(run).
 CheckpointHeader training_header(const RunConfig& run, const TrackingEnv& env);
 CheckpointHeader policy_header(const RunConfig& run, const TrackingEnv& env);
 

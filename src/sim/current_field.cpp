@@ -1,9 +1,12 @@
 #include "sim/current_field.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <optional>
 #include <stdexcept>
+
+#include "config/scenario_loader.h"
 
 namespace auvtrack {
 
@@ -11,26 +14,44 @@ namespace {
 constexpr double kTwoPi = 2.0 * kPi;
 }  // namespace
 
+namespace {
+
+// The scenario's grid, read through io/'s cache (docs/currents.md): land farther than the
+// largest safety radius outside the arena cannot touch a vehicle that is still inside.
+std::shared_ptr<const GriddedCurrent> scenario_grid(const Scenario& scenario) {
+  const std::shared_ptr<const CurrentGrid> data = load_scenario_grid(scenario);
+  if (!data) return nullptr;
+  const double reach = scenario.arena_half_width_m +
+                       std::max(scenario.auv.safety_radius_m, scenario.target.safety_radius_m) +
+                       data->land_radius_m;
+  return std::make_shared<const GriddedCurrent>(data, reach);
+}
+
+}  // namespace
+
 CurrentField::CurrentField(const Scenario& scenario)
     : CurrentField(scenario.current,
                    scenario.current.model == CurrentModel::kDoubleGyre
                        ? std::optional<DoubleGyre>(
                              DoubleGyre(scenario.current.double_gyre, scenario.arena_half_width_m))
-                       : std::nullopt) {}
+                       : std::nullopt,
+                   scenario_grid(scenario)) {}
 
-CurrentField::CurrentField(const CurrentConfig& config) : CurrentField(config, std::nullopt) {
+CurrentField::CurrentField(const CurrentConfig& config)
+    : CurrentField(config, std::nullopt, nullptr) {
   if (config.model == CurrentModel::kDoubleGyre) {
     throw std::invalid_argument(
         "CurrentField: the double gyre needs the arena: construct from the Scenario");
   }
 }
 
-CurrentField::CurrentField(const CurrentConfig& config, std::optional<DoubleGyre> gyre)
-    : config_(config) {
-  if (config.source == CurrentSource::kNetcdf && !config.grid) {
+CurrentField::CurrentField(const CurrentConfig& config, std::optional<DoubleGyre> gyre,
+                           std::shared_ptr<const GriddedCurrent> grid)
+    : config_(config), grid_(std::move(grid)) {
+  if (config.source == CurrentSource::kNetcdf && !grid_) {
     throw std::invalid_argument(
-        "CurrentField: current.source = \"netcdf\" without a loaded grid (scenarios from the "
-        "loader have it)");
+        "CurrentField: current.source = \"netcdf\" needs the arena and the episode: construct "
+        "from the Scenario");
   }
   const DragCouplingConfig& d = config.drag;
   const double area_m2 = kPi * d.reference_radius_m * d.reference_radius_m;
@@ -49,9 +70,9 @@ CurrentField::CurrentField(const CurrentConfig& config, std::optional<DoubleGyre
     const DoubleGyreConfig& g = config.double_gyre;
     if (g.epsilon != 0.0 && g.angular_frequency_radps != 0.0) steady_ = false;
   }
-  if (config.grid) {
-    max_speed_mps += config.grid->max_speed_mps();
-    if (!config.grid->is_steady()) steady_ = false;
+  if (grid_) {
+    max_speed_mps += grid_->max_speed_mps();
+    if (!grid_->is_steady()) steady_ = false;
   }
   max_drift_mps_ = config.coupling == CurrentCoupling::kAdvection
                        ? max_speed_mps
@@ -85,7 +106,7 @@ void CurrentField::update(Snapshot& snapshot, double time_s) const {
     snapshot.gyre_ = gyre_;
     snapshot.gyre_at_ = gyre_.at(time_s);
   }
-  snapshot.grid_ = config_.grid.get();
+  snapshot.grid_ = grid_.get();
   if (snapshot.grid_ != nullptr) snapshot.grid_time_ = snapshot.grid_->at_time(time_s);
   snapshot.extras_ = double_gyre_ || snapshot.grid_ != nullptr;
 }

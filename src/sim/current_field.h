@@ -4,6 +4,7 @@
 // (docs/currents.md).
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <span>
 #include <vector>
@@ -18,8 +19,8 @@ class CurrentField {
  public:
   // The scenario's current (the double gyre is stretched onto its arena).
   explicit CurrentField(const Scenario& scenario);
-  // A current without the double gyre (which needs the arena): throws std::invalid_argument
-  // for model = kDoubleGyre.
+  // A current without the double gyre and the grid (which need the arena and the episode):
+  // throws std::invalid_argument for model = kDoubleGyre or source = kNetcdf.
   explicit CurrentField(const CurrentConfig& config);
 
   // One vortex frozen at a time t: where its centre is and how wide its core is.
@@ -50,7 +51,7 @@ class CurrentField {
     bool double_gyre_ = false;
     DoubleGyre gyre_{DoubleGyreConfig{}, 1.0};
     DoubleGyre::At gyre_at_{};
-    const GriddedCurrent* grid_ = nullptr;  // owned by the field's config
+    const GriddedCurrent* grid_ = nullptr;  // owned by the field
     GriddedCurrent::TimeWeights grid_time_{};
   };
 
@@ -98,14 +99,19 @@ class CurrentField {
   static constexpr double kFarFieldRatio = 40.0;
 
   const CurrentConfig& config() const { return config_; }
+  // The gridded current of current.source = "netcdf" (null otherwise): the world model's grid,
+  // whose land nodes are obstacles (world.cpp, the observation's land segment, lgvf).
+  const GriddedCurrent* grid() const { return grid_.get(); }
 
  private:
   // core_factor() inside 40 core radii squared, where the exponential matters.
   static double near_core_factor(double r2, double ratio, double inverse_core_radius_squared);
 
-  CurrentField(const CurrentConfig& config, std::optional<DoubleGyre> gyre);
+  CurrentField(const CurrentConfig& config, std::optional<DoubleGyre> gyre,
+               std::shared_ptr<const GriddedCurrent> grid);
 
   CurrentConfig config_;
+  std::shared_ptr<const GriddedCurrent> grid_;
   bool double_gyre_ = false;
   DoubleGyre gyre_{DoubleGyreConfig{}, 1.0};
   double drag_gain_ = 0.0;  // σ0·½ρAC_d [s/m]: drift = gain·‖u‖·u

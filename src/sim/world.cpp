@@ -192,9 +192,9 @@ void plan_contact_checks(const WorldModel& model, WorldState& state) {
         state.contact_checks.push_back({ContactCheck::Kind::kObstacle, i, b, reach * reach});
       }
     }
-    if (s.current.grid) {
-      const std::vector<Vec2>& land = s.current.grid->land_nodes();
-      const double land_reach = s.current.grid->land_radius_m() + r;
+    if (const GriddedCurrent* grid = model.current.grid()) {
+      const std::vector<Vec2>& land = grid->land_nodes();
+      const double land_reach = grid->land_radius_m() + r;
       for (int b = 0; b < static_cast<int>(land.size()); ++b) {
         if (possible(norm_squared(p - land[b]), land_reach, auv_reach)) {
           state.contact_checks.push_back(
@@ -219,7 +219,8 @@ void plan_contact_checks(const WorldModel& model, WorldState& state) {
 }
 
 // The narrow phase, after every physics step: the tests the broad phase kept.
-void record_contacts(const Scenario& s, WorldState& state) {
+void record_contacts(const WorldModel& model, WorldState& state) {
+  const Scenario& s = model.scenario;
   for (const ContactCheck& c : state.contact_checks) {
     const Vec2 p = state.auvs[c.auv].position_m;
     switch (c.kind) {
@@ -236,7 +237,7 @@ void record_contacts(const Scenario& s, WorldState& state) {
         }
         break;
       case ContactCheck::Kind::kLand:
-        if (norm_squared(p - s.current.grid->land_nodes()[c.other]) < c.reach_squared_m2) {
+        if (norm_squared(p - model.current.grid()->land_nodes()[c.other]) < c.reach_squared_m2) {
           state.contacts[c.auv].with_obstacle = true;
         }
         break;
@@ -334,7 +335,7 @@ void step_world(const WorldModel& model, WorldState& state,
       if (pair) finish_step(field, dt, start_b, current_b, last, arc_b, b);
     }
     state.time_s = decision_start_s + dt * (sub + 1);  // no accumulated rounding
-    record_contacts(s, state);
+    record_contacts(model, state);
   }
   for (VehicleState& v : state.auvs) v.heading_rad = wrap_angle(v.heading_rad);
   state.target.heading_rad = wrap_angle(state.target.heading_rad);

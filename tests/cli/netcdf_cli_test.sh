@@ -52,4 +52,53 @@ sed 's/^origin_lon_lat_deg = .*/origin_lon_lat_deg = [10.0, 43.0]/' "$dir/ocean/
 expect_error "grid off the arena" "does not contain the arena" \
   "$bin" simulate --scenario "$dir/ocean/off.toml" --policy straight --seed 1
 
+# Issue 27, defect 7: field times the reader would refuse are not written.
+expect_error "field times lost in rounding" "not strictly increasing" \
+  "$bin" field --grid 3 --format netcdf --time 1 --time-step-s 1e-300 --time-steps 3 \
+  --out "$dir/t1.nc"
+expect_error "field times beyond 2^53" "not strictly increasing" \
+  "$bin" field --grid 3 --format netcdf --time 1e17 --time-step-s 1 --time-steps 3 \
+  --out "$dir/t2.nc"
+[ -e "$dir/t1.nc" ] || [ -e "$dir/t2.nc" ] && fail "field wrote a time axis it cannot read"
+
+# Issue 27, defect 12: clear messages.
+expect_error "subnormal time step" "--time-step-s: must be a finite number in [2.22507e-308," \
+  "$bin" field --grid 3 --format netcdf --time-steps 2 --time-step-s 1e-320 --out "$dir/t3.nc"
+if grep -q "1797693" "$dir/err"; then fail "the time step message prints DBL_MAX in full"; fi
+expect_error "rank timeout nan" "--rank-timeout: must be a finite number in [1, 86400] s (got 'nan')" \
+  "$bin" suite --tasks paper --algos lgvf --out "$dir/suite-nan" --rank-timeout nan
+expect_error "suite out empty" "--out: must name a folder (got '')" \
+  "$bin" suite --tasks paper --algos lgvf --out ''
+
+# Issue 27, defects 5 and 11: a run trained on a NetCDF scenario evaluates, resumes and sweeps
+# (config.toml keeps the absolute path and the file's checksum), and an edited seed is refused
+# on resume.
+if have_torch "$bin"; then
+  write_tiny_train_config "$dir/train.toml"
+  printf 'algorithm = "mappo"\nrollout_steps = 30\nminibatches = 2\nppo_epochs = 2\n' \
+    >>"$dir/train.toml"
+  "$bin" train --config "$dir/train.toml" --scenario "$dir/ocean/scenario.toml" \
+    --total-steps 200 --seed 2 --out "$dir/run" >/dev/null 2>&1 || fail "train on a NetCDF scenario"
+  grep -q '^file_checksum = "crc32:' "$dir/run/config.toml" || fail "config.toml lacks the checksum"
+  grep -q "^file = \"$dir/ocean/copernicus.nc\"" "$dir/run/config.toml" \
+    || fail "config.toml lacks the absolute path"
+  (cd / && "$bin" eval --run "$dir/run" --episodes 2 >"$dir/e.json") \
+    || fail "eval --run of a NetCDF run: $(cat "$dir/e.json")"
+  "$bin" train --resume "$dir/run" --total-steps 400 >/dev/null 2>&1 \
+    || fail "train --resume of a NetCDF run"
+  cp -r "$dir/run" "$dir/run-seed"
+  sed -i 's/^seed = 2$/seed = 3/' "$dir/run-seed/config.toml"
+  grep -q '^seed = 3$' "$dir/run-seed/config.toml" || fail "seed edit"
+  expect_error "edited seed on resume" "other values of seed than the run's config.toml" \
+    "$bin" train --resume "$dir/run-seed" --total-steps 600
+  grep -q '^seed = 3$' "$dir/run-seed/config.toml" || fail "a refused resume rewrote config.toml"
+  "$bin" sweep --config "$dir/train.toml" --tasks "$dir/ocean/scenario.toml" --eval-episodes 2 \
+    --total-steps 90 --plain-progress --grid 'ppo_lr=1e-3' --out "$dir/sweep" >/dev/null 2>&1 \
+    || fail "sweep on a NetCDF task"
+  # The file changed under the run: refused, naming the checksum key.
+  ncgen -o "$dir/ocean/copernicus.nc" "$data/copernicus_like.cdl"
+  printf '\n' >>"$dir/ocean/copernicus.nc"
+  expect_error "changed file" "current.file_checksum" "$bin" eval --run "$dir/run" --episodes 1
+fi
+
 finish "netcdf cli"

@@ -76,7 +76,7 @@ file = "patch.nc"
 
 TEST_F(LgvfLandTest, GoesAroundALandPatchThatStraightRunsInto) {
   const Scenario s = scenario();
-  ASSERT_EQ(s.current.grid->land_nodes().size(), 6u);
+  ASSERT_EQ(CurrentField(s).grid()->land_nodes().size(), 6u);
   StraightPolicy straight;
   EXPECT_GT(run(s, straight).contact_decisions, 0);
   LgvfPolicy lgvf(s);

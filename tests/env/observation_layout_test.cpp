@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <bit>
 #include <cmath>
@@ -20,6 +21,7 @@
 #include "control/policy.h"
 #include "core/atomic_file.h"
 #include "env/tracking_env.h"
+#include "io/field_netcdf_writer.h"
 #include "sim/gridded_current.h"
 
 namespace auvtrack {
@@ -223,20 +225,32 @@ TEST(ObservationLayoutTest, EverySegmentIsDeclaredCompletely) {
 }
 
 // A steady, still grid over the arena |x|, |y| <= 20 m, nodes every 10 m (land disks of radius
-// 5 m), with land at the given (i, j) nodes.
-std::shared_ptr<const GriddedCurrent> still_grid(std::vector<std::pair<int, int>> land) {
-  const std::vector<double> axis{-20.0, -10.0, 0.0, 10.0, 20.0};
-  std::vector<double> u(25, 0.0);
-  for (const auto& [i, j] : land) u[j * 5 + i] = std::nan("");
-  return std::make_shared<const GriddedCurrent>(axis, axis, std::vector<double>{}, u, u, "still");
+// 5 m), with land (NaN, which the reader takes as missing) at the given (i, j) nodes, written as
+// a NetCDF file by the field export's writer.
+std::string still_grid(const std::vector<std::pair<int, int>>& land) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / fmt::format("auvtrack-obs-{}", ::getpid());
+  std::filesystem::create_directories(dir);
+  std::string name = "still";
+  for (const auto& [i, j] : land) name += fmt::format("-{}{}", i, j);
+  const std::filesystem::path path = dir / (name + ".nc");
+  write_field_lattice(
+      path, {.axis_m = {-20.0, -10.0, 0.0, 10.0, 20.0}, .times_s = {0.0}, .title = "still"},
+      [&](std::size_t, std::span<double> u, std::span<double> v, std::span<double> w) {
+        std::fill(u.begin(), u.end(), 0.0);
+        std::fill(v.begin(), v.end(), 0.0);
+        std::fill(w.begin(), w.end(), 0.0);
+        for (const auto& [i, j] : land) u[j * 5 + i] = std::nan("");
+      });
+  return path.string();
 }
 
-Scenario on_grid(std::shared_ptr<const GriddedCurrent> grid) {
+Scenario on_grid(const std::string& file) {
   Scenario s;
   s.auv.starts_m = {{2.0, 1.0}, {-15.0, -12.0}};
   s.auv.heading_min_rad = s.auv.heading_max_rad = 0.5 * kPi;
   s.current.source = CurrentSource::kNetcdf;
-  s.current.grid = std::move(grid);
+  s.current.file = file;
   return s;
 }
 

@@ -94,7 +94,7 @@ TEST_F(FieldNetcdfTest, AnUnsteadyFieldKeepsItsTimes) {
   const fs::path path = dir_ / "gyre.nc";
   write_field_netcdf(path, gyre, {.grid = 41, .time_steps = 5, .time_step_s = 10.0});
   const Scenario back = from_file(gyre, path);
-  EXPECT_EQ(back.current.grid->times_s(), (std::vector<double>{0, 10, 20, 30, 40}));
+  EXPECT_EQ(CurrentField(back).grid()->times_s(), (std::vector<double>{0, 10, 20, 30, 40}));
   const CurrentField original(gyre), read(back);
   EXPECT_FALSE(read.is_steady());
   for (double t : {0.0, 20.0, 40.0}) {
@@ -154,6 +154,32 @@ TEST_F(FieldNetcdfTest, BadRequestsLeaveNoFile) {
   EXPECT_THROW(write_field_netcdf(dir_ / "no" / "such.nc", paper, {.grid = 3}), std::runtime_error);
   EXPECT_TRUE(fs::is_empty(dir_));
   EXPECT_EQ(live_temp_file_count(), 0);
+}
+
+// Issue 27, defect 7: times whose steps are lost in rounding (1 + 1e-300 s is 1 s; 1e17 + 1 s
+// is 1e17 s) are refused instead of written into a file the reader refuses; what is written
+// reads back.
+TEST_F(FieldNetcdfTest, Defect7_TimesTheReaderWouldRefuseAreNotWritten) {
+  const Scenario paper = load_scenario("paper");
+  const fs::path path = dir_ / "times.nc";
+  for (const auto& [start, step] : {std::pair{1.0, 1e-300}, std::pair{1e17, 1.0}}) {
+    try {
+      write_field_netcdf(path, paper,
+                         {.grid = 3, .start_time_s = start, .time_steps = 3, .time_step_s = step});
+      ADD_FAILURE() << start << " + k·" << step << " was written";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(e.what(), testing::HasSubstr("field times"));
+      EXPECT_THAT(e.what(), testing::HasSubstr("not strictly increasing (at index 1"));
+    }
+  }
+  EXPECT_TRUE(fs::is_empty(dir_));
+  // The largest start whose unit steps are still distinct doubles: written and read back.
+  Scenario gyre = paper;
+  gyre.time.max_decisions = 1;
+  write_field_netcdf(path, gyre,
+                     {.grid = 3, .start_time_s = 1e15, .time_steps = 3, .time_step_s = 100.0});
+  EXPECT_EQ(CurrentField(from_file(gyre, path)).grid()->times_s(),
+            (std::vector<double>{0, 100, 200}));
 }
 
 }  // namespace

@@ -238,7 +238,7 @@ class GriddedCurrentFileTest : public test::NetcdfFiles {
 TEST_F(GriddedCurrentFileTest, AMetreGridLoadsFromAPathRelativeToTheScenario) {
   ncgen("grid", kMetreGrid);
   const Scenario s = load(std::string(kScenarioHead) + "file = \"grid.nc\"\n");
-  ASSERT_TRUE(s.current.grid);
+  ASSERT_TRUE(CurrentField(s).grid());
   EXPECT_EQ(s.current.file, (dir_ / "grid.nc").string());
   const CurrentField field(s);
   EXPECT_TRUE(field.is_steady());
@@ -264,7 +264,6 @@ strength_m2ps = 0.5
   Scenario vortex_only = more;
   vortex_only.current.source = CurrentSource::kAnalytic;
   vortex_only.current.file.clear();
-  vortex_only.current.grid.reset();
   const Vec2 p{1.0, -2.0};
   const Vec2 sum =
       CurrentField(plain).velocity(p, 0.0) + CurrentField(vortex_only).velocity(p, 0.0);
@@ -319,7 +318,8 @@ origin_lon_lat_deg = [10.00035, 43.00025]
 
 TEST_F(CopernicusFileTest, LoadsWithLonLatMappedToMetres) {
   const Scenario s = load(scenario());
-  const GriddedCurrent& grid = *s.current.grid;
+  const CurrentField loaded(s);
+  const GriddedCurrent& grid = *loaded.grid();
   EXPECT_FALSE(grid.is_steady());
   EXPECT_EQ(grid.times_s(), (std::vector<double>{0.0, 3600.0, 7200.0}));
   // x east, y north: ascending after the descending latitudes were reversed.
@@ -351,7 +351,8 @@ TEST_F(CopernicusFileTest, DepthIndexAndStartTimeSelectLevelAndInstant) {
 
 TEST_F(CopernicusFileTest, TheLandPatchIsAnObstacle) {
   const Scenario s = load(scenario());
-  const GriddedCurrent& grid = *s.current.grid;
+  const CurrentField loaded(s);
+  const GriddedCurrent& grid = *loaded.grid();
   // The patch's 4 nodes lie at the north-east corner (one inside the reach of the arena).
   ASSERT_FALSE(grid.land_nodes().empty());
   for (const Vec2 node : grid.land_nodes()) {
@@ -543,7 +544,8 @@ TEST_F(GriddedCurrentFileTest, TheKeysMustAgreeWithTheSource) {
   s.auv.starts_m = {{1.0, 1.0}};
   s.current.source = CurrentSource::kNetcdf;
   EXPECT_THROW(validate_scenario(s), ConfigError);
-  EXPECT_THROW(CurrentField{s}, std::invalid_argument);
+  // The world model reads the grid itself (through io/'s cache): the same error.
+  EXPECT_THROW(CurrentField{s}, ConfigError);
 }
 
 TEST_F(GriddedCurrentFileTest, ValidationChecksTheGridAgainstAScenarioChangedInCode) {
@@ -554,11 +556,12 @@ TEST_F(GriddedCurrentFileTest, ValidationChecksTheGridAgainstAScenarioChangedInC
   wider.arena_half_width_m = 31.0;
   EXPECT_THAT(test::config_error_message([&] { validate_scenario(wider); }),
               HasSubstr("current.file: " + s.current.file +
-                        " (u, v): the grid does not cover the arena |x|, |y| <= 31 m"));
+                        ": the grid covers x in [-30, 30] m, y in [-30, 30] m, which does not "
+                        "contain the arena |x|, |y| <= 31 m"));
   Scenario analytic = s;
   analytic.current.source = CurrentSource::kAnalytic;
   EXPECT_THAT(test::config_error_message([&] { validate_scenario(analytic); }),
-              HasSubstr("current.source: is \"analytic\" but a grid is loaded"));
+              HasSubstr("current.file: is set but current.source is \"analytic\""));
 }
 
 // A time axis (hours since a date) with packed shorts and fill values, in metres.
@@ -594,7 +597,8 @@ data:
 TEST_F(GriddedCurrentFileTest, ScaleFactorOffsetUnitsAndTimeUnits) {
   ncgen("grid", replaced(kTimeGrid, "UNITS", "hours since 2024-06-01 12:00"));
   const Scenario s = load(std::string(kScenarioHead) + "file = \"grid.nc\"\n");
-  const GriddedCurrent& grid = *s.current.grid;
+  const CurrentField loaded(s);
+  const GriddedCurrent& grid = *loaded.grid();
   EXPECT_EQ(grid.times_s(), (std::vector<double>{0.0, 6 * 3600.0}));
   EXPECT_EQ(grid.x_m(), (std::vector<double>{-1000.0, 1000.0}));
   const CurrentField field(s);
@@ -615,13 +619,14 @@ TEST_F(GriddedCurrentFileTest, FillAndMissingValuesAreLand) {
   ncgen("grid", cdl);
   const Scenario s =
       load("[arena]\nhalf_width_m = 900.0\n" + std::string(kScenarioHead) + "file = \"grid.nc\"\n");
-  const std::vector<Vec2>& land = s.current.grid->land_nodes();
+  const CurrentField loaded(s);
+  const std::vector<Vec2>& land = loaded.grid()->land_nodes();
   ASSERT_EQ(land.size(), 2u);
   EXPECT_EQ(land[0].x, 1000.0);  // node (i = 1, j = 0): v missing in frame 1
   EXPECT_EQ(land[0].y, -1000.0);
   EXPECT_EQ(land[1].x, -1000.0);  // node (i = 0, j = 1): u filled in frame 0
   EXPECT_EQ(land[1].y, 1000.0);
-  EXPECT_DOUBLE_EQ(s.current.grid->land_radius_m(), 1000.0);
+  EXPECT_DOUBLE_EQ(loaded.grid()->land_radius_m(), 1000.0);
 }
 
 TEST_F(GriddedCurrentFileTest, BadTimeAxesAreRefused) {
