@@ -3,11 +3,17 @@
 #include <fmt/format.h>
 #include <netcdf.h>
 #include <netcdf_mem.h>
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -652,11 +658,193 @@ CurrentGrid read_grid(const NcReader& nc, const GriddedCurrentRequest& request) 
 }
 }  // namespace
 
+namespace {
+
+// The library is not thread-safe: every call into it in this process goes through this lock.
+std::mutex& netcdf_mutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+// True when the file is HDF5 (netCDF-4): its signature at offset 0, 512, 1024, 2048, ...
+bool is_hdf5_file(const std::string& path) {
+  constexpr std::string_view kSignature("\x89HDF\r\n\x1a\n", 8);
+  std::ifstream file(path, std::ios::binary);
+  for (std::uint64_t offset = 0; offset <= (std::uint64_t{1} << 30);
+       offset = offset ? 2 * offset : 512) {
+    std::array<char, 8> bytes{};
+    file.clear();
+    file.seekg(static_cast<std::streamoff>(offset));
+    if (!file.read(bytes.data(), bytes.size())) return false;
+    if (std::string_view(bytes.data(), bytes.size()) == kSignature) return true;
+  }
+  return false;
+}
+
+void append_raw(std::string& out, const void* data, std::size_t size) {
+  out.append(static_cast<const char*>(data), size);
+}
+void append_size(std::string& out, std::size_t n) { append_raw(out, &n, sizeof n); }
+template <typename T>
+void append_vector(std::string& out, const std::vector<T>& values) {
+  append_size(out, values.size());
+  append_raw(out, values.data(), values.size() * sizeof(T));
+}
+void append_string(std::string& out, const std::string& text) {
+  append_size(out, text.size());
+  out += text;
+}
+
+// Reads back what the child wrote; false when the bytes are short.
+class Unpacker {
+ public:
+  explicit Unpacker(std::string_view bytes) : bytes_(bytes) {}
+  bool raw(void* out, std::size_t size) {
+    if (size > bytes_.size() - at_) return false;
+    std::memcpy(out, bytes_.data() + at_, size);
+    at_ += size;
+    return true;
+  }
+  bool size(std::size_t& n) { return raw(&n, sizeof n); }
+  template <typename T>
+  bool vector(std::vector<T>& values) {
+    std::size_t n = 0;
+    if (!size(n) || n > (bytes_.size() - at_) / sizeof(T)) return false;
+    values.resize(n);
+    return raw(values.data(), n * sizeof(T));
+  }
+  bool string(std::string& text) {
+    std::size_t n = 0;
+    if (!size(n) || n > bytes_.size() - at_) return false;
+    text.assign(bytes_.substr(at_, n));
+    at_ += n;
+    return true;
+  }
+  bool done() const { return at_ == bytes_.size(); }
+
+ private:
+  std::string_view bytes_;
+  std::size_t at_ = 0;
+};
+
+// A netCDF-4 file is read in a child process: Debian's HDF5 1.10.8 loops forever on some
+// malformed files (a corrupt global heap reached through a dimension scale's attribute; ncdump
+// hangs on them too, found by the fuzz target), and a child can be stopped where a thread
+// inside the library cannot. The child sends the grid (or the NetcdfError's message) through a
+// pipe; it is killed after request.max_read_s. The parent's memory is the child's by
+// copy-on-write, so nothing is reloaded.
+CurrentGrid read_in_child(const GriddedCurrentRequest& request) {
+  int fds[2];
+  if (::pipe(fds) != 0) {
+    throw NetcdfError(fmt::format("{}: cannot read: pipe: {}", request.path, std::strerror(errno)));
+  }
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    throw NetcdfError(fmt::format("{}: cannot read: fork: {}", request.path, std::strerror(errno)));
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    std::string out;
+    try {
+      const NcReader nc(request.path);
+      const CurrentGrid g = read_grid(nc, request);
+      out = "G";
+      append_vector(out, g.x_m);
+      append_vector(out, g.y_m);
+      append_vector(out, g.times_s);
+      append_vector(out, g.u_mps);
+      append_vector(out, g.v_mps);
+      append_vector(out, g.land_nodes);
+      append_raw(out, &g.land_radius_m, sizeof g.land_radius_m);
+      append_raw(out, &g.max_speed_mps, sizeof g.max_speed_mps);
+      append_string(out, g.description);
+    } catch (const NetcdfError& e) {
+      out = std::string("E") + e.what();
+    } catch (const std::exception& e) {
+      out = std::string("X") + e.what();
+    }
+    const char* at = out.data();
+    std::size_t left = out.size();
+    while (left > 0) {
+      const ssize_t n = ::write(fds[1], at, left);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) ::_exit(3);
+      at += n;
+      left -= static_cast<std::size_t>(n);
+    }
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  std::string bytes;
+  const auto deadline =
+      std::chrono::steady_clock::now() + std::chrono::duration<double>(request.max_read_s);
+  bool timed_out = false;
+  std::array<char, 1 << 16> buffer{};
+  for (;;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) {
+      timed_out = true;
+      break;
+    }
+    pollfd pfd{fds[0], POLLIN, 0};
+    const int ready = ::poll(&pfd, 1, static_cast<int>(std::min<long long>(left.count(), 1000)));
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready <= 0) continue;
+    const ssize_t n = ::read(fds[0], buffer.data(), buffer.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    bytes.append(buffer.data(), static_cast<std::size_t>(n));
+  }
+  ::close(fds[0]);
+  if (timed_out) ::kill(pid, SIGKILL);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (timed_out) {
+    throw NetcdfError(fmt::format(
+        "{}: the NetCDF/HDF5 library did not finish reading it within {} s (a malformed "
+        "netCDF-4 file makes HDF5 loop; `ncdump -h` shows whether the library can read it)",
+        request.path, request.max_read_s));
+  }
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || bytes.empty()) {
+    throw NetcdfError(
+        fmt::format("{}: the NetCDF/HDF5 library failed reading it ({}; a malformed netCDF-4 file)",
+                    request.path,
+                    WIFSIGNALED(status) ? fmt::format("signal {}", WTERMSIG(status))
+                                        : fmt::format("exit status {}", WEXITSTATUS(status))));
+  }
+  if (bytes[0] == 'E') throw NetcdfError(bytes.substr(1));
+  if (bytes[0] == 'X') {
+    throw NetcdfError(fmt::format("{}: cannot read: {}", request.path, bytes.substr(1)));
+  }
+  CurrentGrid g;
+  Unpacker in(std::string_view(bytes).substr(1));
+  if (!in.vector(g.x_m) || !in.vector(g.y_m) || !in.vector(g.times_s) || !in.vector(g.u_mps) ||
+      !in.vector(g.v_mps) || !in.vector(g.land_nodes) ||
+      !in.raw(&g.land_radius_m, sizeof g.land_radius_m) ||
+      !in.raw(&g.max_speed_mps, sizeof g.max_speed_mps) || !in.string(g.description) ||
+      !in.done()) {
+    throw NetcdfError(
+        fmt::format("{}: cannot read: the reading process's answer is incomplete", request.path));
+  }
+  return g;
+}
+
+}  // namespace
+
 CurrentGrid read_current_grid(const GriddedCurrentRequest& request) {
   CurrentGrid grid;
   {
-    const NcReader nc(request.path);
-    grid = read_grid(nc, request);
+    const std::lock_guard lock(netcdf_mutex());
+    if (is_hdf5_file(request.path)) {
+      grid = read_in_child(request);
+    } else {
+      const NcReader nc(request.path);
+      grid = read_grid(nc, request);
+    }
   }
   // The checksum of the bytes the reader accepted (a file replaced meanwhile fails a later
   // comparison, it cannot pass one).
@@ -666,8 +854,9 @@ CurrentGrid read_current_grid(const GriddedCurrentRequest& request) {
   while (file) {
     file.read(buffer.data(), static_cast<std::streamsize>(buffer.size()));
     const std::streamsize n = file.gcount();
-    if (n > 0)
+    if (n > 0) {
       crc = crc32(crc, reinterpret_cast<const Bytef*>(buffer.data()), static_cast<uInt>(n));
+    }
   }
   if (!file.eof()) throw NetcdfError(fmt::format("{}: cannot read the file", request.path));
   grid.checksum = fmt::format("crc32:{:08x}", crc);
@@ -678,6 +867,7 @@ CurrentGrid read_current_grid(std::span<const unsigned char> bytes,
                               const GriddedCurrentRequest& request) {
   CurrentGrid grid;
   {
+    const std::lock_guard lock(netcdf_mutex());
     const NcReader nc(bytes, request.path);
     grid = read_grid(nc, request);
   }
@@ -719,7 +909,8 @@ std::shared_ptr<const CurrentGrid> load_current_grid(const GriddedCurrentRequest
       }
     }
   }
-  // Read outside the lock: a large file does not hold up other scenarios' lookups.
+  // Read outside the cache's lock: a large file does not hold up other scenarios' lookups (the
+  // library's own calls are serialised by netcdf_mutex).
   auto grid = std::make_shared<const CurrentGrid>(read_current_grid(request));
   if (identified) {
     const std::lock_guard lock(mutex);

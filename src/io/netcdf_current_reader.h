@@ -37,10 +37,14 @@ struct GriddedCurrentRequest {
   // The most bytes the values read may take (axes, the raw values of one component and both
   // components' node values): a file needing more is refused before anything is allocated.
   std::size_t max_bytes = static_cast<std::size_t>(kDefaultGridMemoryMib) << 20;
+  // A netCDF-4 (HDF5) file is read in a child process stopped after this long [s]: HDF5 can
+  // loop forever on a malformed file.
+  double max_read_s = 300.0;
 };
 bool operator==(const GriddedCurrentRequest& a, const GriddedCurrentRequest& b);
 
-// Reads request.path. Throws NetcdfError for every malformed case.
+// Reads request.path (a netCDF-4 file in a child process, see max_read_s). Throws NetcdfError
+// for every malformed case.
 CurrentGrid read_current_grid(const GriddedCurrentRequest& request);
 // The same from a file's bytes (request.path names it in messages); the fuzz target's entry.
 CurrentGrid read_current_grid(std::span<const unsigned char> bytes,

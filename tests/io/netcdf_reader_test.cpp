@@ -291,6 +291,26 @@ TEST_F(NetcdfReaderTest, Defect5_TheFileChecksumIsRecordedAndChecked) {
   EXPECT_THROW(CurrentField{again}, ConfigError);
 }
 
+// The fuzz target's finding: Debian's HDF5 1.10.8 loops forever on this 8 KB netCDF-4 file
+// (ncdump -h hangs on it too). netCDF-4 files are read in a child process that is stopped after
+// max_read_s: an error naming the file, not a hang.
+TEST_F(NetcdfReaderTest, FuzzFinding_AnHdf5FileThatHangsTheLibraryIsStopped) {
+  GriddedCurrentRequest request;
+  request.path = (test::repository_root() / "tests/data/hdf5-global-heap-loop.nc").string();
+  request.arena_half_width_m = 10.0;
+  request.duration_s = 50.0;
+  request.max_read_s = 2.0;
+  try {
+    read_current_grid(request);
+    ADD_FAILURE() << "read";
+  } catch (const NetcdfError& e) {
+    EXPECT_NE(std::string(e.what()).find(request.path + ": the NetCDF/HDF5 library did not "
+                                                        "finish reading it within 2 s"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 // The in-memory entry (the fuzz target's) reads what the file entry reads, in every format.
 TEST_F(NetcdfReaderTest, EveryFormatReadsTheSameFromMemory) {
   GriddedCurrentRequest request;
