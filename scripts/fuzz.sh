@@ -120,6 +120,13 @@ for t in "${targets[@]}"; do
   rc=$?
   runs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -1)
   rate=$(sed -n 's/^stat::average_exec_per_sec: *//p' "$log" | tail -1)
+  if [ -z "$runs" ]; then  # -fork mode prints no stat:: lines: its last "#N: ... time: Ts" line
+    runs=$(sed -n 's/^#\([0-9]*\): cov:.*/\1/p' "$log" | tail -1)
+    elapsed=$(sed -n 's/^#[0-9]*: cov:.* time: \([0-9]*\)s.*/\1/p' "$log" | tail -1)
+    if [ -n "$runs" ] && [ -n "$elapsed" ] && [ "$elapsed" -gt 0 ]; then
+      rate=$((runs / elapsed))
+    fi
+  fi
   findings=$(($(find "$artifacts" -type f | wc -l) - before))
   set -e
   if ((rc != 0 || findings > 0)); then status=1; fi

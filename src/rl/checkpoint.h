@@ -43,7 +43,7 @@ struct CheckpointHeader {
   std::string critic_view = "joint";  // training checkpoints; older files: "joint"
   // Training checkpoints: the run's config.toml less the keys a resume may change
   // (checkpoint_dependencies, rl/run_files.h); "" in older files, which are not checked for it.
-  std::string run_toml;
+  std::string run_toml = {};
 };
 
 void write_header(torch::serialize::OutputArchive& archive, const CheckpointHeader& header);
