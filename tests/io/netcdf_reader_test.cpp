@@ -309,6 +309,17 @@ TEST_F(NetcdfReaderTest, FuzzFinding_AnHdf5FileThatHangsTheLibraryIsStopped) {
               std::string::npos)
         << e.what();
   }
+  // The same library reads far out of bounds on this one (ASan: memcpy of 0x9e00... bytes in
+  // H5HG_read): in the child that is a crash, here an error naming the file.
+  request.path = (test::repository_root() / "tests/data/hdf5-global-heap-overflow.nc").string();
+  try {
+    read_current_grid(request);
+    ADD_FAILURE() << "read";
+  } catch (const NetcdfError& e) {
+    EXPECT_NE(std::string(e.what()).find(request.path + ": the NetCDF/HDF5 library failed"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 // The in-memory entry (the fuzz target's) reads what the file entry reads, in every format.
