@@ -682,7 +682,7 @@ bool is_hdf5_file(const std::string& path) {
 }
 
 void append_raw(std::string& out, const void* data, std::size_t size) {
-  out.append(static_cast<const char*>(data), size);
+  if (size > 0) out.append(static_cast<const char*>(data), size);
 }
 void append_size(std::string& out, std::size_t n) { append_raw(out, &n, sizeof n); }
 template <typename T>
@@ -701,6 +701,7 @@ class Unpacker {
   explicit Unpacker(std::string_view bytes) : bytes_(bytes) {}
   bool raw(void* out, std::size_t size) {
     if (size > bytes_.size() - at_) return false;
+    if (size == 0) return true;  // an empty vector's data() may be null
     std::memcpy(out, bytes_.data() + at_, size);
     at_ += size;
     return true;
