@@ -1,16 +1,17 @@
 #!/usr/bin/env python3
 """The README's result tables and docs/results.md, generated from the runs' own reports.
 
-    scripts/update_readme_results.py import reproduce DIR       # an `auvtrack reproduce` run
-    scripts/update_readme_results.py import suite NAME DIR      # an `auvtrack suite` run
-    scripts/update_readme_results.py import ablation NAME DIR...  # suite runs of the ablation
+    scripts/update_readme_results.py import reproduce DIR [--commit REV]  # a reproduce run
+    scripts/update_readme_results.py import suite NAME DIR [--commit REV] # a suite run
+    scripts/update_readme_results.py import ablation NAME DIR...          # the ablation's suites
     scripts/update_readme_results.py render [--check]
 
 `import` copies a run's report (report.json/.md and Fig. 3-5, or suite.json/.md and the suite
 figure) into docs/results/ (a reproduce run: docs/results/; a suite: docs/results/NAME/; an
 ablation: docs/results/NAME/<k>-suite.*), with its provenance made readable: the output folder
-as a relative name, the machine in words (no kernel build string). A report written before
-reports recorded their commit gets none. Then it renders.
+as a relative name, the machine in words (no kernel build string). A report records the commit
+of the build that made it; `--commit REV` names it for a report made by a build that did not
+record it (REV must be a commit of this repository). Then it renders.
 
 `render` writes, from those copies alone, the README's sections between <!-- NAME:begin --> and
 <!-- NAME:end --> (reproduce-results: the paper experiment; suite-results: the suite's system
@@ -23,6 +24,7 @@ import os
 import pathlib
 import re
 import shutil
+import subprocess
 import sys
 
 # The checkout (AUVTRACK_RESULTS_ROOT: another tree with README.md and docs/, for tests).
@@ -52,8 +54,10 @@ def machine_in_words(machine: str) -> str:
     return re.sub(r", (Linux|Darwin) \S+$", "", machine)
 
 
-def clean_report(report: dict) -> dict:
+def clean_report(report: dict, commit: str = None) -> dict:
     report = dict(report)
+    if commit:
+        report["commit"] = commit
     report["command"] = relative_out(report["command"])
     report["machine"] = machine_in_words(report["machine"])
     if "out" in report:
@@ -83,7 +87,8 @@ def copy_file(source: pathlib.Path, target: pathlib.Path):
         shutil.copyfile(source, target)
 
 
-def copy_report(run: pathlib.Path, out: pathlib.Path, stem: str, target_stem: str = None):
+def copy_report(run: pathlib.Path, out: pathlib.Path, stem: str, target_stem: str = None,
+                commit: str = None):
     """Copies RUN/stem.json and stem.md to OUT/target_stem.* with clean provenance."""
     target_stem = target_stem or stem
     report = read_json(run / f"{stem}.json")
@@ -91,16 +96,32 @@ def copy_report(run: pathlib.Path, out: pathlib.Path, stem: str, target_stem: st
         md = (run / f"{stem}.md").read_text()
     except OSError as e:
         raise ResultsError(f"{run}: no {stem}.md ({e})")
-    cleaned = clean_report(report)
+    cleaned = clean_report(report, commit)
     out.mkdir(parents=True, exist_ok=True)
     (out / f"{target_stem}.json").write_text(json.dumps(cleaned, indent=2) + "\n")
     (out / f"{target_stem}.md").write_text(clean_markdown(md, report, cleaned))
 
 
+def commit_option(args: list):
+    """Removes `--commit REV` from args; REV checked against the repository."""
+    if "--commit" not in args:
+        return args, None
+    k = args.index("--commit")
+    if k + 1 >= len(args):
+        raise ResultsError("--commit needs a commit")
+    rev = args[k + 1]
+    found = subprocess.run(["git", "-C", str(ROOT), "rev-parse", "--short=12", "--verify",
+                            "--quiet", rev + "^{commit}"], capture_output=True, text=True)
+    if found.returncode != 0:
+        raise ResultsError(f"--commit {rev}: not a commit of this repository")
+    return args[:k] + args[k + 2:], found.stdout.strip()
+
+
 def import_run(kind: str, args: list) -> None:
+    args, commit = commit_option(args)
     if kind == "reproduce" and len(args) == 1:
         run, out = pathlib.Path(args[0]), ROOT / RESULTS
-        copy_report(run, out, "report")
+        copy_report(run, out, "report", commit=commit)
         for name in ("fig3_trajectory", "fig4_curves", "fig5_success"):
             source = run / "figures" / f"{name}.png"
             if source.exists():
@@ -110,7 +131,7 @@ def import_run(kind: str, args: list) -> None:
         if not re.fullmatch(r"[a-z0-9-]+", name):
             raise ResultsError(f"NAME must be lower-case letters, digits and '-' (got {name!r})")
         out = ROOT / RESULTS / name
-        copy_report(run, out, "suite")
+        copy_report(run, out, "suite", commit=commit)
         source = run / "figures" / "suite_success.png"
         if source.exists():
             copy_file(source, out / "suite_success.png")
@@ -149,7 +170,8 @@ def reproduce_readme(report: dict) -> list:
     rows = ["| algorithm | seeds | mean per-AUV success | system success | collisions / episode |",
             "|---|---|---|---|---|"]
     for a in report["algorithms"]:
-        rows.append(f"| {a['name']} | {a['seeds']} | {fixed(mean_per_auv(a))} | "
+        seeds = len(a["seeds"]) if isinstance(a["seeds"], list) else a["seeds"]
+        rows.append(f"| {a['name']} | {seeds} | {fixed(mean_per_auv(a))} | "
                     f"{fixed(a['system_success']['mean'])} | "
                     f"{fixed(a['collisions_per_episode']['mean'], 2)} |")
     return [f"From {provenance(report)}: {report['eval_episodes']} evaluation episodes per policy "

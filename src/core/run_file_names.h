@@ -21,3 +21,12 @@ inline constexpr const char* kEvaluationsFile = "evaluations.csv";
 inline constexpr const char* kBestPolicyFile = "best_policy.pt";
 
 }  // namespace auvtrack::rl
+
+namespace auvtrack {
+
+// An evaluated run's replays (eval/episode_replays.h, shown by report.html):
+// replays/episode<K>.csv and their index replays/replays.json.
+inline constexpr const char* kReplaysDir = "replays";
+inline constexpr const char* kReplaysIndexFile = "replays.json";
+
+}  // namespace auvtrack

@@ -12,12 +12,10 @@
 #include <vector>
 
 #include "control/policy.h"
+#include "core/run_file_names.h"
 #include "eval/evaluate.h"
 
 namespace auvtrack {
-
-inline constexpr const char* kReplaysDir = "replays";
-inline constexpr const char* kReplaysIndexFile = "replays.json";
 
 struct ReplayEpisode {
   int episode = 0;                 // 0-based evaluation episode

@@ -10,25 +10,11 @@
 #include <string>
 #include <system_error>
 
+#include "core/text.h"
+
 namespace auvtrack {
 
 namespace {
-
-std::string lower_text(std::string_view text) {
-  std::string out(text);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-std::string_view trim(std::string_view text) {
-  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.front()))) {
-    text.remove_prefix(1);
-  }
-  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) {
-    text.remove_suffix(1);
-  }
-  return text;
-}
 
 // Days from 1970-01-01 to y-m-d in the proleptic Gregorian calendar (H. Hinnant's algorithm).
 std::int64_t days_from_civil(std::int64_t y, unsigned m, unsigned d) {
@@ -57,7 +43,7 @@ bool read_int(std::string_view text, std::size_t& at, std::int64_t& value, int m
 }  // namespace
 
 double parse_cf_datetime(std::string_view original) {
-  const std::string_view text = trim(original);
+  const std::string_view text = trim_space(original);
   auto bad = [&](std::string_view why) {
     return NetcdfError(fmt::format(
         "'{}' is not a date and time ({}; expected e.g. 2024-01-01, 2024-01-01 06:00:00 or "
@@ -105,7 +91,7 @@ double parse_cf_datetime(std::string_view original) {
   }
   while (at < text.size() && text[at] == ' ') ++at;
   double offset_s = 0.0;
-  const std::string zone = lower_text(text.substr(at));
+  const std::string zone = ascii_lower(text.substr(at));
   if (zone == "z" || zone == "utc" || zone == "gmt" || zone.empty()) {
   } else if (zone[0] == '+' || zone[0] == '-') {
     std::size_t z = 1;
@@ -125,13 +111,13 @@ double parse_cf_datetime(std::string_view original) {
 }
 
 CfTimeUnits parse_cf_time_units(std::string_view units) {
-  const std::string text = lower_text(trim(units));
+  const std::string text = ascii_lower(trim_space(units));
   const std::size_t since = text.find(" since ");
   if (since == std::string::npos) {
     throw NetcdfError(fmt::format(
         "time units '{}' are not '<unit> since <date>' (e.g. 'hours since 2024-01-01')", units));
   }
-  const std::string unit(trim(std::string_view(text).substr(0, since)));
+  const std::string unit(trim_space(std::string_view(text).substr(0, since)));
   double seconds = 0.0;
   if (unit == "seconds" || unit == "second" || unit == "secs" || unit == "sec" || unit == "s") {
     seconds = 1.0;
@@ -147,7 +133,7 @@ CfTimeUnits parse_cf_time_units(std::string_view units) {
                     units, unit));
   }
   // The date keeps its original case (a 'T' separator).
-  const std::string_view date = trim(units).substr(since + 7);
+  const std::string_view date = trim_space(units).substr(since + 7);
   try {
     return {seconds, parse_cf_datetime(date)};
   } catch (const NetcdfError& e) {

@@ -29,6 +29,7 @@
 #include <tuple>
 
 #include "core/limits.h"
+#include "core/text.h"
 #include "io/cf_time.h"
 #include "io/classic_layout.h"
 
@@ -38,22 +39,6 @@ namespace {
 
 constexpr double kEarthRadiusM = 6371000.0;  // mean radius (IUGG) of the tangent-plane map
 constexpr double kDegree = kPi / 180.0;
-
-std::string lower(std::string_view text) {
-  std::string out(text);
-  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
-std::string_view trim(std::string_view text) {
-  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.front()))) {
-    text.remove_prefix(1);
-  }
-  while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) {
-    text.remove_suffix(1);
-  }
-  return text;
-}
 
 class NcReader {
  public:
@@ -294,14 +279,15 @@ bool one_of(const std::string& value, std::initializer_list<std::string_view> na
 }
 
 Axis axis_of(const NcReader& nc, int coordinate, const std::string& dim_name) {
-  const std::string axis = lower(nc.text_attribute(coordinate, "axis").value_or(""));
+  const std::string axis = ascii_lower(nc.text_attribute(coordinate, "axis").value_or(""));
   if (axis == "x") return Axis::kX;
   if (axis == "y") return Axis::kY;
   if (axis == "z") return Axis::kZ;
   if (axis == "t") return Axis::kT;
-  const std::string standard = lower(nc.text_attribute(coordinate, "standard_name").value_or(""));
-  const std::string units = lower(nc.text_attribute(coordinate, "units").value_or(""));
-  const std::string name = lower(dim_name);
+  const std::string standard =
+      ascii_lower(nc.text_attribute(coordinate, "standard_name").value_or(""));
+  const std::string units = ascii_lower(nc.text_attribute(coordinate, "units").value_or(""));
+  const std::string name = ascii_lower(dim_name);
   if (one_of(standard, {"longitude", "projection_x_coordinate", "grid_longitude"}) ||
       one_of(name, {"lon", "longitude", "x", "nav_lon"})) {
     return Axis::kX;
@@ -331,7 +317,7 @@ double horizontal_units(const NcReader& nc, int coordinate, Axis axis) {
     nc.fail(fmt::format("axis variable '{}' has no units (expected {} or m)", name,
                         axis == Axis::kX ? "degrees_east" : "degrees_north"));
   }
-  const std::string u = lower(trim(*units));
+  const std::string u = ascii_lower(trim_space(*units));
   if (one_of(u, {"m", "meter", "meters", "metre", "metres"})) return 1.0;
   if (one_of(u, {"km", "kilometer", "kilometers", "kilometre", "kilometres"})) return 1000.0;
   if (axis == Axis::kX && one_of(u, {"degrees_east", "degree_east", "degrees_e", "degree_e",
@@ -351,7 +337,7 @@ double velocity_units(const NcReader& nc, int var) {
   const std::string name = nc.variable_name(var);
   const std::optional<std::string> units = nc.text_attribute(var, "units");
   if (!units) nc.fail(fmt::format("variable '{}' has no units (expected m/s)", name));
-  std::string u = lower(trim(*units));
+  std::string u = ascii_lower(trim_space(*units));
   if (one_of(u, {"m/s", "m s-1", "m s^-1", "m.s-1", "m s**-1", "ms-1", "meter/second",
                  "meters/second", "metre/second", "metres/second", "meter second-1",
                  "meters second-1", "meters per second", "metres per second"})) {
@@ -529,7 +515,8 @@ CurrentGrid read_grid(const NcReader& nc, const GriddedCurrentRequest& request) 
     const std::string name = nc.variable_name(var);
     const std::optional<std::string> units = nc.text_attribute(var, "units");
     if (!units) nc.fail(fmt::format("time axis '{}' has no units", name));
-    const std::string calendar = lower(nc.text_attribute(var, "calendar").value_or("standard"));
+    const std::string calendar =
+        ascii_lower(nc.text_attribute(var, "calendar").value_or("standard"));
     if (!one_of(calendar, {"standard", "gregorian", "proleptic_gregorian"})) {
       nc.fail(
           fmt::format("time axis '{}': calendar '{}' is not supported (standard, gregorian "

@@ -14,8 +14,8 @@
 
 #include "config/scenario_loader.h"
 #include "core/atomic_file.h"
-#include "eval/episode_replays.h"
 #include "core/csv.h"
+#include "core/run_file_names.h"
 #include "report/figures.h"
 #include "report/report_assets.h"
 #include "report/report_inputs.h"
@@ -166,9 +166,9 @@ nlohmann::json scenario_json(const Scenario& scenario, const HtmlReportOptions& 
   // reach into the arena.
   nlohmann::json land_nodes = nlohmann::json::array();
   double land_radius = 0.0;
-  if (scenario.current.grid) {
-    land_radius = scenario.current.grid->land_radius_m();
-    for (const Vec2& p : scenario.current.grid->land_nodes()) {
+  if (const GriddedCurrent* grid = field.grid()) {
+    land_radius = grid->land_radius_m();
+    for (const Vec2& p : grid->land_nodes()) {
       if (std::abs(p.x) <= half + land_radius && std::abs(p.y) <= half + land_radius) {
         land_nodes.push_back({rounded(p.x, 3), rounded(p.y, 3)});
       }

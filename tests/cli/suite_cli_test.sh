@@ -13,7 +13,7 @@ tasks="$dir/calm.toml,$dir/drift.toml"
 
 # Refusals, each before any work and without leaving a directory behind.
 expect_error "unknown task" "no-such-task" "$bin" suite --tasks paper,no-such-task --algos lgvf --out "$dir/n1"
-expect_error "task twice" "task 'paper' is listed twice" "$bin" suite --tasks paper,paper --algos lgvf --out "$dir/n2"
+expect_error "task twice" "'paper' is listed twice" "$bin" suite --tasks paper,paper --algos lgvf --out "$dir/n2"
 expect_error "empty task" "empty entry" "$bin" suite --tasks paper,,strong-currents --algos lgvf --out "$dir/n3"
 expect_error "unknown algo" "unknown algorithm 'foo'" "$bin" suite --algos lgvf,foo --out "$dir/n4"
 expect_error "baseline variant" "unknown algorithm 'lgvf-no-guidance'" "$bin" suite --algos lgvf-no-guidance --out "$dir/n6"

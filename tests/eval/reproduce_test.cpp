@@ -56,7 +56,8 @@ TEST(ExperimentAlgorithms, AreTheLearnersThenTheBaseline) {
             std::string::npos);
   EXPECT_NE(error_of([] { parse_algorithm_list("masac,,lgvf"); }).find("empty entry"),
             std::string::npos);
-  EXPECT_NE(error_of([] { parse_algorithm_list(""); }).find("no algorithm"), std::string::npos);
+  EXPECT_NE(error_of([] { parse_algorithm_list(""); }).find("the list is empty"),
+            std::string::npos);
 }
 
 TEST(ExperimentAlgorithms, WithoutGuidanceVariantOfEveryLearner) {

@@ -20,6 +20,7 @@
 #include "report/report_assets.h"
 #include "report/report_inputs.h"
 #include "report_test_util.h"
+#include "sim/current_field.h"
 
 namespace auvtrack::report {
 namespace {
@@ -368,7 +369,9 @@ TEST_F(HtmlReportLandTest, TheLandOfAGriddedCurrentIsDrawn) {
       fmt::format("[arena]\nhalf_width_m = 10.0\n[time]\nmax_decisions = 20\n[auv]\nstarts_m = "
                   "[[-4.0, -4.0]]\n[current]\nsource = \"netcdf\"\nfile = \"{}\"\n",
                   nc.string()));
-  ASSERT_EQ(scenario.current.grid->land_nodes().size(), 1u);
+  const CurrentField field(scenario);
+  ASSERT_NE(field.grid(), nullptr);
+  ASSERT_EQ(field.grid()->land_nodes().size(), 1u);
   const fs::path exp = fs::path(::testing::TempDir()) / "auvtrack-land-report";
   fs::remove_all(exp);
   ReproduceRequest request;
@@ -382,7 +385,7 @@ TEST_F(HtmlReportLandTest, TheLandOfAGriddedCurrentIsDrawn) {
   const nlohmann::json data = read_html_report_data(read_text(exp / "report.html"));
   const nlohmann::json& land = data["experiments"][0]["scenario"]["land"];
   EXPECT_EQ(land["nodes"], nlohmann::json::parse("[[4.0, 2.0]]"));
-  EXPECT_EQ(land["radius_m"], scenario.current.grid->land_radius_m());
+  EXPECT_EQ(land["radius_m"], field.grid()->land_radius_m());
   fs::remove_all(exp);
 }
 

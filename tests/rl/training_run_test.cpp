@@ -290,7 +290,8 @@ TEST(TrainingRunTest, ResumeRefusesALimitTheRunHasReached) {
       EXPECT_THAT(e.what(), HasSubstr(fmt::format("the run in '{}' has already trained 40 env "
                                                   "steps (1 episodes)",
                                                   dir.string())));
-      EXPECT_THAT(e.what(), HasSubstr(options.total_steps ? "--total-steps" : "--episodes"));
+      EXPECT_THAT(e.what(), HasSubstr(options.overrides.count("total_steps") ? "--total-steps"
+                                                                             : "--episodes"));
     }
     EXPECT_EQ(read_bytes(dir / kConfigFile), config);
     EXPECT_EQ(read_bytes(dir / kMetricsFile), metrics);
