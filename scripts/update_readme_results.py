@@ -186,8 +186,9 @@ def suite_readme(suite: dict) -> list:
     for task in suite["tasks"]:
         by_name = {a["name"]: a for a in task["algorithms"]}
         means = [by_name[p]["system_success"]["mean"] if p in by_name else None for p in policies]
-        best = max((m for m in means if m is not None), default=None)
-        cells = [("**" + fixed(m) + "**") if m is not None and m == best else fixed(m)
+        # The best as shown: every cell that rounds to the row's best is bold.
+        best = max((fixed(m) for m in means if m is not None), default=None)
+        cells = [("**" + fixed(m) + "**") if m is not None and fixed(m) == best else fixed(m)
                  for m in means]
         rows.append(f"| {task['name']} | " + " | ".join(cells) + " |")
     seeds = suite["seeds"]
