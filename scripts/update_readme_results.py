@@ -87,19 +87,26 @@ def copy_file(source: pathlib.Path, target: pathlib.Path):
         shutil.copyfile(source, target)
 
 
-def copy_report(run: pathlib.Path, out: pathlib.Path, stem: str, target_stem: str = None,
-                commit: str = None):
-    """Copies RUN/stem.json and stem.md to OUT/target_stem.* with clean provenance."""
-    target_stem = target_stem or stem
-    report = read_json(run / f"{stem}.json")
-    try:
-        md = (run / f"{stem}.md").read_text()
-    except OSError as e:
-        raise ResultsError(f"{run}: no {stem}.md ({e})")
+def write_clean_report(out: pathlib.Path, target_stem: str, report: dict, md: str,
+                       commit: str = None):
+    """Writes OUT/target_stem.json and .md with clean provenance."""
     cleaned = clean_report(report, commit)
     out.mkdir(parents=True, exist_ok=True)
     (out / f"{target_stem}.json").write_text(json.dumps(cleaned, indent=2) + "\n")
     (out / f"{target_stem}.md").write_text(clean_markdown(md, report, cleaned))
+
+
+def read_report(run: pathlib.Path, stem: str):
+    report = read_json(run / f"{stem}.json")
+    try:
+        return report, (run / f"{stem}.md").read_text()
+    except OSError as e:
+        raise ResultsError(f"{run}: no {stem}.md ({e})")
+
+
+def copy_report(run: pathlib.Path, out: pathlib.Path, stem: str, commit: str = None):
+    """Copies RUN/stem.json and stem.md to OUT/ with clean provenance."""
+    write_clean_report(out, stem, *read_report(run, stem), commit)
 
 
 def commit_option(args: list):
@@ -140,14 +147,11 @@ def import_run(kind: str, args: list) -> None:
         if not re.fullmatch(r"[a-z0-9-]+", name):
             raise ResultsError(f"NAME must be lower-case letters, digits and '-' (got {name!r})")
         out = ROOT / RESULTS / name
-        reports = [(read_json(run / "suite.json"), (run / "suite.md").read_text()) for run in runs]
+        reports = [read_report(run, "suite") for run in runs]  # all read before any is replaced
         for old in out.glob("*-suite.*"):
             old.unlink()
-        out.mkdir(parents=True, exist_ok=True)
         for k, (report, md) in enumerate(reports, 1):
-            cleaned = clean_report(report)
-            (out / f"{k}-suite.json").write_text(json.dumps(cleaned, indent=2) + "\n")
-            (out / f"{k}-suite.md").write_text(clean_markdown(md, report, cleaned))
+            write_clean_report(out, f"{k}-suite", report, md)
     else:
         raise ResultsError(__doc__)
 
