@@ -11,6 +11,7 @@
 #include <ctime>
 #include <vector>
 
+#include "config/scenario_distribution.h"
 #include "config/scenario_loader.h"
 #include "core/rng.h"
 #include "env/vector_env.h"
@@ -86,6 +87,38 @@ void BM_SingleEnvSensing(benchmark::State& state) {
   run_single_env(state, s);
 }
 BENCHMARK(BM_SingleEnvSensing)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
+
+// Drawing one instance of `paper-random` (docs/distributions.md): what every reset of a
+// distribution adds, rejected draws included. The episode it starts runs 2000 decisions
+// (BM_SingleEnv's time each); the label gives the draw as a share of that episode.
+void BM_InstanceDraw(benchmark::State& state) {
+  const Scenario s = load_scenario("paper-random");
+  std::uint64_t seed = 0;
+  long long attempts = 0;
+  for (auto _ : state) {
+    const InstanceDraw draw = draw_instance(s, InstanceSplit::kTrain, seed++);
+    attempts += draw.attempts;
+    benchmark::DoNotOptimize(draw.scenario.obstacles.data());
+  }
+  state.counters["draws_per_instance"] =
+      static_cast<double>(attempts) / static_cast<double>(state.iterations());
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_InstanceDraw)->Unit(benchmark::kMicrosecond);
+
+// Resets of a paper-random env (drawing the instance and rebuilding the world model) against
+// resets of the fixed `paper`.
+void BM_Reset(benchmark::State& state) {
+  const bool random = state.range(0) == 1;
+  TrackingEnv env(load_scenario(random ? "paper-random" : "paper"));
+  std::uint64_t seed = 0;
+  for (auto _ : state) {
+    env.reset(seed++);
+    benchmark::DoNotOptimize(env.world().auvs.data());
+  }
+  state.SetLabel(random ? "paper-random" : "paper");
+}
+BENCHMARK(BM_Reset)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_VectorEnv(benchmark::State& state) {
   const int num_envs = static_cast<int>(state.range(0));

@@ -130,6 +130,7 @@ class ParallelEnv(_ParallelBase):
             *float32_bounds(-np.inf, np.inf, self._env.state_size), dtype=np.float32
         )
         self._seed_stream = np.random.default_rng()
+        self._split = "train"
         self._episode_seed = None
         self._trail = []
 
@@ -155,17 +156,27 @@ class ParallelEnv(_ParallelBase):
 
     def reset(self, seed=None, options=None):
         """Starts an episode. reset(seed=s) runs episode seed s exactly (as `auvtrack simulate
-        --seed s`); reset() without a seed continues a stream seeded by the last given seed."""
+        --seed s --split train`); reset() without a seed continues a stream seeded by the last
+        given seed. A scenario distribution draws the episode's instance from the seed:
+        options={"split": "test"} draws held-out test instances (the default is "train"; the
+        split holds for later resets until another is given)."""
         if options is not None and not isinstance(options, Mapping):
             raise TypeError(f"options must be a dict or None (got {type(options).__name__})")
         if options:
-            raise ValueError(f"reset() takes no options (got {sorted(options)})")
+            unknown = sorted(set(options) - {"split"})
+            if unknown:
+                raise ValueError(f"reset() takes only the option 'split' (got {unknown})")
+            split = options["split"]
+            if split not in ("train", "test"):
+                raise ValueError(f"options['split'] must be 'train' or 'test' (got {split!r})")
+            self._split = split
         if seed is not None:
             episode_seed = check_seed(seed)
             self._seed_stream = np.random.default_rng(episode_seed)
         else:
             episode_seed = int(self._seed_stream.integers(0, 2**63))
-        self._env.reset(episode_seed)
+        self._env.reset(episode_seed, self._split)
+        self._scenario_dict = None
         self._episode_seed = episode_seed
         self.agents = list(self.possible_agents)
         if self.render_mode == "rgb_array":
@@ -173,7 +184,11 @@ class ParallelEnv(_ParallelBase):
         observations = self._observations()
         distances = self._env.distances_to_target()
         infos = {
-            a: {"distance_to_target": float(distances[i]), "episode_seed": episode_seed}
+            a: {
+                "distance_to_target": float(distances[i]),
+                "episode_seed": episode_seed,
+                "split": self._split,
+            }
             for i, a in enumerate(self.agents)
         }
         return observations, infos
@@ -239,7 +254,8 @@ class ParallelEnv(_ParallelBase):
     def render(self) -> np.ndarray:
         """The current frame as an H×W×3 uint8 array (trails when render_mode='rgb_array')."""
         if self._scenario_dict is None:
-            self._scenario_dict = self._scenario.to_dict()
+            # The episode's instance (a distribution draws one per reset).
+            self._scenario_dict = self._env.scenario.to_dict()
         trail = self._trail if self.render_mode == "rgb_array" else None
         return draw_frame(
             self._scenario_dict,
@@ -257,8 +273,14 @@ class ParallelEnv(_ParallelBase):
 
     @property
     def scenario(self):
-        """The resolved auvtrack.Scenario (overrides applied)."""
+        """The resolved auvtrack.Scenario (overrides applied): a distribution stays one."""
         return self._scenario
+
+    @property
+    def instance(self):
+        """The current episode's scenario: the drawn instance of a distribution (a fixed
+        scenario is its own instance)."""
+        return self._env.scenario
 
     @property
     def observation_labels(self):

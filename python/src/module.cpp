@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "config/scenario.h"
+#include "config/scenario_distribution.h"
 #include "config/scenario_loader.h"
 #include "env/tracking_env.h"
 #include "env/vector_env.h"
@@ -645,7 +646,18 @@ PYBIND11_MODULE(_auvtrack, m) {
       .def_property_readonly("scenario", [](const TrackingEnv& e) { return e.scenario(); })
       .def("observation_labels", &TrackingEnv::observation_labels)
       .def(
-          "reset", [](TrackingEnv& e, std::uint64_t seed) { e.reset(seed); }, py::arg("seed"))
+          "reset",
+          [](TrackingEnv& e, std::uint64_t seed, const std::string& split) {
+            e.set_split(parse_split(split));
+            e.reset(seed);
+          },
+          py::arg("seed"), py::arg("split") = "train",
+          "Starts episode `seed`; a distribution draws its instance from `split` ('train' or "
+          "'test', docs/distributions.md).")
+      .def_property_readonly("instance_attempts", &TrackingEnv::instance_attempts)
+      .def_property_readonly(
+          "is_distribution",
+          [](const TrackingEnv& e) { return is_distribution(e.source_scenario()); })
       .def("step", &step_env, py::arg("yaw_rates_radps"),
            "One decision; actions [L] in rad/s, clipped to [action_low, action_high].")
       .def("observations", &observations_of, "[L, observation_size] float32 (a new array).")

@@ -9,6 +9,7 @@ void configure_app(CLI::App& app) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("auvtrack ") + AUVTRACK_VERSION);
   register_scenarios(app);
+  register_instance(app);
   register_field(app);
   register_simulate(app);
   register_learning_commands(app);

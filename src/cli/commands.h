@@ -10,6 +10,7 @@ namespace auvtrack::cli {
 void configure_app(CLI::App& app);
 
 void register_scenarios(CLI::App& app);
+void register_instance(CLI::App& app);
 void register_field(CLI::App& app);
 void register_simulate(CLI::App& app);
 void register_learning_commands(CLI::App& app);  // train, eval (when built with torch)

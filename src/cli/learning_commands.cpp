@@ -10,10 +10,12 @@
 
 #include "cli/cli_support.h"
 #include "cli/commands.h"
+#include "config/scenario_distribution.h"
 #include "config/scenario_loader.h"
 #include "config/train_config_loader.h"
 #include "control/policy.h"
 #include "core/run_file_names.h"
+#include "env/observation_layout.h"
 #include "eval/evaluate.h"
 
 #if AUVTRACK_HAVE_TORCH
@@ -100,6 +102,7 @@ void register_learning_commands(CLI::App& app) {
     int episodes = 100;
     std::uint64_t seed = 1000;
     std::string trajectory;
+    std::string split = "test";
     bool best = false;
     bool force = false;
   };
@@ -108,7 +111,14 @@ void register_learning_commands(CLI::App& app) {
   eval->add_option("--run", e->run, "Run directory (trained policy, deterministic mean action)");
   eval->add_option("--policy", e->policy, "Built-in policy instead of --run")
       ->check(CLI::IsMember(builtin_policy_names()));
-  eval->add_option("--scenario", e->scenario, "Scenario for --policy")->capture_default_str();
+  eval->add_option("--scenario", e->scenario,
+                   "Scenario or distribution to evaluate on (with --run: transfer to another "
+                   "scenario; the run's observation settings apply)")
+      ->capture_default_str();
+  eval->add_option("--split", e->split,
+                   "A distribution's instances: held-out test, or the training stream")
+      ->check(CLI::IsMember({"test", "train"}))
+      ->capture_default_str();
   add_integer_option(eval, "--episodes", e->episodes, "Evaluation episodes", 1,
                      std::numeric_limits<int>::max())
       ->capture_default_str();
@@ -122,9 +132,6 @@ void register_learning_commands(CLI::App& app) {
   eval->callback([e, eval] {
     if (e->run.empty() == e->policy.empty()) {
       throw std::invalid_argument("give exactly one of --run DIR or --policy NAME");
-    }
-    if (!e->run.empty() && eval->count("--scenario") > 0) {
-      throw std::invalid_argument("--scenario applies to --policy; a run uses its own scenario");
     }
     const std::string policy_file = e->best ? rl::kBestPolicyFile : rl::kPolicyFile;
     if (e->best) {
@@ -140,19 +147,44 @@ void register_learning_commands(CLI::App& app) {
       }
     }
     check_output_path("--trajectory", e->trajectory, e->force);
-    const LoadedPolicy loaded = load_run_or_builtin(e->run, e->policy, e->scenario, policy_file);
+    LoadedPolicy loaded = load_run_or_builtin(e->run, e->policy, e->scenario, policy_file);
+    std::string trained_on;
+    if (!e->run.empty() && eval->count("--scenario") > 0) {
+      // Transfer: the run's policy on another scenario, with the run's observation settings.
+      Scenario target = load_scenario(e->scenario);
+      target.observation = loaded.scenario.observation;
+      const std::string difference = observation_layout_difference(loaded.scenario, target);
+      if (!difference.empty()) {
+        throw std::invalid_argument(fmt::format(
+            "--scenario {}: the run's policy cannot observe it: {}", e->scenario, difference));
+      }
+      trained_on = loaded.scenario.name;
+      loaded.scenario = std::move(target);
+    }
+    const InstanceSplit split = parse_split(e->split);
     const std::unique_ptr<AtomicOutputFile> trajectory = open_trajectory_csv(e->trajectory);
     const EvaluationResult result =
         evaluate_policy(loaded.scenario, *loaded.policy, e->episodes, e->seed,
-                        trajectory ? &trajectory->stream() : nullptr);
+                        trajectory ? &trajectory->stream() : nullptr, 0, {}, split);
     if (trajectory) trajectory->commit();
     nlohmann::json out = evaluation_summary_json(result);
     out["policy"] = loaded.label;
     out["scenario"] = loaded.scenario.name;
     out["seed"] = e->seed;
+    if (is_distribution(loaded.scenario)) {
+      // The other split too, for the generalization gap.
+      const InstanceSplit other =
+          split == InstanceSplit::kTest ? InstanceSplit::kTrain : InstanceSplit::kTest;
+      const EvaluationResult other_result = evaluate_policy(
+          loaded.scenario, *loaded.policy, e->episodes, e->seed, nullptr, 0, {}, other);
+      out["generalization"] = split == InstanceSplit::kTest
+                                  ? generalization_json(result, other_result)
+                                  : generalization_json(other_result, result);
+    }
     if (!e->run.empty()) {
       out["run"] = e->run;
       out["policy_file"] = policy_file;
+      if (!trained_on.empty()) out["trained_on"] = trained_on;
     }
     std::cout << out.dump() << "\n";
   });

@@ -12,6 +12,9 @@
 
 namespace auvtrack {
 
+// A scenario read as a distribution of instances (config/scenario_distribution.h).
+class ScenarioDistribution;
+
 // How the current moves a vehicle (docs/model.md, coupling).
 enum class CurrentCoupling {
   kAdvection,  // ground velocity = own velocity + current (default)
@@ -191,6 +194,11 @@ struct ObservationConfig {
   // The nearest arena edge (leaving ends the episode, docs/model.md): its outward unit normal in
   // the observation frame and the AUV's clearance to it, 3 extra elements when on.
   bool arena_edge = false;
+  // How many obstacles each AUV observes: 0 = every obstacle of the scenario in its order (the
+  // paper's; the size then depends on the number of obstacles), K >= 1 = the K nearest by
+  // clearance, nearest first, a missing one written as absent (so that one policy runs on any
+  // number of obstacles).
+  int nearest_obstacles = 0;
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -240,6 +248,9 @@ struct Scenario {
   bool terminate_on_collision = false;  // collisions are penalised, not terminal (docs/model.md)
   ObservationConfig observation;
   SensingConfig sensing;
+  // Non-null when the scenario is a distribution of instances (config/scenario_distribution.h):
+  // the fields above then hold its nominal instance, and each episode draws its own.
+  std::shared_ptr<const ScenarioDistribution> distribution;
 
   int num_auvs() const { return static_cast<int>(auv.starts_m.size()); }
   double decision_dt_s() const { return time.physics_dt_s * time.substeps_per_decision; }

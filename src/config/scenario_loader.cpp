@@ -418,6 +418,10 @@ const std::array kObservationFields{
                              {},
                              "the nearest arena edge (outward normal, clearance) as 3 extra "
                              "elements"},
+    Field<ObservationConfig>{"nearest_obstacles", &ObservationConfig::nearest_obstacles,
+                             "obstacles", closed(0, 64),
+                             "0 = every obstacle in order; K = the K nearest by clearance, "
+                             "nearest first, absent ones marked (any number of obstacles)"},
 };
 const Schema<ObservationConfig> kObservationSchema{kObservationFields};
 
@@ -687,6 +691,9 @@ namespace {
 // Reads and checks a whole scenario table (its `base` already resolved).
 Scenario read_scenario_document(const toml::table& table, std::string_view source_name,
                                 const std::filesystem::path& base_directory) {
+  if (config_detail::table_is_distribution(table)) {
+    return config_detail::read_distribution(table, source_name, base_directory);
+  }
   SourceMap sources(source_name);
   TableReader root(table, "", table.source().begin, sources);
   Scenario scenario = config_detail::read_scenario_table(root);
@@ -699,6 +706,13 @@ Scenario read_scenario_document(const toml::table& table, std::string_view sourc
 }
 
 }  // namespace
+
+void config_detail::finish_scenario(Scenario& scenario, const std::filesystem::path& base_directory,
+                                    const Checker& check) {
+  check_scenario(scenario, check);
+  resolve_current_file(scenario, base_directory, check);
+  checked_grid(scenario, check, true);
+}
 
 Scenario scenario_from_table(const toml::table& file_table, std::string_view source_name,
                              const std::filesystem::path& base_directory) {
@@ -769,7 +783,14 @@ const std::vector<PresetInfo>& scenario_presets() {
 }
 
 toml::table scenario_to_table(const Scenario& s) {
-  return config_detail::write_schema(kScenarioSchema, s);
+  toml::table resolved = config_detail::write_schema(kScenarioSchema, s);
+  if (!s.distribution) return resolved;
+  // A distribution is written as such, with the scenario's own observation and name (a
+  // learner's observation settings, applied after reading, go with it).
+  toml::table out = config_detail::distribution_table(*s.distribution);
+  out.insert_or_assign("observation", *resolved["observation"].as_table());
+  out.insert_or_assign("name", s.name);
+  return out;
 }
 
 std::string scenario_keys_markdown() {

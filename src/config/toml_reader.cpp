@@ -334,9 +334,31 @@ std::string format_double(double value) {
 
 namespace {
 
+// A distribution ({ uniform = [0, 1] }) is written inline, where it stands.
+bool is_inline_table(const toml::node& node) { return is_distribution_value(node); }
+
+// [[key]] tables: an array of tables that are not inline.
+bool is_table_array(const toml::node& node) {
+  const toml::array* array = node.as_array();
+  return array && !array->empty() && std::all_of(array->begin(), array->end(), [](const auto& e) {
+           return e.is_table() && !is_inline_table(e);
+         });
+}
+
 void append_value(std::string& out, const toml::node& node) {
   if (const toml::value<double>* value = node.as_floating_point()) {
     out += format_double(value->get());
+  } else if (const toml::table* table = node.as_table()) {
+    out += "{ ";
+    bool first = true;
+    for (auto&& [key, element] : *table) {
+      if (!first) out += ", ";
+      first = false;
+      out += key.str();
+      out += " = ";
+      append_value(out, element);
+    }
+    out += first ? "}" : " }";
   } else if (const toml::array* array = node.as_array()) {
     out += '[';
     for (std::size_t i = 0; i < array->size(); ++i) {
@@ -357,7 +379,7 @@ void append_value(std::string& out, const toml::node& node) {
 
 void append_table(std::string& out, const toml::table& table, const std::string& path) {
   for (auto&& [key, node] : table) {
-    if (node.is_table() || node.is_array_of_tables()) continue;
+    if ((node.is_table() && !is_inline_table(node)) || is_table_array(node)) continue;
     out += key.str();
     out += " = ";
     append_value(out, node);
@@ -366,10 +388,10 @@ void append_table(std::string& out, const toml::table& table, const std::string&
   for (auto&& [key, node] : table) {
     const std::string child =
         path.empty() ? std::string(key.str()) : fmt::format("{}.{}", path, key.str());
-    if (const toml::table* sub = node.as_table()) {
+    if (const toml::table* sub = node.as_table(); sub && !is_inline_table(node)) {
       out += fmt::format("\n[{}]\n", child);
       append_table(out, *sub, child);
-    } else if (node.is_array_of_tables()) {
+    } else if (is_table_array(node)) {
       for (const toml::node& element : *node.as_array()) {
         out += fmt::format("\n[[{}]]\n", child);
         append_table(out, *element.as_table(), child);

@@ -16,6 +16,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <initializer_list>
 #include <map>
 #include <span>
@@ -171,6 +172,8 @@ class TableReader {
   }
 
   bool contains(std::string_view key) const { return table_.contains(key); }
+  // Marks `key` as known without reading it (a caller reads its value another way).
+  void accept(std::string_view key) { known_.push_back(key); }
 
   // "file:line:col: path.key: required key is missing" (at the table's position); `what` names
   // the kind of thing ("table" gives "required table is missing").
@@ -299,5 +302,22 @@ Scenario read_scenario_table(TableReader& table);
 
 // The semantic checks of validate_scenario, reporting through `check`.
 void check_scenario(const Scenario& scenario, const Checker& check);
+// check_scenario, then current.file made absolute (relative to `base_directory`) and its grid
+// read and checked (current.file_checksum filled in): what every scenario read from a file goes
+// through.
+void finish_scenario(Scenario& scenario, const std::filesystem::path& base_directory,
+                     const Checker& check);
+
+// Distributions (scenario_distribution.cpp): whether a scenario table has a distribution value
+// or a [random] table; the scenario of such a table (its nominal instance, with the
+// distribution attached); the table a distribution was read from (as resolved, distributions
+// and [random] as written).
+bool table_is_distribution(const toml::table& table);
+// Whether `node` is one distribution value: a table whose keys are among uniform, normal,
+// choice, int and clip, with at least one of the first four.
+bool is_distribution_value(const toml::node& node);
+Scenario read_distribution(const toml::table& table, std::string_view source_name,
+                           const std::filesystem::path& base_directory);
+const toml::table& distribution_table(const ScenarioDistribution& distribution);
 
 }  // namespace auvtrack::config_detail

@@ -458,8 +458,16 @@ RunConfig read_run_document(const toml::table& root, std::string_view source_nam
   std::int64_t seed = 0;
   reader.read("seed", seed);
   reader.require("scenario", "table");
-  reader.table("scenario",
-               [&](TableReader& t) { run.scenario = config_detail::read_scenario_table(t); });
+  const toml::table* scenario_table = root["scenario"].as_table();
+  const bool distribution = scenario_table && config_detail::table_is_distribution(*scenario_table);
+  if (distribution) {
+    reader.accept("scenario");
+    run.scenario = config_detail::read_distribution(*scenario_table,
+                                                    fmt::format("{} [scenario]", source_name), {});
+  } else {
+    reader.table("scenario",
+                 [&](TableReader& t) { run.scenario = config_detail::read_scenario_table(t); });
+  }
   reader.require("train", "table");
   reader.table("train", [&](TableReader& t) {
     std::string preset(kDefaultTrainPresetName);
@@ -472,7 +480,7 @@ RunConfig read_run_document(const toml::table& root, std::string_view source_nam
   const Checker check(&sources);
   check.at_least("seed", seed, 0);
   run.seed = static_cast<std::uint64_t>(seed);
-  config_detail::check_scenario(run.scenario, Checker(&sources, "scenario."));
+  if (!distribution) config_detail::check_scenario(run.scenario, Checker(&sources, "scenario."));
   check_train(run.train, check);
   return run;
 }

@@ -2,6 +2,8 @@
 
 #include <fmt/ostream.h>
 
+#include <algorithm>
+
 #include "core/rng.h"
 
 namespace auvtrack {
@@ -25,13 +27,15 @@ void write_trajectory_rows(std::ostream& out, const TrackingEnv& env) {
 
 EvaluationResult evaluate_policy(const Scenario& scenario, Policy& policy, int episodes,
                                  std::uint64_t seed, std::ostream* trajectory, int first_episode,
-                                 const EpisodeProgress& on_episode) {
+                                 const EpisodeProgress& on_episode, InstanceSplit split) {
   EvaluationResult result;
-  TrackingEnv env(scenario);
+  result.split = split;
+  TrackingEnv env(scenario, split);
   std::vector<double> actions(env.num_agents());
   for (int e = 0; e < episodes; ++e) {
     const std::uint64_t episode_seed = evaluation_episode_seed(seed, first_episode + e);
     env.reset(episode_seed);
+    result.instance_draws += env.instance_attempts();
     policy.reset(env, episode_seed);
     std::ostream* out = e == 0 ? trajectory : nullptr;
     if (out) write_trajectory_rows(*out, env);
@@ -46,12 +50,23 @@ EvaluationResult evaluate_policy(const Scenario& scenario, Policy& policy, int e
     result.returns.push_back(team_return);
     if (on_episode) on_episode(e + 1);
   }
+  // Distinct instance seeds: one per episode seed for a distribution (equal episode seeds give
+  // equal instances).
+  if (is_distribution(scenario)) {
+    std::vector<std::uint64_t> seeds;
+    for (int e = 0; e < episodes; ++e) {
+      seeds.push_back(instance_seed(split, evaluation_episode_seed(seed, first_episode + e)));
+    }
+    std::sort(seeds.begin(), seeds.end());
+    result.distinct_instances =
+        static_cast<int>(std::unique(seeds.begin(), seeds.end()) - seeds.begin());
+  }
   return result;
 }
 
 SimulatedEpisode simulate_episode(const Scenario& scenario, Policy& policy, std::uint64_t seed,
-                                  std::ostream* trajectory) {
-  TrackingEnv env(scenario);
+                                  std::ostream* trajectory, InstanceSplit split) {
+  TrackingEnv env(scenario, split);
   env.reset(seed);
   policy.reset(env, seed);
   if (trajectory) write_trajectory_rows(*trajectory, env);

@@ -20,6 +20,12 @@ std::uint64_t evaluation_episode_seed(std::uint64_t seed, int episode);
 struct EvaluationResult {
   std::vector<EpisodeMetrics> episodes;
   std::vector<double> returns;  // team return (agent 0's), unscaled
+  // The instances the episodes ran on (config/scenario_distribution.h): the split, the number
+  // of distinct instance seeds (1 for a fixed scenario) and the draws made (rejections
+  // included; equal to the episodes when none was rejected).
+  InstanceSplit split = InstanceSplit::kTest;
+  int distinct_instances = 1;
+  long long instance_draws = 0;
 };
 
 // Called after each finished episode with the number of episodes this call has finished.
@@ -27,10 +33,12 @@ using EpisodeProgress = std::function<void(int episodes_done)>;
 
 // Runs evaluation episodes first_episode .. first_episode + episodes − 1 of `seed`; when
 // `trajectory` is given, the first of them is written to it (CSV rows without header:
-// step,t,vehicle,x,y,heading). Episode k is the same whichever call runs it.
+// step,t,vehicle,x,y,heading). Episode k is the same whichever call runs it. A distribution
+// draws each episode's instance from `split` (held-out test instances by default).
 EvaluationResult evaluate_policy(const Scenario& scenario, Policy& policy, int episodes,
                                  std::uint64_t seed, std::ostream* trajectory = nullptr,
-                                 int first_episode = 0, const EpisodeProgress& on_episode = {});
+                                 int first_episode = 0, const EpisodeProgress& on_episode = {},
+                                 InstanceSplit split = InstanceSplit::kTest);
 
 void write_trajectory_header(std::ostream& out);
 void write_trajectory_rows(std::ostream& out, const TrackingEnv& env);
@@ -43,5 +51,6 @@ struct SimulatedEpisode {
 };
 // Writes the trajectory (CSV rows without header, as evaluate_policy) when given.
 SimulatedEpisode simulate_episode(const Scenario& scenario, Policy& policy, std::uint64_t seed,
-                                  std::ostream* trajectory = nullptr);
+                                  std::ostream* trajectory = nullptr,
+                                  InstanceSplit split = InstanceSplit::kTest);
 }  // namespace auvtrack

@@ -65,6 +65,25 @@ MeanWithCi stratified_bootstrap_mean_ci(const std::vector<std::vector<double>>& 
   });
 }
 
+MeanWithCi bootstrap_difference_ci(std::span<const double> a, std::span<const double> b,
+                                   int resamples, std::uint64_t seed) {
+  if (resamples < 1) throw std::invalid_argument("bootstrap: resamples must be >= 1");
+  const int count = static_cast<int>(a.size() + b.size());
+  if (a.empty() || b.empty()) return {std::nan(""), {std::nan(""), std::nan("")}, count};
+  Rng rng(seed);
+  std::vector<double> differences(resamples);
+  const auto resampled_mean = [&](std::span<const double> values) {
+    double sum = 0.0;
+    for (std::size_t k = 0; k < values.size(); ++k) sum += values[rng.next_u64() % values.size()];
+    return sum / static_cast<double>(values.size());
+  };
+  for (double& d : differences) {
+    const double mean_a = resampled_mean(a);
+    d = mean_a - resampled_mean(b);
+  }
+  return from_resampled_means(mean_of(a) - mean_of(b), std::move(differences), count);
+}
+
 MeanWithCi hierarchical_bootstrap_mean_ci(const std::vector<std::vector<double>>& groups,
                                           int resamples, std::uint64_t seed) {
   std::vector<const std::vector<double>*> nonempty;

@@ -37,6 +37,11 @@ MeanWithCi stratified_bootstrap_mean_ci(const std::vector<std::vector<double>>& 
 MeanWithCi hierarchical_bootstrap_mean_ci(const std::vector<std::vector<double>>& groups,
                                           int resamples = 2000, std::uint64_t seed = 12345);
 
+// The difference of two independent samples' means, mean(a) − mean(b), with the percentile
+// bootstrap 95% CI (each resample draws a and b with replacement, each within itself).
+MeanWithCi bootstrap_difference_ci(std::span<const double> a, std::span<const double> b,
+                                   int resamples = 2000, std::uint64_t seed = 12345);
+
 // Interquartile mean: the mean of the middle 50% of the sorted values, with fractional
 // weights at the quartile boundaries (as rliable / scipy.stats.trim_mean with 0.25 for n % 4 == 0).
 double interquartile_mean(std::span<const double> values);

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -203,7 +204,9 @@ int segment_count(const ObservationSegment& segment, const Scenario& scenario) {
     case SegmentRepeat::kPerOtherAuv:
       return scenario.num_auvs() - 1;
     case SegmentRepeat::kPerObstacle:
-      return static_cast<int>(scenario.obstacles.size());
+      return scenario.observation.nearest_obstacles > 0
+                 ? scenario.observation.nearest_obstacles
+                 : static_cast<int>(scenario.obstacles.size());
   }
   return 0;
 }
@@ -348,11 +351,37 @@ void ObservationLayout::write(const ObservationInputs& in, float* out) const {
           }
           break;
         case SegmentWriterKind::kObstacle:
-          for (int b = 0; b < p.count; ++b) {
-            const Obstacle& obstacle = s.obstacles[b];
-            const Vec2 rel = obstacle.centre_at(world.time_s) - me.position_m;
-            o = put(o, inv_scale * frame(rel));
-            *o++ = tanh_as_float((norm(rel) - obstacle.radius_m - safety) / r0);
+          if (s.observation.nearest_obstacles == 0) {
+            for (int b = 0; b < p.count; ++b) {
+              const Obstacle& obstacle = s.obstacles[b];
+              const Vec2 rel = obstacle.centre_at(world.time_s) - me.position_m;
+              o = put(o, inv_scale * frame(rel));
+              *o++ = tanh_as_float((norm(rel) - obstacle.radius_m - safety) / r0);
+            }
+          } else {
+            // The K nearest by clearance, nearest first (ties by index); a missing one is
+            // written as absent: at the AUV, with the clearance of a far obstacle (1).
+            nearest_scratch_.clear();
+            for (std::size_t b = 0; b < s.obstacles.size(); ++b) {
+              const Obstacle& obstacle = s.obstacles[b];
+              const Vec2 rel = obstacle.centre_at(world.time_s) - me.position_m;
+              nearest_scratch_.push_back({norm(rel) - obstacle.radius_m, static_cast<int>(b)});
+            }
+            const std::size_t kept =
+                std::min(nearest_scratch_.size(), static_cast<std::size_t>(p.count));
+            std::partial_sort(nearest_scratch_.begin(), nearest_scratch_.begin() + kept,
+                              nearest_scratch_.end());
+            for (std::size_t k = 0; k < static_cast<std::size_t>(p.count); ++k) {
+              if (k < kept) {
+                const Obstacle& obstacle = s.obstacles[nearest_scratch_[k].second];
+                const Vec2 rel = obstacle.centre_at(world.time_s) - me.position_m;
+                o = put(o, inv_scale * frame(rel));
+                *o++ = tanh_as_float((nearest_scratch_[k].first - safety) / r0);
+              } else {
+                o = put(o, Vec2{});
+                *o++ = 1.0F;
+              }
+            }
           }
           break;
         case SegmentWriterKind::kLand: {
@@ -369,6 +398,35 @@ void ObservationLayout::write(const ObservationInputs& in, float* out) const {
       }
     }
   }
+}
+
+std::string observation_layout_difference(const Scenario& trained, const Scenario& other) {
+  std::vector<std::string> clauses;
+  if (trained.num_auvs() != other.num_auvs()) {
+    clauses.push_back(fmt::format("AUVs: {} in the run, {} in '{}'", trained.num_auvs(),
+                                  other.num_auvs(), other.name));
+  }
+  for (const ObservationSegment& segment : kSegments) {
+    const int a = segment_count(segment, trained), b = segment_count(segment, other);
+    if (a == b || segment.repeat == SegmentRepeat::kPerOtherAuv) continue;
+    std::string hint;
+    if (segment.repeat == SegmentRepeat::kPerObstacle) {
+      hint = " (observation.nearest_obstacles fixes the count: the run observes " +
+             (trained.observation.nearest_obstacles > 0
+                  ? fmt::format("the {} nearest", trained.observation.nearest_obstacles)
+                  : std::string("every obstacle in order")) +
+             ")";
+    } else if (segment.presence == SegmentPresence::kSensing) {
+      hint = " (the sensing modes differ)";
+    } else if (segment.presence == SegmentPresence::kLand) {
+      hint = " (one scenario's current grid has land)";
+    }
+    clauses.push_back(fmt::format("segment {}: {} in the run, {} in '{}'{}", segment.name, a, b,
+                                  other.name, hint));
+  }
+  std::string out;
+  for (const std::string& c : clauses) out += (out.empty() ? "" : "; ") + c;
+  return out;
 }
 
 namespace {
@@ -396,7 +454,7 @@ std::string_view repeat_text(SegmentRepeat repeat) {
     case SegmentRepeat::kPerOtherAuv:
       return "L − 1 (k = 1 … L − 1)";
     case SegmentRepeat::kPerObstacle:
-      return "B (b = 0 … B − 1)";
+      return "B (b = 0 … B − 1), or K = `nearest_obstacles` (the K nearest)";
   }
   return "";
 }

@@ -11,6 +11,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "config/scenario.h"
@@ -114,10 +115,17 @@ class ObservationLayout {
   int num_agents_ = 0;
   int size_ = 0;
   std::vector<Placement> placements_;
+  // Scratch of write() with nearest_obstacles: (clearance to the centre's disk, index).
+  mutable std::vector<std::pair<double, int>> nearest_scratch_;
 };
 
 // How many times `segment` appears in `scenario`'s observation (0 when absent).
 int segment_count(const ObservationSegment& segment, const Scenario& scenario);
+
+// What differs between the observation layouts of two scenarios, one clause per difference
+// ("AUVs: 3 in the run, 5 in 'five-auvs'; segment obstacle: 1 in the run, 4 in ..."), with a hint
+// where a key fixes it; empty when the layouts are the same (a policy of one runs on the other).
+std::string observation_layout_difference(const Scenario& trained, const Scenario& other);
 
 // docs/reference/observation.md: the segment table and the sizes of the presets.
 std::string observation_reference_markdown();

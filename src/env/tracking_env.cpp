@@ -10,8 +10,11 @@
 
 namespace auvtrack {
 
-TrackingEnv::TrackingEnv(Scenario scenario)
-    : model_(std::move(scenario)), observation_layout_(model_.scenario) {
+TrackingEnv::TrackingEnv(Scenario scenario, InstanceSplit split)
+    : source_(std::move(scenario)),
+      split_(split),
+      model_(draw_instance(source_, split, 0).scenario),
+      observation_layout_(model_.scenario) {
   const Scenario& s = model_.scenario;
   num_auvs_ = s.num_auvs();
   if (num_auvs_ < 1) throw std::invalid_argument("TrackingEnv: the scenario has no AUV");
@@ -42,7 +45,26 @@ std::vector<std::string> TrackingEnv::observation_labels() const {
   return observation_layout_.labels();
 }
 
+void TrackingEnv::load_instance(Scenario instance) {
+  ObservationLayout layout(instance);
+  if (instance.num_auvs() != num_auvs_ || layout.size() != observation_layout_.size()) {
+    throw std::invalid_argument(fmt::format(
+        "TrackingEnv: an instance of '{}' has {} AUVs and {} observation elements, the first had "
+        "{} and {} (set observation.nearest_obstacles when the number of obstacles varies)",
+        source_.name, instance.num_auvs(), layout.size(), num_auvs_, observation_layout_.size()));
+  }
+  model_ = WorldModel(std::move(instance));
+  observation_layout_ = std::move(layout);
+  formation_distance_ = model_.scenario.formation_distance();
+  if (sensing_) sensing_.emplace(model_.scenario);
+}
+
 void TrackingEnv::reset(std::uint64_t seed) {
+  if (is_distribution(source_)) {
+    InstanceDraw draw = draw_instance(source_, split_, seed);
+    instance_attempts_ = draw.attempts;
+    load_instance(std::move(draw.scenario));
+  }
   reset_world(model_, seed, world_);
   guidance_direction_ = initial_guidance_direction_;
   terminated_ = false;

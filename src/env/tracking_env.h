@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "config/scenario_distribution.h"
 #include "env/metrics.h"
 #include "env/observation_layout.h"
 #include "env/target_estimator.h"
@@ -29,7 +30,10 @@ inline constexpr int kNumRewardTerms = 4;
 
 class TrackingEnv {
  public:
-  explicit TrackingEnv(Scenario scenario);
+  // A fixed scenario, or a distribution (config/scenario_distribution.h): then every reset(seed)
+  // draws the instance of `split` for that seed (the same seed, the same instance). Throws
+  // std::invalid_argument when a drawn instance's observation or agents differ from the first's.
+  explicit TrackingEnv(Scenario scenario, InstanceSplit split = InstanceSplit::kTrain);
 
   int num_agents() const { return num_auvs_; }
   int observation_size() const { return observation_layout_.size(); }  // per agent
@@ -37,7 +41,15 @@ class TrackingEnv {
   static constexpr int kActionSize = 1;
   double action_low() const { return model_.scenario.auv.yaw_rate_min_radps; }
   double action_high() const { return model_.scenario.auv.yaw_rate_max_radps; }
+  // The instance of the current episode (the scenario itself when it is fixed).
   const Scenario& scenario() const { return model_.scenario; }
+  // What the env was made with: the fixed scenario or the distribution.
+  const Scenario& source_scenario() const { return source_; }
+  InstanceSplit split() const { return split_; }
+  // The instance stream of the following resets.
+  void set_split(InstanceSplit split) { split_ = split; }
+  // Draws the instance of the last reset made (1 for a fixed scenario).
+  int instance_attempts() const { return instance_attempts_; }
   const WorldModel& model() const { return model_; }
   const WorldState& world() const { return world_; }
   // Names of the observation elements, in order (docs/reference/observation.md explains
@@ -80,11 +92,15 @@ class TrackingEnv {
   EpisodeMetrics metrics() const { return metrics_.finish(world_.left_arena); }
 
  private:
+  void load_instance(Scenario instance);
   void step_clipped();
   void compute_geometry();
   void update_estimate(bool reset, std::uint64_t seed);
   void compute_rewards();
 
+  Scenario source_;
+  InstanceSplit split_ = InstanceSplit::kTrain;
+  int instance_attempts_ = 1;
   WorldModel model_;
   WorldState world_;
   int num_auvs_ = 0;

@@ -86,7 +86,46 @@ nlohmann::json evaluation_summary_json(const EvaluationResult& result) {
       {"estimation_rmse", mean_ci_json(estimation)},
       {"first_contact_step", {{"mean", contact_mean}, {"episodes_never", never_contact}}},
       {"left_arena_episodes", left_arena},
-      {"return", mean_ci_json(returns)}};
+      {"return", mean_ci_json(returns)},
+      {"split", split_name(result.split)},
+      {"distinct_instances", result.distinct_instances},
+      {"instance_draws", result.instance_draws}};
+}
+
+namespace {
+
+std::vector<double> mean_per_auv_success(const EvaluationResult& result) {
+  std::vector<double> out;
+  for (const EpisodeMetrics& m : result.episodes) out.push_back(mean_of(m.per_auv_success));
+  return out;
+}
+
+std::vector<double> system_success(const EvaluationResult& result) {
+  std::vector<double> out;
+  for (const EpisodeMetrics& m : result.episodes) out.push_back(m.system_success);
+  return out;
+}
+
+nlohmann::json with_ci_json(const MeanWithCi& m) {
+  return {{"mean", number_or_null(m.mean)},
+          {"ci95", {number_or_null(m.ci95.lo), number_or_null(m.ci95.hi)}}};
+}
+
+}  // namespace
+
+nlohmann::json generalization_json(const EvaluationResult& test, const EvaluationResult& train) {
+  nlohmann::json out;
+  const auto one = [&](const char* name, auto values_of) {
+    const std::vector<double> t = values_of(test), r = values_of(train);
+    out[name] = {{"test", with_ci_json(bootstrap_mean_ci(t))},
+                 {"train", with_ci_json(bootstrap_mean_ci(r))},
+                 {"gap", with_ci_json(bootstrap_difference_ci(r, t))}};
+  };
+  one("system_success", system_success);
+  one("mean_per_auv_success", mean_per_auv_success);
+  out["test_episodes"] = test.episodes.size();
+  out["train_episodes"] = train.episodes.size();
+  return out;
 }
 
 }  // namespace auvtrack

@@ -21,6 +21,12 @@ namespace auvtrack {
 //  "system_success": {"mean", "ci95"}, "collisions", "formation_error", ...}
 nlohmann::json evaluation_summary_json(const EvaluationResult& result);
 
+// Held-out test instances against training instances of a distribution: for the system success
+// and the mean per-AUV success, {"test": {mean, ci95}, "train": {mean, ci95}, "gap": {mean,
+// ci95}} with gap = train − test (the generalization gap; CIs by bootstrap over episodes, each
+// episode its own instance).
+nlohmann::json generalization_json(const EvaluationResult& test, const EvaluationResult& train);
+
 // episode_metrics_json with "scenario", "policy", "seed", "return_agent0" and "reward_terms".
 nlohmann::json simulated_episode_json(const SimulatedEpisode& episode,
                                       const std::string& scenario_name,

@@ -42,8 +42,10 @@ void TrainingEvaluation::evaluate(const MultiAgentActor& actor, std::int64_t env
                                   double training_wall_s) {
   const auto started = std::chrono::steady_clock::now();
   const std::unique_ptr<LearnedPolicy> policy = LearnedPolicy::of_actor(run_, actor);
+  // On training instances: the best actor is chosen here, so the test split stays untouched.
   const EvaluationResult result = evaluate_policy(run_.scenario, *policy, run_.train.eval_episodes,
-                                                  static_cast<std::uint64_t>(run_.train.eval_seed));
+                                                  static_cast<std::uint64_t>(run_.train.eval_seed),
+                                                  nullptr, 0, {}, InstanceSplit::kTrain);
 
   const double episodes = static_cast<double>(result.episodes.size());
   std::vector<double> per_auv(num_agents_, 0.0);

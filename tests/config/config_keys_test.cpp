@@ -460,6 +460,7 @@ viscosity_m2ps = 0.0
 arena_edge = false
 frame = "body"
 guidance = "off"
+nearest_obstacles = 0
 position_scale_m = 20.0
 
 [[obstacle]]
@@ -584,6 +585,7 @@ viscosity_m2ps = 0.0
 arena_edge = false
 frame = "body"
 guidance = "off"
+nearest_obstacles = 0
 position_scale_m = 20.0
 
 [[obstacle]]
@@ -708,6 +710,7 @@ viscosity_m2ps = 0.0
 arena_edge = false
 frame = "body"
 guidance = "off"
+nearest_obstacles = 0
 position_scale_m = 20.0
 
 [[obstacle]]

@@ -1100,11 +1100,13 @@ TEST(ScenarioLoad, DirectoryIsNotAFile) {
 }
 
 TEST(ScenarioLoad, UnknownNameListsThePresets) {
-  EXPECT_THAT(LoadError("papr"),
-              AllOf(HasSubstr("unknown scenario 'papr'"),
-                    HasSubstr("(\"paper\", \"double-gyre\", \"drifting-vortices\", "),
-                    HasSubstr("\"paper-literal\", \"range-only-sonar\", \"strong-currents\")"),
-                    HasSubstr("did you mean 'paper'?")));
+  EXPECT_THAT(
+      LoadError("papr"),
+      AllOf(HasSubstr("unknown scenario 'papr'"),
+            HasSubstr("(\"paper\", \"double-gyre\", \"drifting-vortices\", "),
+            HasSubstr(
+                "\"paper-literal\", \"paper-random\", \"range-only-sonar\", \"strong-currents\")"),
+            HasSubstr("did you mean 'paper'?")));
 }
 
 }  // namespace

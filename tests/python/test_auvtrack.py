@@ -387,6 +387,41 @@ class CliEqualityTest(unittest.TestCase):
         self.assertEqual(info["episode"]["per_auv_success"], summary["per_auv_success"])
 
 
+class DistributionTest(unittest.TestCase):
+    """A scenario distribution draws each episode's instance from the episode seed."""
+
+    def test_reset_draws_the_instance_of_the_seed_and_split(self):
+        env = auvtrack.parallel_env("paper-random")
+        env.reset(seed=5, options={"split": "test"})
+        first = env.instance.to_toml()
+        _, infos = env.reset(seed=5)  # the split holds
+        self.assertEqual(env.instance.to_toml(), first)
+        self.assertEqual(infos["auv0"]["split"], "test")
+        env.reset(seed=6)
+        self.assertNotEqual(env.instance.to_toml(), first)
+        env.reset(seed=5, options={"split": "train"})
+        self.assertNotEqual(env.instance.to_toml(), first)
+        self.assertIn("uniform", env.scenario.to_toml())  # the distribution stays one
+        self.assertNotIn("uniform", env.instance.to_toml())
+
+    def test_the_instance_is_the_one_the_cli_writes(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / "instance.toml"
+            run_cli("instance", "--scenario", "paper-random", "--seed", 9, "--out", path)
+            text = path.read_text()
+        env = auvtrack.parallel_env("paper-random")
+        env.reset(seed=9, options={"split": "test"})
+        body = "".join(line + "\n" for line in text.splitlines() if not line.startswith("#"))
+        self.assertEqual(env.instance.to_toml(), body)
+
+    def test_bad_options_are_errors(self):
+        env = auvtrack.parallel_env("paper-random")
+        with self.assertRaisesRegex(ValueError, "'train' or 'test'"):
+            env.reset(seed=1, options={"split": "validation"})
+        with self.assertRaisesRegex(ValueError, "only the option 'split'"):
+            env.reset(seed=1, options={"splits": "test"})
+
+
 class JointActionEnvTest(unittest.TestCase):
     def test_spaces_and_step(self):
         env = auvtrack.JointActionEnv("paper", **SHORT)
