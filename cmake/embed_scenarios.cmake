@@ -2,7 +2,18 @@
 # text of every scenarios/*.toml file as a string literal, `paper` first, the others by name.
 # Run as: cmake -DSCENARIO_DIR=<dir> -DOUTPUT=<file.cpp> -P embed_scenarios.cmake
 file(GLOB files "${SCENARIO_DIR}/*.toml")
-list(SORT files)
+# Sorted by name, not by file name ("double-gyre" before "double-gyre-random", which the '.' of
+# ".toml" would put after it).
+set(names "")
+foreach(path IN LISTS files)
+  get_filename_component(name "${path}" NAME_WE)
+  list(APPEND names "${name}")
+endforeach()
+list(SORT names)
+set(files "")
+foreach(name IN LISTS names)
+  list(APPEND files "${SCENARIO_DIR}/${name}.toml")
+endforeach()
 set(ordered "")
 foreach(path IN LISTS files)
   get_filename_component(name "${path}" NAME_WE)

@@ -24,10 +24,14 @@ namespace auvtrack::cli {
 
 void register_scenarios(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
-      "scenarios", "List the built-in scenario presets ('suite': a task of `auvtrack suite`)");
+      "scenarios",
+      "List the built-in scenario presets ('suite': a task of `auvtrack suite`; 'random': a "
+      "distribution of instances, docs/distributions.md)");
   cmd->callback([] {
     for (const PresetInfo& p : scenario_presets()) {
-      fmt::print("{:<18} {:<6} {}\n", p.name, is_suite_task(p.name) ? "suite" : "", p.description);
+      const bool random = is_distribution(load_scenario(p.name));
+      fmt::print("{:<24} {:<6} {:<6} {}\n", p.name, is_suite_task(p.name) ? "suite" : "",
+                 random ? "random" : "", p.description);
     }
   });
   CLI::App* registry = app.add_subcommand(

@@ -26,6 +26,10 @@ inline constexpr TaskSpec kSuiteTasks[] = {
     {"range-only-sonar", "the target known only through noisy sonar ranges (particle filter)"},
 };
 
+// The distribution version of a suite task: scenarios/<task>-random.toml (docs/distributions.md),
+// which tests/config checks every task has.
+inline constexpr std::string_view kDistributionTaskSuffix = "-random";
+
 // Whether `name` is a suite task.
 constexpr bool is_suite_task(std::string_view name) {
   for (const TaskSpec& t : kSuiteTasks) {

@@ -28,5 +28,8 @@ namespace auvtrack {
 // replays/episode<K>.csv and their index replays/replays.json.
 inline constexpr const char* kReplaysDir = "replays";
 inline constexpr const char* kReplaysIndexFile = "replays.json";
+// Beside an experiment run's eval.csv for a scenario distribution: the same evaluation episodes
+// on training instances (eval.csv holds the held-out test instances), for the generalization gap.
+inline constexpr const char* kTrainSplitEvaluationFile = "eval-train.csv";
 
 }  // namespace auvtrack

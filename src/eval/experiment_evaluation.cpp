@@ -20,6 +20,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "config/scenario_distribution.h"
 #include "config/scenario_loader.h"
 #include "config/toml_reader.h"
 #include "config/train_config_loader.h"
@@ -72,6 +73,16 @@ void evaluate_runs(const std::vector<ExperimentRun>& runs, const Scenario& scena
                           &trajectory.stream(), 0, count_episode);
       trajectory.commit();
       write_replay_trajectories(run.dir, loaded.scenario, *loaded.policy, plan.eval_seed, result);
+      if (is_distribution(loaded.scenario)) {
+        // The same episodes on training instances, for the generalization gap.
+        const EvaluationResult train =
+            evaluate_policy(loaded.scenario, *loaded.policy, plan.eval_episodes, plan.eval_seed,
+                            nullptr, 0, {}, InstanceSplit::kTrain);
+        AtomicOutputFile train_csv(run.dir / kTrainSplitEvaluationFile);
+        write_episode_csv(train_csv.stream(), train);
+        train_csv.commit();
+      }
+      // eval.csv last: its presence marks the run evaluated.
       AtomicOutputFile csv(run.dir / "eval.csv");
       write_episode_csv(csv.stream(), result);
       csv.commit();

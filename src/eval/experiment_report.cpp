@@ -20,6 +20,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "config/scenario_distribution.h"
 #include "config/scenario_loader.h"
 #include "config/toml_reader.h"
 #include "config/train_config_loader.h"
@@ -209,6 +210,20 @@ nlohmann::json experiment_report_json(const ExperimentPlan& plan, const fs::path
       runs_json.push_back(entry);
     }
     nlohmann::json algorithm_json = algorithm_report_json(evaluation);
+    if (is_distribution(scenario)) {
+      // Held-out test instances (eval.csv) against training instances (eval-train.csv).
+      EvaluationResult test, train;
+      for (const ExperimentRun& run : runs) {
+        if (run.algorithm != algorithm) continue;
+        const EvaluationResult t =
+            read_episode_csv(run.dir / "eval.csv", plan.eval_episodes, scenario.num_auvs());
+        const EvaluationResult r = read_episode_csv(run.dir / kTrainSplitEvaluationFile,
+                                                    plan.eval_episodes, scenario.num_auvs());
+        test.episodes.insert(test.episodes.end(), t.episodes.begin(), t.episodes.end());
+        train.episodes.insert(train.episodes.end(), r.episodes.begin(), r.episodes.end());
+      }
+      algorithm_json["generalization"] = generalization_json(test, train);
+    }
     if (!success_wall_s.empty()) {
       algorithm_json["time_to_success"] = {
           {"threshold", kTimeToSuccessThreshold},
@@ -296,6 +311,33 @@ std::string time_to_success_markdown(const nlohmann::json& algorithms) {
          rows;
 }
 
+// The generalization table of a distribution's experiment; empty for a fixed scenario.
+std::string generalization_markdown(const nlohmann::json& algorithms) {
+  const auto cell = [](const nlohmann::json& m) {
+    if (!m.at("mean").is_number()) return std::string("–");
+    return fmt::format("{:.3f} [{:.3f}, {:.3f}]", m.at("mean").get<double>(),
+                       m.at("ci95").at(0).get<double>(), m.at("ci95").at(1).get<double>());
+  };
+  std::string rows;
+  for (const nlohmann::json& a : algorithms) {
+    if (!a.contains("generalization")) continue;
+    const nlohmann::json& g = a["generalization"];
+    rows += fmt::format("| {} | {} | {} | {} | {} | {} | {} |\n", a.at("name").get<std::string>(),
+                        cell(g["system_success"]["test"]), cell(g["system_success"]["train"]),
+                        cell(g["system_success"]["gap"]), cell(g["mean_per_auv_success"]["test"]),
+                        cell(g["mean_per_auv_success"]["train"]),
+                        cell(g["mean_per_auv_success"]["gap"]));
+  }
+  if (rows.empty()) return {};
+  return "\n## Generalization\n\nThe scenario is a distribution (docs/distributions.md): the "
+         "tables above are on held-out test instances (eval.csv); the same evaluation episodes on "
+         "training instances are in eval-train.csv. Gap = train − test; 95% bootstrap CIs over "
+         "seeds × episodes, each episode its own instance.\n\n"
+         "| algorithm | system, test | system, train | system gap | per-AUV, test | per-AUV, "
+         "train | per-AUV gap |\n|---|---|---|---|---|---|---|\n" +
+         rows;
+}
+
 }  // namespace
 
 std::string experiment_report_markdown(const nlohmann::json& report, const ExperimentPlan& plan) {
@@ -337,6 +379,7 @@ std::string experiment_report_markdown(const nlohmann::json& report, const Exper
                       ProgressReporter::format_duration(t["wall_s_last_session"].get<double>()));
   }
   md += time_to_success_markdown(report.at("algorithms"));
+  md += generalization_markdown(report.at("algorithms"));
   return md;
 }
 

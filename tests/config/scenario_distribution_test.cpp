@@ -10,6 +10,7 @@
 #include <string>
 
 #include "config/scenario_loader.h"
+#include "config/tasks.h"
 #include "config/train_config_loader.h"
 #include "error_cases.h"
 
@@ -28,6 +29,11 @@ std::string ParseError(std::string_view text) {
 }
 
 std::string Text(const Scenario& s) { return scenario_to_toml(s); }
+
+void ExpectSamePoint(Vec2 a, Vec2 b) {
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.y, b.y);
+}
 
 constexpr std::string_view kLeaves = R"(
 [target]
@@ -216,6 +222,34 @@ starts_m = [[10.0, 10.0]]
   EXPECT_GT(kept, 10);
 }
 
+// The paper-mirrored preset is `paper` reflected x → −x, as the reflection randomizer does it.
+TEST(ScenarioDistribution, PaperMirroredIsThePaperReflected) {
+  const Scenario mirrored = load_scenario("paper-mirrored");
+  const Scenario s = Parse("base = \"paper\"\n[random]\nreflection = true\n");
+  bool found = false;
+  for (std::uint64_t seed = 0; seed < 32 && !found; ++seed) {
+    const Scenario i = draw_instance(s, InstanceSplit::kTest, seed).scenario;
+    if (i.auv.starts_m[0].x > 0) continue;
+    found = true;
+    ASSERT_EQ(i.auv.starts_m.size(), mirrored.auv.starts_m.size());
+    for (std::size_t a = 0; a < i.auv.starts_m.size(); ++a) {
+      ExpectSamePoint(i.auv.starts_m[a], mirrored.auv.starts_m[a]);
+    }
+    EXPECT_NEAR(i.target.heading_rad, mirrored.target.heading_rad, 1e-15);
+    EXPECT_NEAR(i.auv.heading_min_rad, mirrored.auv.heading_min_rad, 1e-15);
+    EXPECT_NEAR(i.auv.heading_max_rad, mirrored.auv.heading_max_rad, 1e-15);
+    ASSERT_EQ(i.current.vortices.size(), mirrored.current.vortices.size());
+    for (std::size_t v = 0; v < i.current.vortices.size(); ++v) {
+      ExpectSamePoint(i.current.vortices[v].centre_m, mirrored.current.vortices[v].centre_m);
+      EXPECT_EQ(i.current.vortices[v].strength_m2ps, mirrored.current.vortices[v].strength_m2ps);
+      EXPECT_EQ(i.current.vortices[v].core_radius_m, mirrored.current.vortices[v].core_radius_m);
+    }
+    ASSERT_EQ(i.obstacles.size(), 1U);
+    ExpectSamePoint(i.obstacles[0].centre_m, mirrored.obstacles[0].centre_m);
+  }
+  EXPECT_TRUE(found);
+}
+
 TEST(ScenarioDistribution, InfeasibleDrawsAreRedrawnAndCounted) {
   // Half the starts land inside the obstacle: those draws are refused and redrawn.
   const Scenario s = Parse(R"(
@@ -349,6 +383,32 @@ INSTANTIATE_TEST_SUITE_P(Cases, DistributionErrorTest, ::testing::ValuesIn(kDist
                            }
                            return name;
                          });
+
+// Every suite task has its distribution version, which draws feasible instances of both splits.
+TEST(ScenarioDistribution, EverySuiteTaskHasADistributionVersion) {
+  for (const TaskSpec& task : kSuiteTasks) {
+    const std::string name = std::string(task.name) + std::string(kDistributionTaskSuffix);
+    SCOPED_TRACE(name);
+    const Scenario fixed = load_scenario(std::string(task.name));
+    const Scenario s = load_scenario(name);
+    ASSERT_TRUE(is_distribution(s));
+    EXPECT_EQ(s.num_auvs(), fixed.num_auvs());
+    EXPECT_EQ(s.sensing.mode, fixed.sensing.mode);
+    EXPECT_EQ(s.current.model, fixed.current.model);
+    long long attempts = 0;
+    std::set<std::string> distinct;
+    for (std::uint64_t seed = 0; seed < 20; ++seed) {
+      for (const InstanceSplit split : {InstanceSplit::kTrain, InstanceSplit::kTest}) {
+        const InstanceDraw draw = draw_instance(s, split, seed);
+        attempts += draw.attempts;
+        distinct.insert(Text(draw.scenario));
+        EXPECT_GT(draw.scenario.observation.nearest_obstacles, 0);
+      }
+    }
+    EXPECT_EQ(distinct.size(), 40U);
+    EXPECT_LT(attempts, 40 * 20) << "more than 95% of the draws refused";
+  }
+}
 
 TEST(ScenarioDistribution, SplitNames) {
   EXPECT_EQ(parse_split("test"), InstanceSplit::kTest);

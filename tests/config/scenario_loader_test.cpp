@@ -1102,11 +1102,13 @@ TEST(ScenarioLoad, DirectoryIsNotAFile) {
 TEST(ScenarioLoad, UnknownNameListsThePresets) {
   EXPECT_THAT(
       LoadError("papr"),
-      AllOf(HasSubstr("unknown scenario 'papr'"),
-            HasSubstr("(\"paper\", \"double-gyre\", \"drifting-vortices\", "),
-            HasSubstr(
-                "\"paper-literal\", \"paper-random\", \"range-only-sonar\", \"strong-currents\")"),
-            HasSubstr("did you mean 'paper'?")));
+      AllOf(
+          HasSubstr("unknown scenario 'papr'"),
+          HasSubstr("(\"paper\", \"double-gyre\", \"double-gyre-random\", \"drifting-vortices\", "),
+          HasSubstr("\"paper-literal\", \"paper-mirrored\", \"paper-random\", "
+                    "\"range-only-sonar\", \"range-only-sonar-random\", \"strong-currents\", "
+                    "\"strong-currents-random\")"),
+          HasSubstr("did you mean 'paper'?")));
 }
 
 }  // namespace
