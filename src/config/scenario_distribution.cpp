@@ -370,6 +370,11 @@ struct ObstacleRandomizer {
   Dist count;
   std::array<Dist, 2> centre_m;
   Dist radius_m;
+  // With this probability an obstacle stands in the way: its centre on the segment from the AUVs'
+  // mean start to the target's start (at a uniform fraction of it in [0.25, 0.75]), moved
+  // sideways by up to in_the_way_offset_m, instead of at centre_m.
+  double in_the_way_probability = 0.0;
+  double in_the_way_offset_m = 1.0;
   double clear_of_starts_m = 0.5;
   double clear_of_target_path_m = 0.0;
   double clear_of_each_other_m = 0.0;
@@ -596,6 +601,9 @@ RandomSpec read_random(const toml::table& table, const SourceMap& sources) {
     o.clear_of_starts_m = ro.number("clear_of_starts_m", kNonNegativeLength, 0.5);
     o.clear_of_target_path_m = ro.number("clear_of_target_path_m", kNonNegativeLength, 0.0);
     o.clear_of_each_other_m = ro.number("clear_of_each_other_m", kNonNegativeLength, 0.0);
+    o.in_the_way_probability =
+        ro.number("in_the_way_probability", config_detail::closed(0, 1), 0.0);
+    o.in_the_way_offset_m = ro.number("in_the_way_offset_m", kNonNegativeLength, 1.0);
     ro.reject_unknown();
     spec.obstacles = o;
   }
@@ -616,7 +624,8 @@ class ScenarioDistribution {
  public:
   std::string source_name;
   std::filesystem::path base_directory;
-  toml::table spec;  // the resolved file table, distributions and [random] as written
+  toml::table spec;    // the resolved file table, distributions and [random] as written
+  toml::table values;  // spec without [random]: what each draw fills in and reads
   std::vector<Leaf> leaves;
   RandomSpec random;
   bool has_random = false;
@@ -651,10 +660,22 @@ Vec2 point_in_disk(Rng& rng, double radius) {
 constexpr int kPlacementTries = 100;
 
 void place_starts(const StartRandomizer& spec, Rng& rng, Scenario& s) {
-  const double distance = spec.distance_m.draw_number(rng);
-  const double bearing = spec.bearing_rad.draw_number(rng);
-  const double radius = spec.cluster_radius_m.draw_number(rng);
-  const Vec2 centre = s.target.start_m + distance * Vec2{std::cos(bearing), std::sin(bearing)};
+  // The cluster's centre, redrawn (cheaply, here) until its disk lies inside the arena.
+  double distance = 0.0, bearing = 0.0, radius = 0.0;
+  Vec2 centre{};
+  bool inside = false;
+  for (int t = 0; t < kPlacementTries && !inside; ++t) {
+    distance = spec.distance_m.draw_number(rng);
+    bearing = spec.bearing_rad.draw_number(rng);
+    radius = spec.cluster_radius_m.draw_number(rng);
+    centre = s.target.start_m + distance * Vec2{std::cos(bearing), std::sin(bearing)};
+    const double limit = s.arena_half_width_m - radius - s.auv.safety_radius_m;
+    inside = std::abs(centre.x) <= limit && std::abs(centre.y) <= limit;
+  }
+  if (!inside) {
+    throw Rejected{fmt::format("random.auv_starts: no cluster centre inside the arena in {} tries",
+                               kPlacementTries)};
+  }
   std::vector<Vec2>& starts = s.auv.starts_m;
   for (std::size_t i = 0; i < starts.size(); ++i) {
     bool placed = false;
@@ -706,9 +727,21 @@ void place_obstacles(const ObstacleRandomizer& spec, Rng& rng, Scenario& s) {
   for (std::int64_t k = 0; k < count; ++k) {
     bool placed = false;
     Obstacle o;
+    Vec2 mean_start{};
+    for (const Vec2 p : s.auv.starts_m) mean_start = mean_start + p;
+    mean_start = (1.0 / static_cast<double>(s.auv.starts_m.size())) * mean_start;
+    const Vec2 approach = s.target.start_m - mean_start;
+    const double approach_length = norm(approach);
+    const Vec2 side = approach_length > 0 ? Vec2{-approach.y, approach.x} * (1.0 / approach_length)
+                                          : Vec2{0.0, 1.0};
+    const bool in_the_way = rng.uniform() < spec.in_the_way_probability;
     for (int t = 0; t < kPlacementTries && !placed; ++t) {
       o.centre_m = {spec.centre_m[0].draw_number(rng), spec.centre_m[1].draw_number(rng)};
       o.radius_m = spec.radius_m.draw_number(rng);
+      if (in_the_way) {
+        o.centre_m = mean_start + rng.uniform(0.25, 0.75) * approach +
+                     rng.uniform(-spec.in_the_way_offset_m, spec.in_the_way_offset_m) * side;
+      }
       const double reach = o.radius_m + spec.clear_of_starts_m;
       placed = norm(o.centre_m - s.target.start_m) >= reach + s.target.safety_radius_m &&
                distance_to_segment(o.centre_m, path_start, path_end) >=
@@ -768,35 +801,28 @@ void transform_scenario(const RigidTransform& t, Scenario& s) {
   s.sensing.prior_mean_m = t.point(s.sensing.prior_mean_m);
 }
 
-// One attempt: throws Rejected (or ConfigError from the checks) when infeasible.
-Scenario draw_once(const ScenarioDistribution& d, std::uint64_t attempt_seed) {
-  toml::table table = d.spec;
-  table.erase("random");
-  Rng leaves(derive_seed(attempt_seed, 0));
-  for (const Leaf& leaf : d.leaves) put_drawn(table, leaf, leaves);
-  SourceMap sources(d.source_name);
-  config_detail::TableReader root(table, "", {}, sources);
-  Scenario s = config_detail::read_scenario_table(root);
-  root.reject_unknown_keys();
+// The randomizers of [random] on `s` (the distribution values already drawn), with the
+// streams of `seed`; throws Rejected (or ConfigError from the checks) when infeasible.
+void randomize(const ScenarioDistribution& d, std::uint64_t seed, Scenario& s) {
   const RandomSpec& r = d.random;
   if (r.target) {
-    Rng rng(derive_seed(attempt_seed, 1));
+    Rng rng(derive_seed(seed, 1));
     s.target.start_m = s.target.start_m + point_in_disk(rng, r.target->start_within_m);
   }
   if (r.auv_starts) {
-    Rng rng(derive_seed(attempt_seed, 2));
+    Rng rng(derive_seed(seed, 2));
     place_starts(*r.auv_starts, rng, s);
   }
   if (r.vortices) {
-    Rng rng(derive_seed(attempt_seed, 3));
+    Rng rng(derive_seed(seed, 3));
     place_vortices(*r.vortices, rng, s);
   }
   if (r.obstacles) {
-    Rng rng(derive_seed(attempt_seed, 4));
+    Rng rng(derive_seed(seed, 4));
     place_obstacles(*r.obstacles, rng, s);
   }
   if (r.rotation != Rotation::kNone || r.reflection) {
-    Rng rng(derive_seed(attempt_seed, 5));
+    Rng rng(derive_seed(seed, 5));
     RigidTransform t;
     t.reflect = r.reflection && rng.uniform() < 0.5;
     if (r.rotation == Rotation::kAny) t.angle = rng.uniform(-kPi, kPi);
@@ -818,7 +844,33 @@ Scenario draw_once(const ScenarioDistribution& d, std::uint64_t attempt_seed) {
     }
   }
   config_detail::finish_scenario(s, d.base_directory, config_detail::Checker(nullptr));
-  return s;
+}
+
+// The randomizers are tried this often on one draw of the distribution values before the values
+// themselves are redrawn (reading the values is the expensive part of a draw).
+constexpr int kRandomizerTries = 8;
+
+// One attempt: the distribution values drawn and read, then the randomizers tried up to
+// kRandomizerTries times; throws Rejected (or ConfigError from the checks) when none is feasible.
+Scenario draw_once(const ScenarioDistribution& d, std::uint64_t attempt_seed) {
+  toml::table table = d.values;  // the keys were checked when the distribution was read
+  Rng leaves(derive_seed(attempt_seed, 0));
+  for (const Leaf& leaf : d.leaves) put_drawn(table, leaf, leaves);
+  SourceMap sources(d.source_name);
+  config_detail::TableReader root(table, "", {}, sources);
+  const Scenario values = config_detail::read_scenario_table(root);
+  const int tries = d.has_random ? kRandomizerTries : 1;
+  for (int k = 0;; ++k) {
+    Scenario s = values;
+    try {
+      randomize(d, derive_seed(attempt_seed, 16 + static_cast<std::uint64_t>(k)), s);
+      return s;
+    } catch (const Rejected&) {
+      if (k + 1 == tries) throw;
+    } catch (const ConfigError&) {
+      if (k + 1 == tries) throw;
+    }
+  }
 }
 
 }  // namespace
@@ -1047,6 +1099,8 @@ Scenario read_distribution(const toml::table& table, std::string_view source_nam
     }
     if (const toml::node* random = table.get("random")) full.insert_or_assign("random", *random);
     d->spec = std::move(full);
+    d->values = d->spec;
+    d->values.erase("random");
   }
   // One instance (the nominal); when none is feasible this is the error.
   Scenario nominal = draw_from(*d, InstanceSplit::kTrain, 0).scenario;
@@ -1067,9 +1121,11 @@ Scenario read_distribution(const toml::table& table, std::string_view source_nam
   }
   if (nominal.current.source == CurrentSource::kNetcdf) {
     // The file as the loader resolved it, so that the written distribution reads back anywhere.
-    toml::table* current = d->spec["current"].as_table();
-    current->insert_or_assign("file", nominal.current.file);
-    current->insert_or_assign("file_checksum", nominal.current.file_checksum);
+    for (toml::table* t : {&d->spec, &d->values}) {
+      toml::table* current = (*t)["current"].as_table();
+      current->insert_or_assign("file", nominal.current.file);
+      current->insert_or_assign("file_checksum", nominal.current.file_checksum);
+    }
   }
   nominal.distribution = d;
   return nominal;

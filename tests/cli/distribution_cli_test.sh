@@ -41,6 +41,14 @@ grep -qF '"split":"train"' "$dir/t.json" || fail "eval --split train JSON"
 grep -qF '"distinct_instances":1' "$dir/p.json" || fail "a fixed scenario is one instance"
 grep -qF '"generalization"' "$dir/p.json" && fail "a fixed scenario has no generalization block"
 
+# an experiment on a distribution reports the generalization gap from eval.csv and eval-train.csv
+"$bin" reproduce --scenario paper-random --algos lgvf --seeds 1 --eval-episodes 2 --out "$dir/rp" \
+  --plain-progress >"$dir/rp.out" 2>&1 || fail "reproduce on paper-random: $(tail -3 "$dir/rp.out")"
+[ -f "$dir/rp/runs/lgvf/eval-train.csv" ] || fail "reproduce wrote no eval-train.csv"
+grep -q "^## Generalization" "$dir/rp/report.md" || fail "reproduce report lacks the generalization table"
+grep -q '"generalization"' "$dir/rp/report.json" || fail "reproduce report.json lacks generalization"
+grep -q "uniform" "$dir/rp/scenario.toml" || fail "the experiment's scenario.toml lost its distribution"
+
 # errors in a distribution file name the file, the line and the key
 printf '[auv]\nstarts_m = [[16.0, 16.0]]\nspeed_mps = { uniform = [-1.0, 1.0] }\n' >"$dir/bad.toml"
 expect_error "support outside the range" "bad.toml:3:13: auv.speed_mps: uniform [-1, 1] leaves the key's allowed range" \
