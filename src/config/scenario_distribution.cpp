@@ -418,6 +418,16 @@ class RandomTable {
     check_support(key, *node, d, bounds);
     return d;
   }
+  // A required count: an integer or { int = [lo, hi] } within [0, max].
+  Dist count(std::string_view key, double max) {
+    Dist d = dist(key, config_detail::closed(0, max), std::nullopt);
+    const toml::node& node = *table_.get(key);
+    if ((d.kind != Dist::Kind::kInt && d.kind != Dist::Kind::kConstant) ||
+        (d.kind == Dist::Kind::kConstant && !node.is_integer())) {
+      err(key).fail(node, "must be an integer or { int = [lo, hi] }");
+    }
+    return d;
+  }
   std::optional<Dist> optional_dist(std::string_view key, Bounds bounds) {
     if (!table_.contains(key)) {
       known_.push_back(key);
@@ -565,10 +575,7 @@ RandomSpec read_random(const toml::table& table, const SourceMap& sources) {
   if (const toml::table* t = r.sub_table("vortices")) {
     RandomTable rv(*t, "random.vortices", sources);
     VortexRandomizer v;
-    v.count = rv.dist("count", config_detail::closed(0, 64), std::nullopt);
-    if (v.count.kind != Dist::Kind::kInt && v.count.kind != Dist::Kind::kConstant) {
-      rv.err("count").fail(*t, "must be an integer or { int = [lo, hi] }");
-    }
+    v.count = rv.count("count", 64);
     v.centre_m = rv.vector("centre_m", kAnyPosition, std::nullopt);
     v.core_radius_m = rv.dist("core_radius_m", kPositiveLength, std::nullopt);
     v.peak_speed_mps = rv.optional_dist("peak_speed_mps", config_detail::closed(0, 100));
@@ -592,10 +599,7 @@ RandomSpec read_random(const toml::table& table, const SourceMap& sources) {
   if (const toml::table* t = r.sub_table("obstacles")) {
     RandomTable ro(*t, "random.obstacles", sources);
     ObstacleRandomizer o;
-    o.count = ro.dist("count", config_detail::closed(0, 256), std::nullopt);
-    if (o.count.kind != Dist::Kind::kInt && o.count.kind != Dist::Kind::kConstant) {
-      ro.err("count").fail(*t, "must be an integer or { int = [lo, hi] }");
-    }
+    o.count = ro.count("count", 256);
     o.centre_m = ro.vector("centre_m", kAnyPosition, std::nullopt);
     o.radius_m = ro.dist("radius_m", kPositiveLength, std::nullopt);
     o.clear_of_starts_m = ro.number("clear_of_starts_m", kNonNegativeLength, 0.5);
