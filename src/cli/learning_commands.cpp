@@ -172,6 +172,14 @@ void register_learning_commands(CLI::App& app) {
     out["scenario"] = loaded.scenario.name;
     out["seed"] = e->seed;
     if (is_distribution(loaded.scenario)) {
+      // What the distribution varies, one entry per randomized key or randomizer.
+      nlohmann::json varies = nlohmann::json::array();
+      const std::string summary = distribution_summary(loaded.scenario);
+      for (std::size_t at = 0, end; (end = summary.find('\n', at)) != std::string::npos;
+           at = end + 1) {
+        varies.push_back(summary.substr(at, end - at));
+      }
+      out["varies"] = varies;
       // The other split too, for the generalization gap.
       const InstanceSplit other =
           split == InstanceSplit::kTest ? InstanceSplit::kTrain : InstanceSplit::kTest;

@@ -112,7 +112,7 @@ struct Dist {
   std::string text() const {
     switch (kind) {
       case Kind::kConstant:
-        return config_detail::format_double(a);
+        return fmt::format("{:.4g}", a);
       case Kind::kUniform:
         return fmt::format("uniform [{:.4g}, {:.4g}]", a, b);
       case Kind::kNormal:

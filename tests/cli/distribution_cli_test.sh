@@ -32,7 +32,8 @@ expect_error "instance over a file" "exists" "$bin" instance --scenario paper-ra
 
 # eval on a distribution: split, instances and the generalization gap
 "$bin" eval --policy lgvf --scenario paper-random --episodes 6 --seed 5 >"$dir/g.json" || fail "eval paper-random"
-for key in '"split":"test"' '"distinct_instances":6' '"generalization"' '"gap"' '"train"'; do
+for key in '"split":"test"' '"distinct_instances":6' '"generalization"' '"gap"' '"train"' \
+  '"varies":[' 'target.speed_mps: uniform [0.005, 0.02]' 'random.vortices: count int [1, 4]'; do
   grep -qF "$key" "$dir/g.json" || fail "eval JSON lacks $key: $(cat "$dir/g.json")"
 done
 "$bin" eval --policy lgvf --scenario paper-random --episodes 2 --seed 5 --split train >"$dir/t.json" || fail "eval --split train"
