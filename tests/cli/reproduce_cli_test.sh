@@ -101,7 +101,8 @@ for n in n1 n2 n3 n4 n5 n6 n7; do [ -e "$dir/$n" ] && fail "$n left a directory"
 
 # SIGTERM: the running trainings checkpoint, the command says how to resume and exits 0;
 # the rerun finishes the experiment.
-"$bin" reproduce "${base[@]}" --algos masac --seeds 2 --total-steps 4000 --no-figures --out "$dir/s" \
+# (a budget far beyond the first checkpoints, so that a loaded machine still signals mid-run)
+"$bin" reproduce "${base[@]}" --algos masac --seeds 2 --total-steps 12000 --no-figures --out "$dir/s" \
   >"$dir/s.out" 2>"$dir/s.err" &
 pid=$!
 for _ in $(seq 1 100); do
@@ -109,7 +110,7 @@ for _ in $(seq 1 100); do
   sleep 0.2
 done
 expect_error "concurrent" "another \`auvtrack reproduce\` is working" "$bin" reproduce "${base[@]}" \
-  --algos masac --seeds 2 --total-steps 4000 --no-figures --out "$dir/s"
+  --algos masac --seeds 2 --total-steps 12000 --no-figures --out "$dir/s"
 kill -TERM "$pid"
 wait "$pid"
 rc=$?
@@ -117,10 +118,10 @@ rc=$?
 grep -q "interrupted" "$dir/s.err" || fail "SIGTERM message: $(tail -2 "$dir/s.err")"
 [ -e "$dir/s/runs/masac-seed1/trained.json" ] && fail "interrupted run marked trained"
 [ -e "$dir/s/report.json" ] && fail "interrupted experiment wrote a report"
-"$bin" reproduce "${base[@]}" --algos masac --seeds 2 --total-steps 4000 --no-figures --out "$dir/s" \
+"$bin" reproduce "${base[@]}" --algos masac --seeds 2 --total-steps 12000 --no-figures --out "$dir/s" \
   >/dev/null 2>"$dir/s2.err" || fail "resume exit: $(tail -3 "$dir/s2.err")"
 grep -q -- "--resume" "$dir/s/logs/masac-seed1.log" || fail "the rerun did not resume seed 1"
-grep -q "finished after .* 4000 env steps" "$dir/s/logs/masac-seed1.log" ||
+grep -q "finished after .* 12000 env steps" "$dir/s/logs/masac-seed1.log" ||
   fail "resumed run did not reach its budget: $(tail -2 "$dir/s/logs/masac-seed1.log")"
 [ -s "$dir/s/report.json" ] || fail "resumed experiment has no report"
 
