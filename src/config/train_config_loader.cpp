@@ -570,8 +570,10 @@ TrainConfig apply_train_overrides(const TrainConfig& base, const TrainOverrides&
   if (overrides.empty()) return base;
   toml::table table;
   for (const auto& [key, text] : overrides) {
+    // A named copy: a lambda capturing a structured binding is C++20, which clang 14 lacks.
+    const std::string_view wanted = key;
     const auto flag = std::find_if(train_flags().begin(), train_flags().end(),
-                                   [&](const TrainFlag& f) { return f.key == key; });
+                                   [&](const TrainFlag& f) { return f.key == wanted; });
     if (flag == train_flags().end()) {
       throw ConfigError(fmt::format("command line: train.{}: not a flag's key", key));
     }
