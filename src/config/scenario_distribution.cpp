@@ -16,6 +16,33 @@
 
 namespace auvtrack {
 
+namespace {
+constexpr std::array<std::string_view, 4> kDistributionKinds{"uniform", "normal", "choice", "int"};
+}  // namespace
+
+namespace config_detail {
+
+// A table written as a distribution: its keys are among uniform, normal, choice, int and clip,
+// with at least one of the first four (parse_dist then asks for exactly one).
+bool is_distribution_value(const toml::node& node) {
+  const toml::table* t = node.as_table();
+  if (!t || t->empty()) return false;
+  int kinds = 0;
+  for (const auto& [key, value] : *t) {
+    (void)value;
+    const std::string_view k = key.str();
+    if (std::find(kDistributionKinds.begin(), kDistributionKinds.end(), k) !=
+        kDistributionKinds.end()) {
+      ++kinds;
+    } else if (k != "clip") {
+      return false;
+    }
+  }
+  return kinds >= 1;
+}
+
+}  // namespace config_detail
+
 // ---------------------------------------------------------------------------------------------
 // Distributions of one value
 
@@ -25,15 +52,12 @@ using config_detail::Bounds;
 using config_detail::KeyInfo;
 using config_detail::SourceMap;
 
-constexpr std::array<std::string_view, 4> kDistributionKinds{"uniform", "normal", "choice", "int"};
-
 // One distribution: of a scenario key (a leaf) or of a randomizer's parameter.
 struct Dist {
   enum class Kind { kConstant, kUniform, kNormal, kChoice, kInt };
   Kind kind = Kind::kConstant;
   double a = 0.0;  // constant value; uniform/int lo; normal mean
   double b = 0.0;  // uniform/int hi; normal standard deviation
-  bool clipped = false;
   double clip_lo = 0.0, clip_hi = 0.0;
   toml::array choices;  // kChoice: the values (any TOML values)
 
@@ -86,29 +110,6 @@ struct Dist {
   std::size_t choice_index(Rng& rng) const {
     return static_cast<std::size_t>(rng.next_u64() % choices.size());
   }
-  // The drawn value, put at table[key] or array[index] (whichever is given).
-  void draw_into(Rng& rng, toml::table* table, std::string_view key, toml::array* array,
-                 std::size_t index) const {
-    auto put = [&](auto&& value) {
-      if (array) {
-        array->replace(array->begin() + static_cast<std::ptrdiff_t>(index),
-                       std::forward<decltype(value)>(value));
-      } else {
-        table->insert_or_assign(key, std::forward<decltype(value)>(value));
-      }
-    };
-    switch (kind) {
-      case Kind::kInt:
-        put(draw_integer(rng));
-        return;
-      case Kind::kChoice:
-        choices[choice_index(rng)].visit([&](const auto& v) { put(v); });
-        return;
-      default:
-        put(draw_number(rng));
-        return;
-    }
-  }
   std::string text() const {
     switch (kind) {
       case Kind::kConstant:
@@ -130,25 +131,6 @@ struct Dist {
     return {};
   }
 };
-
-// A table written as a distribution: its keys are among uniform, normal, choice, int and clip,
-// with exactly one of the first four.
-bool is_distribution_node(const toml::node& node) {
-  const toml::table* t = node.as_table();
-  if (!t || t->empty()) return false;
-  int kinds = 0;
-  for (const auto& [key, value] : *t) {
-    (void)value;
-    const std::string_view k = key.str();
-    if (std::find(kDistributionKinds.begin(), kDistributionKinds.end(), k) !=
-        kDistributionKinds.end()) {
-      ++kinds;
-    } else if (k != "clip") {
-      return false;
-    }
-  }
-  return kinds >= 1;
-}
 
 class DistError {
  public:
@@ -189,7 +171,7 @@ Dist parse_dist(const DistError& err, const toml::node& node) {
     d.a = finite_number(err, node, "the value");
     return d;
   }
-  if (!is_distribution_node(node)) {
+  if (!config_detail::is_distribution_value(node)) {
     err.fail(node,
              "expected a number or a distribution table ({ uniform = [lo, hi] }, { normal "
              "= [mean, sigma], clip = [lo, hi] }, { choice = [...] }, { int = [lo, hi] })");
@@ -215,7 +197,6 @@ Dist parse_dist(const DistError& err, const toml::node& node) {
                "normal needs clip = [lo, hi] (every key has a bounded range; the clip keeps "
                "the draws inside it)");
     }
-    d.clipped = true;
     std::tie(d.clip_lo, d.clip_hi) = number_pair(err, *clip, "clip");
     if (!(d.clip_lo <= d.clip_hi)) {
       err.fail(*clip, fmt::format("clip = [{}, {}] needs lo <= hi", d.clip_lo, d.clip_hi));
@@ -260,7 +241,7 @@ struct Leaf {
 void find_leaves(const toml::node& node, const std::string& path, const std::string& key_path,
                  bool component, std::vector<Step>& steps, const SourceMap& sources,
                  std::vector<Leaf>& out) {
-  if (is_distribution_node(node)) {
+  if (config_detail::is_distribution_value(node)) {
     Leaf leaf;
     leaf.steps = steps;
     leaf.path = path;
@@ -283,7 +264,7 @@ void find_leaves(const toml::node& node, const std::string& path, const std::str
   }
   if (const toml::array* a = node.as_array()) {
     const bool of_tables = !a->empty() && std::all_of(a->begin(), a->end(), [](const auto& e) {
-      return e.is_table() && !is_distribution_node(e);
+      return e.is_table() && !config_detail::is_distribution_value(e);
     });
     for (std::size_t i = 0; i < a->size(); ++i) {
       steps.emplace_back(i);
@@ -332,12 +313,17 @@ void put_lower(toml::table& root, const Leaf& leaf) {
 }
 
 void put_drawn(toml::table& root, const Leaf& leaf, Rng& rng) {
-  toml::node* parent = node_at(root, leaf.steps, leaf.steps.size() - 1);
-  const Step& last = leaf.steps.back();
-  if (const auto* key = std::get_if<std::string>(&last)) {
-    leaf.dist.draw_into(rng, parent->as_table(), *key, nullptr, 0);
-  } else {
-    leaf.dist.draw_into(rng, nullptr, {}, parent->as_array(), std::get<std::size_t>(last));
+  const Dist& d = leaf.dist;
+  switch (d.kind) {
+    case Dist::Kind::kInt:
+      put_value(root, leaf, toml::value<std::int64_t>(d.draw_integer(rng)));
+      return;
+    case Dist::Kind::kChoice:
+      put_value(root, leaf, d.choices[d.choice_index(rng)]);
+      return;
+    default:
+      put_value(root, leaf, toml::value<double>(d.draw_number(rng)));
+      return;
   }
 }
 
@@ -970,14 +956,12 @@ std::string distribution_summary(const Scenario& scenario) {
 
 namespace config_detail {
 
-bool is_distribution_value(const toml::node& node) { return is_distribution_node(node); }
-
 bool table_is_distribution(const toml::table& table) {
   if (table.contains("random")) return true;
   bool found = false;
   const auto visit = [&](const auto& self, const toml::node& node) -> void {
     if (found) return;
-    if (is_distribution_node(node)) {
+    if (config_detail::is_distribution_value(node)) {
       found = true;
       return;
     }

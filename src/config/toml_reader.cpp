@@ -334,14 +334,12 @@ std::string format_double(double value) {
 
 namespace {
 
-// A distribution ({ uniform = [0, 1] }) is written inline, where it stands.
-bool is_inline_table(const toml::node& node) { return is_distribution_value(node); }
-
+// A distribution ({ uniform = [0, 1] }) is the one table written inline, where it stands.
 // [[key]] tables: an array of tables that are not inline.
 bool is_table_array(const toml::node& node) {
   const toml::array* array = node.as_array();
   return array && !array->empty() && std::all_of(array->begin(), array->end(), [](const auto& e) {
-           return e.is_table() && !is_inline_table(e);
+           return e.is_table() && !is_distribution_value(e);
          });
 }
 
@@ -379,7 +377,7 @@ void append_value(std::string& out, const toml::node& node) {
 
 void append_table(std::string& out, const toml::table& table, const std::string& path) {
   for (auto&& [key, node] : table) {
-    if ((node.is_table() && !is_inline_table(node)) || is_table_array(node)) continue;
+    if ((node.is_table() && !is_distribution_value(node)) || is_table_array(node)) continue;
     out += key.str();
     out += " = ";
     append_value(out, node);
@@ -388,7 +386,7 @@ void append_table(std::string& out, const toml::table& table, const std::string&
   for (auto&& [key, node] : table) {
     const std::string child =
         path.empty() ? std::string(key.str()) : fmt::format("{}.{}", path, key.str());
-    if (const toml::table* sub = node.as_table(); sub && !is_inline_table(node)) {
+    if (const toml::table* sub = node.as_table(); sub && !is_distribution_value(node)) {
       out += fmt::format("\n[{}]\n", child);
       append_table(out, *sub, child);
     } else if (is_table_array(node)) {

@@ -213,13 +213,14 @@ nlohmann::json experiment_report_json(const ExperimentPlan& plan, const fs::path
     if (is_distribution(scenario)) {
       // Held-out test instances (eval.csv) against training instances (eval-train.csv).
       EvaluationResult test, train;
+      for (const SeedEvaluation& seed : evaluation.seeds) {
+        test.episodes.insert(test.episodes.end(), seed.result.episodes.begin(),
+                             seed.result.episodes.end());
+      }
       for (const ExperimentRun& run : runs) {
         if (run.algorithm != algorithm) continue;
-        const EvaluationResult t =
-            read_episode_csv(run.dir / "eval.csv", plan.eval_episodes, scenario.num_auvs());
         const EvaluationResult r = read_episode_csv(run.dir / kTrainSplitEvaluationFile,
                                                     plan.eval_episodes, scenario.num_auvs());
-        test.episodes.insert(test.episodes.end(), t.episodes.begin(), t.episodes.end());
         train.episodes.insert(train.episodes.end(), r.episodes.begin(), r.episodes.end());
       }
       algorithm_json["generalization"] = generalization_json(test, train);
