@@ -37,6 +37,23 @@ def parse_scenario(toml_text: str, source_name: str = "<string>") -> Scenario:
     return _auvtrack.parse_scenario(toml_text, source_name)
 
 
+def builtin_policy(name: str, scenario="paper", **overrides):
+    """A built-in controller or planner by name (builtin_policy_names()), for `scenario` (a
+    Scenario, preset name or TOML path, with overrides as load_scenario): drive a ParallelEnv
+    with env.step(env.builtin_actions(policy)). ValueError names the choices for an unknown
+    name."""
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario, **overrides)
+    elif overrides:
+        raise TypeError("overrides apply to a scenario name or path, not to a Scenario")
+    return _auvtrack.make_builtin_policy(name, scenario)
+
+
+def builtin_policy_names():
+    """The built-in policies' names (`auvtrack registry`)."""
+    return list(_auvtrack.builtin_policy_names())
+
+
 def scenario_presets():
     """The built-in scenarios as [(name, description)], default first."""
     return _auvtrack.scenario_presets()
@@ -51,6 +68,8 @@ __all__ = [
     "Policy",
     "Scenario",
     "VectorEnv",
+    "builtin_policy",
+    "builtin_policy_names",
     "evaluation_episode_seed",
     "has_torch",
     "load_policy",

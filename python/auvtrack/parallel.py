@@ -193,6 +193,21 @@ class ParallelEnv(_ParallelBase):
         }
         return observations, infos
 
+    def builtin_actions(self, policy):
+        """The action dict that `policy` (auvtrack.builtin_policy) commands in the present state.
+        The policy is reset at each episode's first decision, with the episode's seed, as
+        `auvtrack simulate` resets it: call it at every decision of the episode."""
+        if not self.agents:
+            raise RuntimeError("builtin_actions() needs a running episode: call reset() first")
+        if not isinstance(policy, _auvtrack.BuiltinPolicy):
+            raise TypeError(
+                f"policy must come from auvtrack.builtin_policy (got {type(policy).__name__})"
+            )
+        if self._env.decision_step == 0:
+            policy.reset(self._env, self._episode_seed)
+        yaw = policy.act(self._env)
+        return {a: np.array([yaw[i]], dtype=np.float32) for i, a in enumerate(self.possible_agents)}
+
     def step(self, actions):
         if not self.agents:
             raise RuntimeError(

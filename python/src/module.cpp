@@ -24,6 +24,7 @@
 #include "config/scenario.h"
 #include "config/scenario_distribution.h"
 #include "config/scenario_loader.h"
+#include "control/policy.h"
 #include "env/tracking_env.h"
 #include "env/vector_env.h"
 #include "eval/evaluate.h"
@@ -792,6 +793,39 @@ PYBIND11_MODULE(_auvtrack, m) {
       .def("step", &PyVectorEnv::step, py::arg("actions"))
       .def("finished_episodes", &PyVectorEnv::finished_episodes)
       .def("episode_seeds", &PyVectorEnv::episode_seeds);
+
+  py::class_<Policy>(m, "BuiltinPolicy",
+                     "A built-in controller or planner (auvtrack registry): it reads the env and "
+                     "commands every AUV.")
+      .def(
+          "reset",
+          [](Policy& p, const TrackingEnv& env, std::uint64_t seed) { p.reset(env, seed); },
+          py::arg("env"), py::arg("seed"), "Call after every env.reset(seed), with that seed.")
+      .def(
+          "act",
+          [](Policy& p, const TrackingEnv& env) {
+            py::array_t<double> out(env.num_agents());
+            p.act(env, std::span<double>(out.mutable_data(),
+                                         static_cast<std::size_t>(env.num_agents())));
+            return out;
+          },
+          py::arg("env"), "The yaw rates [rad/s] of every AUV for the env's present state.")
+      .def_property_readonly(
+          "diagnostics",
+          [](const Policy& p) {
+            py::dict out;
+            for (const auto& [name, value] : p.diagnostics()) out[py::str(name)] = value;
+            return out;
+          },
+          "What the policy did since it was made (a planner's choices), by name.");
+  m.def("builtin_policy_names", &builtin_policy_names, "The names make_builtin_policy accepts.");
+  m.def(
+      "make_builtin_policy",
+      [](const std::string& name, const Scenario& scenario) {
+        return make_builtin_policy(name, scenario);
+      },
+      py::arg("name"), py::arg("scenario"),
+      "The built-in policy `name` for `scenario` (ValueError naming the choices otherwise).");
 
 #if AUVTRACK_HAVE_TORCH
   py::class_<rl::LearnedPolicy>(m, "LearnedPolicy", "A trained run's deterministic policy.")

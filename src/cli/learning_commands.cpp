@@ -169,6 +169,12 @@ void register_learning_commands(CLI::App& app) {
     if (trajectory) trajectory->commit();
     nlohmann::json out = evaluation_summary_json(result);
     out["policy"] = loaded.label;
+    if (const auto diagnostics = loaded.policy->diagnostics(); !diagnostics.empty()) {
+      // Over the episodes above (a distribution's other split below is not counted).
+      nlohmann::json figures = nlohmann::json::object();
+      for (const auto& [name, value] : diagnostics) figures[name] = value;
+      out["policy_diagnostics"] = figures;
+    }
     out["scenario"] = loaded.scenario.name;
     out["seed"] = e->seed;
     if (is_distribution(loaded.scenario)) {

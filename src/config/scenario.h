@@ -234,6 +234,35 @@ struct SensingConfig {
   double prior_velocity_sigma_mps = 0.05;  // prior of the velocity: N(0, σ²) per axis [m/s]
 };
 
+// The receding-horizon planners "mpc" and "mpc-oracle" (control/mpc.h, docs/control.md): the
+// sampled search, the horizon and the weights of the cost. Not part of the task: the
+// environment, the learners and the other policies ignore this table.
+enum class MpcCurrentForecast {
+  kConstant,  // each AUV's current measured now, held over the horizon
+  kGradient,  // that, plus the team's fitted current gradient (recent measurements)
+};
+
+struct MpcConfig {
+  int horizon_decisions = 40;       // decisions planned ahead [-]
+  int samples = 40;                 // sampled yaw-rate sequences per iteration [-]
+  int iterations = 2;               // sampling rounds per decision, each around the last mean [-]
+  double noise_radps = 0.35;        // σ of the sampled yaw-rate perturbations [rad/s]
+  double temperature = 0.5;         // λ of the weights, relative to the costs' spread [-]
+  double discount = 0.97;           // γ per decision of the horizon [-]
+  bool guidance_candidates = true;  // the lgvf and lgvf-current plans are candidates
+  int oracle_substeps = 2;  // mpc-oracle's physics steps per planned decision; 0 = the scenario's
+  MpcCurrentForecast current_forecast = MpcCurrentForecast::kGradient;  // mpc only
+  int current_history_decisions = 5;  // decisions of measurements the gradient fit uses [-]
+  double weight_outside_band = 1.0;   // per AUV and decision outside the success band [-]
+  double weight_distance = 0.1;      // × Huber((d_i − r0)/half band width) per AUV, decision [-]
+  double weight_spacing = 1.0;       // × Σ ((gap − 2π/L)/(2π/L))²/L per decision [-]
+  double weight_contact = 200.0;     // per AUV and decision in contact with anything [-]
+  double weight_clearance = 5.0;     // × ((margin − clearance)/margin)² per close surface [-]
+  double clearance_margin_m = 0.15;  // clearance below which weight_clearance applies [m]
+  double weight_arena_exit = 5000.0;  // once, when the plan leaves the arena [-]
+  double terminal_weight = 5.0;  // the last decision's band and spacing terms count 1 + this [-]
+};
+
 struct Scenario {
   std::string name = "custom";
   std::string description;
@@ -248,6 +277,7 @@ struct Scenario {
   bool terminate_on_collision = false;  // collisions are penalised, not terminal (docs/model.md)
   ObservationConfig observation;
   SensingConfig sensing;
+  MpcConfig mpc;
   // Non-null when the scenario is a distribution of instances (config/scenario_distribution.h):
   // the fields above then hold its nominal instance, and each episode draws its own.
   std::shared_ptr<const ScenarioDistribution> distribution;

@@ -73,6 +73,10 @@ constexpr std::array<EnumName<SensingMode>, 3> kSensingModes{{
     {"range-bearing", SensingMode::kRangeBearing},
     {"range-only", SensingMode::kRangeOnly},
 }};
+constexpr std::array<EnumName<MpcCurrentForecast>, 2> kMpcCurrentForecasts{{
+    {"constant", MpcCurrentForecast::kConstant},
+    {"gradient", MpcCurrentForecast::kGradient},
+}};
 constexpr std::array<EnumName<TargetEstimatorKind>, 2> kTargetEstimators{{
     {"ekf", TargetEstimatorKind::kEkf},
     {"particle", TargetEstimatorKind::kParticle},
@@ -469,6 +473,66 @@ const std::array kSensingFields{
 };
 const Schema<SensingConfig> kSensingSchema{kSensingFields};
 
+const std::array kMpcFields{
+    Field<MpcConfig>{"horizon_decisions", &MpcConfig::horizon_decisions, "decisions",
+                     closed(1, 500), "H, decisions planned ahead at every decision"},
+    Field<MpcConfig>{"samples", &MpcConfig::samples, "sequences", closed(1, 100000),
+                     "K, yaw-rate sequences sampled per iteration"},
+    Field<MpcConfig>{"iterations", &MpcConfig::iterations, "rounds", closed(1, 100),
+                     "sampling rounds per decision, each around the previous round's weighted "
+                     "mean"},
+    Field<MpcConfig>{"noise_radps", &MpcConfig::noise_radps, "rad/s", closed(0, 100),
+                     "σ, standard deviation of the sampled yaw-rate perturbations (each sample "
+                     "clipped to [ω_min, ω_max])"},
+    Field<MpcConfig>{"temperature", &MpcConfig::temperature, "-", above_up_to(0, 1e6),
+                     "λ of the weights exp(−(S − S_min)/(λ·(S_mean − S_min))) of the samples' "
+                     "costs S"},
+    Field<MpcConfig>{"discount", &MpcConfig::discount, "-", above_up_to(0, 1),
+                     "γ, decision k of the horizon weighs γ^k"},
+    Field<MpcConfig>{"guidance_candidates",
+                     &MpcConfig::guidance_candidates,
+                     "",
+                     {},
+                     "the lgvf and lgvf-current plans (their closed loop on the planning model) "
+                     "are candidates beside the samples"},
+    Field<MpcConfig>{"oracle_substeps", &MpcConfig::oracle_substeps, "steps", closed(0, 1000),
+                     "mpc-oracle's physics steps per planned decision (its model is the world "
+                     "integrated with these); 0 = time.substeps_per_decision, the world's own "
+                     "integration"},
+    Field<MpcConfig>{"current_forecast",
+                     enum_member<&MpcConfig::current_forecast, kMpcCurrentForecasts>(),
+                     "",
+                     {},
+                     "mpc's current over the horizon: each AUV's measurement now held, or that "
+                     "plus the team's fitted current gradient (mpc-oracle knows the field)"},
+    Field<MpcConfig>{"current_history_decisions", &MpcConfig::current_history_decisions,
+                     "decisions", closed(1, 1000),
+                     "decisions of the team's current measurements the gradient is fitted to"},
+    Field<MpcConfig>{"weight_outside_band", &MpcConfig::weight_outside_band, "-", closed(0, 1e9),
+                     "cost per AUV and decision with d_i outside the success band"},
+    Field<MpcConfig>{"weight_distance", &MpcConfig::weight_distance, "-", closed(0, 1e9),
+                     "× Huber((d_i − r0)/w) per AUV and decision (w = half the band's width; "
+                     "quadratic within the band, linear beyond)"},
+    Field<MpcConfig>{"weight_spacing", &MpcConfig::weight_spacing, "-", closed(0, 1e9),
+                     "× Σ ((gap − 2π/L)/(2π/L))²/L over the L phase gaps around the target, per "
+                     "decision"},
+    Field<MpcConfig>{"weight_contact", &MpcConfig::weight_contact, "-", closed(0, 1e9),
+                     "cost per AUV and decision in contact with an AUV, the target, an obstacle "
+                     "or land"},
+    Field<MpcConfig>{"weight_clearance", &MpcConfig::weight_clearance, "-", closed(0, 1e9),
+                     "× ((m − c)/m)² per AUV, decision and surface (AUV, target, obstacle, "
+                     "land, arena edge) at a clearance c below the margin m"},
+    Field<MpcConfig>{"clearance_margin_m", &MpcConfig::clearance_margin_m, "m", kLength,
+                     "m, the clearance below which weight_clearance applies"},
+    Field<MpcConfig>{"weight_arena_exit", &MpcConfig::weight_arena_exit, "-", closed(0, 1e12),
+                     "cost of a plan that leaves the arena (the episode would end), plus every "
+                     "later decision counted outside the band"},
+    Field<MpcConfig>{"terminal_weight", &MpcConfig::terminal_weight, "-", closed(0, 1e6),
+                     "the last planned decision's band, distance and spacing terms count 1 + "
+                     "this"},
+};
+const Schema<MpcConfig> kMpcSchema{kMpcFields};
+
 const std::array kScenarioFields{
     Field<Scenario>{"name", &Scenario::name, "", {}, "the scenario's name"},
     Field<Scenario>{"description", &Scenario::description, "", {}, "one line about it"},
@@ -489,6 +553,7 @@ const std::array kScenarioTables{
     config_detail::table_of<&Scenario::success, kSuccessSchema>("success"),
     config_detail::table_of<&Scenario::observation, kObservationSchema>("observation"),
     config_detail::table_of<&Scenario::sensing, kSensingSchema>("sensing"),
+    config_detail::table_of<&Scenario::mpc, kMpcSchema>("mpc"),
 };
 const Schema<Scenario> kScenarioSchema{kScenarioFields, kScenarioTables};
 

@@ -120,16 +120,8 @@ LgvfPolicy::LgvfPolicy(const Scenario& scenario, LgvfGains gains) : gains_(gains
 }
 
 void LgvfPolicy::reset(const TrackingEnv& env, std::uint64_t) {
-  const std::size_t n = static_cast<std::size_t>(env.num_agents());
-  radii_.assign(n, standoff_);
-  water_velocity_.assign(n, Vec2{});
-  current_.assign(n, Vec2{});
-  desired_heading_.assign(n, 0.0);
-  outrun_.assign(n, 0);
-  direction_ = gains_.orbit_direction;
-  reversals_ = 0;
-  phase_.assign(n, 0.0);
-  order_.assign(n, 0);
+  radii_.clear();
+  resize(env.num_agents());
 }
 
 void LgvfPolicy::compute_radii(const WorldState& w, Vec2 target_m, bool lanes) {
@@ -213,12 +205,47 @@ bool LgvfPolicy::target_near_wall(Vec2 target_m, double half_width) const {
 
 void LgvfPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) {
   const WorldState& w = env.world();
-  // The target as the team knows it (the truth with perfect sensing, docs/model.md#sensing).
-  const Vec2 target_m = env.target_estimate().position_m;
-  const Scenario& sc = env.scenario();
   const CurrentField& field = env.model().current;
+  // The field at the decision's start and midpoint (lgvf-current's prediction, a): one
+  // snapshot each, evaluated at every AUV.
+  const double now = w.time_s;
+  const CurrentField::Snapshot snapshot = field.at(now);
+  const CurrentField::Snapshot midpoint = gains_.current_aware
+                                              ? field.at(now + 0.5 * env.scenario().decision_dt_s())
+                                              : CurrentField::Snapshot{};
+  GuidanceInputs in;
+  in.scenario = &env.scenario();
+  in.world = &w;
+  // The target as the team knows it (the truth with perfect sensing, docs/model.md#sensing).
+  in.target_m = env.target_estimate().position_m;
+  in.target_velocity_mps = env.target_estimate().velocity_mps;
+  in.land = field.grid();
+  in.drift = [&](int, Vec2 q, double t) {
+    return field.drift(t == now ? snapshot.velocity(q) : midpoint.velocity(q));
+  };
+  act_on(in, yaw_rates_radps);
+}
+
+// A new team size (or a reset) starts from a clean state.
+void LgvfPolicy::resize(int n) {
+  if (static_cast<int>(radii_.size()) == n) return;
+  direction_ = gains_.orbit_direction;
+  reversals_ = 0;
+  radii_.assign(n, standoff_);
+  water_velocity_.assign(n, Vec2{});
+  current_.assign(n, Vec2{});
+  desired_heading_.assign(n, 0.0);
+  outrun_.assign(n, 0);
+  phase_.assign(n, 0.0);
+  order_.assign(n, 0);
+}
+
+void LgvfPolicy::act_on(const GuidanceInputs& in, std::span<double> yaw_rates_radps) {
+  const WorldState& w = *in.world;
+  const Vec2 target_m = in.target_m;
+  const Scenario& sc = *in.scenario;
   const int n = static_cast<int>(w.auvs.size());
-  if (static_cast<int>(radii_.size()) != n) reset(env, 0);
+  resize(n);
 
   // Team orbit reversal at the arena edge.
   const double h = sc.arena_half_width_m;
@@ -230,25 +257,22 @@ void LgvfPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) 
   }
   compute_radii(w, target_m, target_near_wall(target_m, h));
 
-  const CurrentField::Snapshot snapshot = field.at(w.time_s);
   const double v = sc.auv.speed_mps;
   const double s = direction_;
   const double dt = sc.decision_dt_s();
   const bool aware = gains_.current_aware;
-  // lgvf-current: the current at the decision's midpoint (a).
-  const CurrentField::Snapshot midpoint =
-      aware ? field.at(w.time_s + 0.5 * dt) : CurrentField::Snapshot{};
-  const Vec2 target_velocity = env.target_estimate().velocity_mps;
+  const Vec2 target_velocity = in.target_velocity_mps;
   const double auv_contact = 2.0 * sc.auv.safety_radius_m;
 
   for (int i = 0; i < n; ++i) {
     const VehicleState& auv = w.auvs[i];
     const Vec2 q = auv.position_m;
     const Vec2 rel = q - target_m;
-    Vec2 c = field.drift(snapshot.velocity(q));
+    Vec2 c = in.drift(i, q, w.time_s);
     if (aware) {
+      // lgvf-current: the current at the decision's midpoint (a).
       const FieldCommand now = field_command(rel, radii_[i], s, target_velocity - c, v, true);
-      c = field.drift(midpoint.velocity(q + (0.5 * dt) * (now.water + c)));
+      c = in.drift(i, q + (0.5 * dt) * (now.water + c), w.time_s + 0.5 * dt);
     }
 
     // 1–2. The field and g = v_T + α·f with |g − c| = v; b = v_T − c.
@@ -264,7 +288,7 @@ void LgvfPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) 
                                      .edge_influence_m = gains_.wall_influence_m,
                                      .edge_margin_m = gains_.wall_margin_m,
                                      .push = gains_.obstacle_push};
-    bool modified = bend_around_obstacles_and_edges(avoidance, sc.obstacles, w.time_s, field.grid(),
+    bool modified = bend_around_obstacles_and_edges(avoidance, sc.obstacles, w.time_s, in.land,
                                                     sc.auv.safety_radius_m, h, q, s, d);
     if (gains_.auv_repulsion_gain > 0.0) {
       modified |= repel_from_auvs(w.auvs, i, auv_contact, gains_.auv_repulsion_distance_m,

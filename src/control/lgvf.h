@@ -75,6 +75,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 #include <vector>
@@ -169,12 +170,27 @@ double wrap_angle(double a);
 
 }  // namespace lgvf
 
+// What lgvf steers by, apart from the env: the policy reads them from the env; a planner runs
+// the law on its own model of the world (control/mpc.h).
+struct GuidanceInputs {
+  const Scenario* scenario = nullptr;    // the AUVs' limits, the obstacles, the arena
+  const WorldState* world = nullptr;     // the AUVs (positions, headings) and the time
+  Vec2 target_m{};                       // the target as the team knows it [m]
+  Vec2 target_velocity_mps{};            // its ground velocity [m/s]
+  const GriddedCurrent* land = nullptr;  // land to avoid; null: none
+  // The drift [m/s] that AUV `auv` meets at q and time t.
+  std::function<Vec2(int auv, Vec2 q, double time_s)> drift;
+};
+
 class LgvfPolicy final : public Policy {
  public:
   explicit LgvfPolicy(const Scenario& scenario, LgvfGains gains = {});
 
   void reset(const TrackingEnv& env, std::uint64_t seed) override;
   void act(const TrackingEnv& env, std::span<double> yaw_rates_radps) override;
+  // act() on explicit inputs (act(env) is this with the env's world, target estimate and
+  // current field). The state (orbit direction, diagnostics) advances as act()'s does.
+  void act_on(const GuidanceInputs& in, std::span<double> yaw_rates_radps);
 
   const LgvfGains& gains() const { return gains_; }
   // k_ψ actually used [1/s].
@@ -202,6 +218,7 @@ class LgvfPolicy final : public Policy {
 
   // `target_m` is the env's target estimate (TrackingEnv::target_estimate()).
   void compute_radii(const WorldState& w, Vec2 target_m, bool lanes);
+  void resize(int num_auvs);
   bool target_near_wall(Vec2 target_m, double half_width) const;
 
   LgvfGains gains_;

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "control/lgvf.h"
+#include "control/mpc.h"
 #include "control/pursuit.h"
 
 namespace auvtrack {
@@ -32,10 +33,19 @@ std::unique_ptr<Policy> make_lgvf(const Scenario& s) { return std::make_unique<L
 std::unique_ptr<Policy> make_lgvf_current(const Scenario& s) {
   return std::make_unique<LgvfPolicy>(s, LgvfGains{.current_aware = true});
 }
+std::unique_ptr<Policy> make_mpc(const Scenario& s) {
+  return std::make_unique<MpcPolicy>(s, PlannerKnowledge::kMeasured);
+}
+std::unique_ptr<Policy> make_mpc_oracle(const Scenario& s) {
+  return std::make_unique<MpcPolicy>(s, PlannerKnowledge::kOracle);
+}
 
-// One row per policy; baselines best known first.
+// One row per policy; the baselines in the order of the reports' columns.
 constexpr PolicySpec kPolicies[] = {
-    {"straight", "omega = 0: every AUV keeps its initial heading", false, &make<StraightPolicy>},
+    {"straight",
+     "omega = 0: every AUV keeps its initial heading (the floor of the suite's normalised "
+     "success)",
+     true, &make<StraightPolicy>},
     {"random", "omega uniform in [omega_min, omega_max] at every decision", false,
      &make<RandomPolicy>},
     {"lgvf",
@@ -44,6 +54,14 @@ constexpr PolicySpec kPolicies[] = {
      true, &make_lgvf},
     {"lgvf-current", "lgvf, its heading corrected for the current measured at each AUV", true,
      &make_lgvf_current},
+    {"mpc",
+     "receding-horizon sampling planner of the team's yaw rates on what a team measures: own "
+     "kinematics, the current at each AUV, the target estimate; the [mpc] table (control/mpc.h)",
+     true, &make_mpc},
+    {"mpc-oracle",
+     "the mpc planner given the truth (the world itself as its model: the whole current field, "
+     "the target's true motion): what is achievable on a task",
+     true, &make_mpc_oracle},
     {"pursuit", "every AUV turns at once toward the nearest point of the standoff circle", false,
      &make<PursuitPolicy>},
 };

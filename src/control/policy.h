@@ -6,6 +6,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "core/rng.h"
@@ -20,6 +21,9 @@ class Policy {
   virtual void reset(const TrackingEnv& env, std::uint64_t seed) = 0;
   // Writes one yaw rate [rad/s] per AUV.
   virtual void act(const TrackingEnv& env, std::span<double> yaw_rates_radps) = 0;
+  // Named figures of what the policy did since it was made (a planner's choices, control/mpc.h),
+  // for evaluation reports; none by default.
+  virtual std::vector<std::pair<std::string, double>> diagnostics() const { return {}; }
 };
 
 // ω = 0: every AUV keeps its initial heading.
@@ -55,7 +59,7 @@ std::span<const PolicySpec> builtin_policies();
 
 // Names accepted by make_builtin_policy, in kPolicies order.
 const std::vector<std::string>& builtin_policy_names();
-// The baselines (PolicySpec::baseline), in kPolicies order: best known first.
+// The baselines (PolicySpec::baseline), in kPolicies order.
 const std::vector<std::string>& classical_baseline_names();
 // "name: help" per policy, for --policy's help.
 std::string builtin_policy_help();

@@ -165,6 +165,47 @@ std::string measure_table(const nlohmann::json& suite, const std::string& title,
   return md + "\n";
 }
 
+// The floor and the reference of the normalised success: `straight` 0, `mpc-oracle` 1.
+constexpr const char* kFloorPolicy = "straight";
+constexpr const char* kReferencePolicy = "mpc-oracle";
+
+// tasks × policies of (x − floor)/(reference − floor) for the summary `key`, when both are
+// evaluated; "–" where the reference is not above the floor.
+std::string normalised_table(const nlohmann::json& suite, const std::string& title,
+                             const std::string& key) {
+  const std::vector<std::string> algorithms =
+      suite.at("algorithms").get<std::vector<std::string>>();
+  const auto has = [&](const char* name) {
+    return std::find(algorithms.begin(), algorithms.end(), name) != algorithms.end();
+  };
+  if (!has(kFloorPolicy) || !has(kReferencePolicy)) return "";
+  std::string md = fmt::format(
+      "## {}\n\n(x − {})/({} − {}) of the means: 0 is what keeping the initial heading gives, "
+      "1 what the planner that knows the true ocean achieves (docs/control.md); above 1 a "
+      "policy beats that estimate.\n\n| task |",
+      title, kFloorPolicy, kReferencePolicy, kFloorPolicy);
+  for (const std::string& a : algorithms) md += fmt::format(" {} |", a);
+  md += "\n|---|";
+  for (std::size_t k = 0; k < algorithms.size(); ++k) md += "---|";
+  md += "\n";
+  for (const nlohmann::json& task : suite.at("tasks")) {
+    md += fmt::format("| {} |", task.at("name").get<std::string>());
+    const nlohmann::json* floor = find_algorithm(task, kFloorPolicy);
+    const nlohmann::json* reference = find_algorithm(task, kReferencePolicy);
+    const double low = floor ? mean_of(floor->at(key)) : std::nan("");
+    const double high = reference ? mean_of(reference->at(key)) : std::nan("");
+    for (const std::string& a : algorithms) {
+      const nlohmann::json* entry = find_algorithm(task, a);
+      const double m = entry ? mean_of(entry->at(key)) : std::nan("");
+      const bool defined =
+          std::isfinite(m) && std::isfinite(low) && std::isfinite(high) && high - low > 1e-9;
+      md += defined ? fmt::format(" {:.2f} |", (m - low) / (high - low)) : " – |";
+    }
+    md += "\n";
+  }
+  return md + "\n";
+}
+
 }  // namespace
 
 std::string suite_report_markdown(const nlohmann::json& suite) {
@@ -187,6 +228,10 @@ std::string suite_report_markdown(const nlohmann::json& suite) {
   md +=
       measure_table(suite, "Collisions per episode (all AUVs)", "collisions_per_episode", 2, false);
   md += measure_table(suite, "Formation error [m]", "formation_error_m", 3, false);
+  md += normalised_table(suite, "System success, normalised (straight 0, mpc-oracle 1)",
+                         "system_success");
+  md += normalised_table(suite, "Mean per-AUV success, normalised (straight 0, mpc-oracle 1)",
+                         "mean_per_auv_success");
   md += "## Tasks\n\n| task | scenario | description |\n|---|---|---|\n";
   for (const nlohmann::json& task : suite.at("tasks")) {
     md += fmt::format("| {} | {} | {} |\n", task.at("name").get<std::string>(),
