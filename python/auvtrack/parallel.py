@@ -206,7 +206,9 @@ class ParallelEnv(_ParallelBase):
         if self._env.decision_step == 0:
             policy.reset(self._env, self._episode_seed)
         yaw = policy.act(self._env)
-        return {a: np.array([yaw[i]], dtype=np.float32) for i, a in enumerate(self.possible_agents)}
+        # float64, not the action space's float32: step() then commands exactly what
+        # `auvtrack simulate` commands.
+        return {a: np.array([yaw[i]], dtype=np.float64) for i, a in enumerate(self.possible_agents)}
 
     def step(self, actions):
         if not self.agents:

@@ -456,6 +456,26 @@ drift_mps = [0.0, 0.0]
 strength_m2ps = 0.02
 viscosity_m2ps = 0.0
 
+[mpc]
+clearance_margin_m = 0.15
+current_forecast = "gradient"
+current_history_decisions = 5
+discount = 0.97
+guidance_candidates = true
+horizon_decisions = 40
+iterations = 2
+noise_radps = 0.35
+oracle_substeps = 2
+samples = 40
+temperature = 0.5
+terminal_weight = 5.0
+weight_arena_exit = 5000.0
+weight_clearance = 5.0
+weight_contact = 200.0
+weight_distance = 0.1
+weight_outside_band = 1.0
+weight_spacing = 1.0
+
 [observation]
 arena_edge = false
 frame = "body"
@@ -581,6 +601,26 @@ drift_mps = [0.0, 0.0]
 strength_m2ps = 0.02
 viscosity_m2ps = 0.0
 
+[mpc]
+clearance_margin_m = 0.15
+current_forecast = "gradient"
+current_history_decisions = 5
+discount = 0.97
+guidance_candidates = true
+horizon_decisions = 40
+iterations = 2
+noise_radps = 0.35
+oracle_substeps = 2
+samples = 40
+temperature = 0.5
+terminal_weight = 5.0
+weight_arena_exit = 5000.0
+weight_clearance = 5.0
+weight_contact = 200.0
+weight_distance = 0.1
+weight_outside_band = 1.0
+weight_spacing = 1.0
+
 [observation]
 arena_edge = false
 frame = "body"
@@ -705,6 +745,26 @@ core_radius_m = 4.0
 drift_mps = [0.0, 0.0]
 strength_m2ps = 8.0
 viscosity_m2ps = 0.0
+
+[mpc]
+clearance_margin_m = 0.15
+current_forecast = "gradient"
+current_history_decisions = 5
+discount = 0.97
+guidance_candidates = true
+horizon_decisions = 40
+iterations = 2
+noise_radps = 0.35
+oracle_substeps = 2
+samples = 40
+temperature = 0.5
+terminal_weight = 5.0
+weight_arena_exit = 5000.0
+weight_clearance = 5.0
+weight_contact = 200.0
+weight_distance = 0.1
+weight_outside_band = 1.0
+weight_spacing = 1.0
 
 [observation]
 arena_edge = false

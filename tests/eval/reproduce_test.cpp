@@ -40,8 +40,9 @@ void write_text(const fs::path& path, const std::string& text) {
 
 TEST(ExperimentAlgorithms, AreTheLearnersThenTheBaseline) {
   std::vector<std::string> expected = learner_algorithm_names();
-  expected.emplace_back("lgvf");
-  expected.emplace_back("lgvf-current");
+  for (const char* baseline : {"straight", "lgvf", "lgvf-current", "mpc", "mpc-oracle"}) {
+    expected.emplace_back(baseline);
+  }
   EXPECT_EQ(experiment_algorithm_names(), expected);
   EXPECT_TRUE(is_learning_algorithm("maddpg"));
   EXPECT_FALSE(is_learning_algorithm("lgvf"));
@@ -49,7 +50,8 @@ TEST(ExperimentAlgorithms, AreTheLearnersThenTheBaseline) {
   EXPECT_EQ(parse_algorithm_list("mappo,lgvf"), (std::vector<std::string>{"mappo", "lgvf"}));
   EXPECT_NE(
       error_of([] { parse_algorithm_list("masac,foo"); })
-          .find("unknown algorithm 'foo' (known: masac, maddpg, matd3, mappo, lgvf, lgvf-current, "
+          .find("unknown algorithm 'foo' (known: masac, maddpg, matd3, mappo, straight, lgvf, "
+                "lgvf-current, mpc, mpc-oracle, "
                 "and a learner's name + '-no-guidance')"),
       std::string::npos);
   EXPECT_NE(error_of([] { parse_algorithm_list("lgvf,lgvf"); }).find("'lgvf' is listed twice"),

@@ -387,6 +387,54 @@ class CliEqualityTest(unittest.TestCase):
         self.assertEqual(info["episode"]["per_auv_success"], summary["per_auv_success"])
 
 
+class BuiltinPolicyTest(unittest.TestCase):
+    """The built-in controllers and planners drive a ParallelEnv as the CLI runs them."""
+
+    def test_names_and_errors(self):
+        names = auvtrack.builtin_policy_names()
+        for name in ("straight", "lgvf", "lgvf-current", "mpc", "mpc-oracle"):
+            self.assertIn(name, names)
+        with self.assertRaisesRegex(ValueError, "unknown policy 'nope'.*mpc-oracle"):
+            auvtrack.builtin_policy("nope")
+        policy = auvtrack.builtin_policy("lgvf", "paper", **SHORT)
+        env = auvtrack.parallel_env("paper", **SHORT)
+        with self.assertRaises(RuntimeError):
+            env.builtin_actions(policy)  # before reset
+        env.reset(seed=1)
+        with self.assertRaises(TypeError):
+            env.builtin_actions(lambda obs: obs)
+
+    @unittest.skipUnless(AUVTRACK_BIN, "AUVTRACK_BIN (the auvtrack executable) is not set")
+    def test_planner_matches_simulate(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            scenario = Path(tmp) / "small.toml"
+            scenario.write_text(
+                'base = "strong-currents"\n[time]\nmax_decisions = 30\n'
+                "[mpc]\nsamples = 8\nhorizon_decisions = 10\n"
+            )
+            for name in ("mpc", "mpc-oracle"):
+                out = run_cli(
+                    "simulate", "--scenario", scenario, "--policy", name, "--seed", 4,
+                    "--out", Path(tmp) / f"{name}.csv",
+                )
+                summary = json.loads(out)
+                trajectory = read_trajectory(Path(tmp) / f"{name}.csv")
+                policy = auvtrack.builtin_policy(name, str(scenario))
+                env = auvtrack.parallel_env(str(scenario))
+                env.reset(seed=4)
+                step = 0
+                while env.agents:
+                    _, _, _, _, infos = env.step(env.builtin_actions(policy))
+                    step += 1
+                    rows = trajectory[step]
+                    expected = np.array([rows[a][:2] for a in env.possible_agents])
+                    np.testing.assert_array_equal(env.positions(), expected, err_msg=name)
+                self.assertEqual(step, 30)
+                self.assertEqual(infos["auv0"]["episode"]["system_success"],
+                                 summary["system_success"])
+                self.assertEqual(policy.diagnostics["decisions"], 30)
+
+
 class DistributionTest(unittest.TestCase):
     """A scenario distribution draws each episode's instance from the episode seed."""
 
