@@ -72,6 +72,11 @@ void evaluate_runs(const std::vector<ExperimentRun>& runs, const Scenario& scena
           evaluate_policy(loaded.scenario, *loaded.policy, plan.eval_episodes, plan.eval_seed,
                           &trajectory.stream(), 0, count_episode);
       trajectory.commit();
+      if (const auto figures = loaded.policy->diagnostics(); !figures.empty()) {
+        nlohmann::json out = nlohmann::json::object();
+        for (const auto& [name, value] : figures) out[name] = value;
+        write_file_atomically(run.dir / kPolicyDiagnosticsFile, out.dump(2) + "\n");
+      }
       write_replay_trajectories(run.dir, loaded.scenario, *loaded.policy, plan.eval_seed, result);
       if (is_distribution(loaded.scenario)) {
         // The same episodes on training instances, for the generalization gap.

@@ -183,6 +183,10 @@ nlohmann::json experiment_report_json(const ExperimentPlan& plan, const fs::path
       nlohmann::json entry = {{"algorithm", algorithm},
                               {"seed", run.seed},
                               {"dir", fs::relative(run.dir, dir).string()}};
+      if (fs::exists(run.dir / kPolicyDiagnosticsFile)) {
+        entry["policy_diagnostics"] =
+            read_json_file(run.dir / kPolicyDiagnosticsFile, "a policy's diagnostics");
+      }
       if (fs::exists(run.dir / "trained.json")) {
         nlohmann::json training = read_json_file(run.dir / "trained.json", "a training marker");
         if (!training.is_object() || !training.contains("wall_s_last_session") ||
@@ -339,6 +343,31 @@ std::string generalization_markdown(const nlohmann::json& algorithms) {
          rows;
 }
 
+// How often each planner executed a guidance law's plan (control/mpc.h), from the runs'
+// policy-diagnostics.json.
+std::string planner_choices_markdown(const nlohmann::json& runs) {
+  std::string rows;
+  for (const nlohmann::json& run : runs) {
+    if (!run.contains("policy_diagnostics")) continue;
+    const nlohmann::json& d = run["policy_diagnostics"];
+    if (!d.contains("guidance_chosen_fraction")) continue;
+    const auto share = [&](const char* key) {
+      return d.contains(key) && d[key].is_number() ? fmt::format("{:.3f}", d[key].get<double>())
+                                                   : std::string("–");
+    };
+    rows += fmt::format("| {} | {} | {} | {} | {} | {} |\n", run.at("algorithm").get<std::string>(),
+                        share("guidance_chosen_fraction"), share("warm_start_chosen_fraction"),
+                        share("sample_chosen_fraction"), share("mean_chosen_fraction"),
+                        share("rollouts_per_decision"));
+  }
+  if (rows.empty()) return {};
+  return "\n## Planner choices\n\nWhere each executed plan came from over the evaluation "
+         "episodes (docs/control.md): a guidance law's (lgvf or lgvf-current), the previous "
+         "plan shifted, a sample, a weighted mean.\n\n| policy | guidance law | warm start | "
+         "sample | mean | plans rated per decision |\n|---|---|---|---|---|---|\n" +
+         rows;
+}
+
 }  // namespace
 
 std::string experiment_report_markdown(const nlohmann::json& report, const ExperimentPlan& plan) {
@@ -381,6 +410,7 @@ std::string experiment_report_markdown(const nlohmann::json& report, const Exper
   }
   md += time_to_success_markdown(report.at("algorithms"));
   md += generalization_markdown(report.at("algorithms"));
+  md += planner_choices_markdown(report.at("runs"));
   return md;
 }
 
