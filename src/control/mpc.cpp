@@ -448,8 +448,10 @@ void MpcPolicy::run_law(LgvfPolicy& law, const WorldState& state, std::span<doub
     if (law.gains().current_aware) {
       field.update(snapshot_mid_, now + 0.5 * scenario_.decision_dt_s());
     }
-    in.drift = [&](int, Vec2 q, double t) {
-      return field.drift(t == now ? snapshot_now_.velocity(q) : snapshot_mid_.velocity(q));
+    // By value: the lambda outlives this block (act_on below calls it).
+    in.drift = [this, now](int, Vec2 q, double t) {
+      return truth_->current.drift(t == now ? snapshot_now_.velocity(q)
+                                            : snapshot_mid_.velocity(q));
     };
   } else {
     in.drift = [this](int auv, Vec2 q, double) { return forecast_.drift(auv, q); };
