@@ -256,6 +256,10 @@ def results_page() -> str:
                   f"best of a row. The whole report: [results/{folder}/suite.md]"
                   f"(results/{folder}/suite.md).", "",
                   demote(section_of(suite_md, "## System success", "## Collisions")), ""]
+        if "## System success, normalised" in suite_md:
+            # Between straight (0) and mpc-oracle (1), where the suite evaluated both.
+            parts += [demote(section_of(suite_md, "## System success, normalised", "## Tasks")),
+                      ""]
         if (results / folder / "suite_success.png").exists():
             parts += [f"![System success per task and policy](results/{folder}/suite_success.png)",
                       ""]
