@@ -59,6 +59,7 @@ void MpcPolicy::reset(const TrackingEnv& env, std::uint64_t seed) {
   warm_.assign(n, 0.0);
   best_.assign(n, 0.0);
   history_.clear();
+  land_nodes_.resize(GriddedCurrent::kMaxNearestLandNodes);
   measured_ = false;
   planning_world_.reset();
   const int substeps = config_.oracle_substeps;
@@ -110,7 +111,7 @@ void MpcPolicy::measure(const TrackingEnv& env) {
   }
   history_.push_back(std::move(now));
   while (static_cast<int>(history_.size()) > config_.current_history_decisions) {
-    history_.erase(history_.begin());
+    history_.pop_front();
   }
   if (config_.current_forecast == MpcCurrentForecast::kGradient) fit_gradient();
   measured_ = true;
@@ -154,6 +155,12 @@ void MpcPolicy::fit_gradient() {
   // A linear fit extrapolated far from the team can exceed any current it saw: bounded by the
   // largest measured drift.
   forecast_.max_extrapolation_mps = largest;
+}
+
+void MpcPolicy::prepare(const TrackingEnv& env) {
+  if (num_auvs_ != env.num_agents()) reset(env, 0);
+  if (knowledge_ == PlannerKnowledge::kMeasured) measure(env);
+  load_root(env);
 }
 
 void MpcPolicy::load_root(const TrackingEnv& env) {
@@ -254,7 +261,6 @@ double MpcPolicy::decision_cost(const WorldState& state, bool contact_known, dou
       if (!contact_known && c < 0.0) touching = true;
     }
     if (land != nullptr && !land->land_nodes().empty()) {
-      land_nodes_.resize(GriddedCurrent::kMaxNearestLandNodes);
       const double reach = land->land_radius_m() + r + margin;
       const int found = land->nearest_land_nodes(q, reach, land_nodes_);
       for (int m = 0; m < found; ++m) {
@@ -335,16 +341,12 @@ double MpcPolicy::plan_cost(const TrackingEnv& env, std::span<const double> plan
     throw std::invalid_argument(
         fmt::format("mpc: a plan has horizon × AUVs = {} yaw rates (got {})", size, plan.size()));
   }
-  if (num_auvs_ != env.num_agents()) reset(env, 0);
-  if (knowledge_ == PlannerKnowledge::kMeasured) measure(env);
-  load_root(env);
+  prepare(env);
   return rollout(plan, nullptr, nullptr);
 }
 
 std::vector<double> MpcPolicy::guidance_plan(const TrackingEnv& env, bool current_aware) {
-  if (num_auvs_ != env.num_agents()) reset(env, 0);
-  if (knowledge_ == PlannerKnowledge::kMeasured) measure(env);
-  load_root(env);
+  prepare(env);
   LgvfPolicy law = current_aware ? lgvf_current_ : lgvf_;
   std::vector<double> plan;
   rollout({}, &law, &plan);
@@ -352,12 +354,10 @@ std::vector<double> MpcPolicy::guidance_plan(const TrackingEnv& env, bool curren
 }
 
 void MpcPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) {
-  if (num_auvs_ != env.num_agents()) reset(env, 0);
+  prepare(env);
   const int n = num_auvs_;
   const int horizon = config_.horizon_decisions;
   const std::size_t size = static_cast<std::size_t>(horizon * n);
-  if (knowledge_ == PlannerKnowledge::kMeasured) measure(env);
-  load_root(env);
   const double lo = scenario_.auv.yaw_rate_min_radps;
   const double hi = scenario_.auv.yaw_rate_max_radps;
 

@@ -41,6 +41,7 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <span>
 #include <string>
@@ -120,6 +121,9 @@ class MpcPolicy final : public Policy {
 
   void measure(const TrackingEnv& env);
   void fit_gradient();
+  // Before planning from the env's present state: the team size, mpc's measurement (once per
+  // decision) and root_.
+  void prepare(const TrackingEnv& env);
   // The planning model's state now (root_) from the env.
   void load_root(const TrackingEnv& env);
   // Advances `state` one decision with the team's yaw rates on the planning model.
@@ -144,8 +148,8 @@ class MpcPolicy final : public Policy {
   LgvfPolicy lgvf_;
   LgvfPolicy lgvf_current_;
   CurrentForecast forecast_;
-  std::vector<std::vector<Measurement>> history_;  // per decision, newest last
-  double target_sigma_m_ = 0.0;                    // position uncertainty of the estimate [m]
+  std::deque<std::vector<Measurement>> history_;  // per decision, newest last
+  double target_sigma_m_ = 0.0;                   // position uncertainty of the estimate [m]
   WorldState root_;
   WorldState sim_;  // scratch of rollout()
   std::vector<double> warm_;

@@ -127,6 +127,15 @@ double mean_of(const nlohmann::json& summary) {
   return mean.is_number() ? mean.get<double>() : std::nan("");
 }
 
+// The header of a tasks × policies table after its "| task |": the policies and the rule.
+std::string policy_columns(const std::vector<std::string>& algorithms) {
+  std::string md;
+  for (const std::string& a : algorithms) md += fmt::format(" {} |", a);
+  md += "\n|---|";
+  for (std::size_t k = 0; k < algorithms.size(); ++k) md += "---|";
+  return md + "\n";
+}
+
 // One table: tasks × policies of the summary `key`; the best mean of a row in bold (highest
 // when `higher_is_better`, else lowest).
 std::string measure_table(const nlohmann::json& suite, const std::string& title,
@@ -134,10 +143,7 @@ std::string measure_table(const nlohmann::json& suite, const std::string& title,
   const std::vector<std::string> algorithms =
       suite.at("algorithms").get<std::vector<std::string>>();
   std::string md = fmt::format("## {}\n\n| task |", title);
-  for (const std::string& a : algorithms) md += fmt::format(" {} |", a);
-  md += "\n|---|";
-  for (std::size_t k = 0; k < algorithms.size(); ++k) md += "---|";
-  md += "\n";
+  md += policy_columns(algorithms);
   for (const nlohmann::json& task : suite.at("tasks")) {
     double best = higher_is_better ? -INFINITY : INFINITY;
     for (const std::string& a : algorithms) {
@@ -184,10 +190,7 @@ std::string normalised_table(const nlohmann::json& suite, const std::string& tit
       "1 what the planner that knows the true ocean achieves (docs/control.md); above 1 a "
       "policy beats that estimate.\n\n| task |",
       title, kFloorPolicy, kReferencePolicy, kFloorPolicy);
-  for (const std::string& a : algorithms) md += fmt::format(" {} |", a);
-  md += "\n|---|";
-  for (std::size_t k = 0; k < algorithms.size(); ++k) md += "---|";
-  md += "\n";
+  md += policy_columns(algorithms);
   for (const nlohmann::json& task : suite.at("tasks")) {
     md += fmt::format("| {} |", task.at("name").get<std::string>());
     const nlohmann::json* floor = find_algorithm(task, kFloorPolicy);
