@@ -167,6 +167,7 @@ Scenario transfer_scenario(const Scenario& trained_on, const std::string& scenar
 ExperimentHooks experiment_hooks() {
   ExperimentHooks hooks;
   hooks.load_learned_policy = learned_policy_loader();
+  hooks.load_best_policy = learned_policy_loader(rl::kBestPolicyFile);
 #if AUVTRACK_HAVE_TORCH
   rl::install_stop_handlers();
   hooks.stop_requested = [] { return rl::stop_requested(); };

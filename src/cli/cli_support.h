@@ -126,6 +126,21 @@ std::shared_ptr<LauncherRequest> add_experiment_run_options(CLI::App* cmd, Reque
   cmd->add_flag("--no-figures", no_figures, "Skip the gnuplot figures");
   return add_launcher_options(cmd);
 }
+// --train-evaluations and --best-actor-episodes of reproduce and suite (ExperimentPlan's fields;
+// `evaluations_default` is the help's description of the default).
+template <typename Request>
+void add_evidence_options(CLI::App* cmd, Request& r, const std::string& evaluations_default) {
+  add_integer_option(cmd, "--train-evaluations", r.train_evaluations,
+                     "Evaluations during each learning run, at every run length / N decisions "
+                     "(sample-efficiency curves, best_policy.pt; default " +
+                         evaluations_default + ")",
+                     0, 100000);
+  add_integer_option(cmd, "--best-actor-episodes", r.best_actor_episodes,
+                     "Re-evaluate each run's best evaluated actor (best_policy.pt) on this many "
+                     "episodes and report it as <learner>@best (marl-eval's absolute metric: 10 x "
+                     "--eval-episodes; needs evaluations during training)",
+                     1, 1000000);
+}
 // The hooks of an experiment command: the learned-policy loader and, with LibTorch, the
 // SIGINT/SIGTERM stop flag (its handlers installed here).
 ExperimentHooks experiment_hooks();

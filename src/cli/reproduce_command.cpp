@@ -33,6 +33,7 @@ void register_reproduce(CLI::App& app) {
   cmd->add_option("--out", r->out, "Experiment directory (rerun the same command to resume)")
       ->required();
   const auto launcher = add_experiment_run_options(cmd, *r, *no_figures);
+  add_evidence_options(cmd, *r, "0: the config's train.eval_every");
   cmd->callback([r, no_figures, launcher] {
     r->figures = !*no_figures;
     run_experiment_command(*launcher, [&](const ExperimentHooks& hooks) {

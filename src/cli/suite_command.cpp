@@ -37,8 +37,26 @@ void register_suite(CLI::App& app) {
       ->check(non_empty_path())
       ->required();
   const auto launcher = add_experiment_run_options(cmd, *r, *no_figures);
-  cmd->callback([r, no_figures, launcher] {
+  add_evidence_options(cmd, *r,
+                       fmt::format("{} with a budget that counts decisions, else the config's "
+                                   "train.eval_every",
+                                   kSuiteTrainEvaluations));
+  auto export_args = std::make_shared<std::vector<std::string>>();
+  cmd->add_option("--export", *export_args,
+                  "FORMAT FILE: also write the run data for other tools; FORMAT marl-eval "
+                  "(instadeepai/marl-eval's raw-data JSON, docs/evidence.md)")
+      ->expected(2)
+      ->type_name("FORMAT FILE");
+  cmd->callback([r, no_figures, launcher, export_args] {
     r->figures = !*no_figures;
+    if (!export_args->empty()) {
+      if ((*export_args)[0] != "marl-eval") {
+        throw CLI::ValidationError(
+            "--export", fmt::format("'{}' is not a format: marl-eval", (*export_args)[0]));
+      }
+      if ((*export_args)[1].empty()) throw CLI::ValidationError("--export", "FILE is empty");
+      r->export_marl_eval = (*export_args)[1];
+    }
     run_experiment_command(*launcher, [&](const ExperimentHooks& hooks) {
       const SuiteOutcome outcome = run_suite(*r, hooks);
       if (outcome.finished) {

@@ -31,6 +31,9 @@ inline constexpr const char* kReplaysIndexFile = "replays.json";
 // Beside an experiment run's eval.csv for a scenario distribution: the same evaluation episodes
 // on training instances (eval.csv holds the held-out test instances), for the generalization gap.
 inline constexpr const char* kTrainSplitEvaluationFile = "eval-train.csv";
+// Beside a learning run's eval.csv: the best evaluated actor (best_policy.pt) on the plan's
+// best_actor_episodes evaluation episodes (eval/experiment_plan.h).
+inline constexpr const char* kBestActorEvaluationFile = "eval-best.csv";
 // Beside eval.csv: what a built-in policy reports of itself over those episodes
 // (Policy::diagnostics(), e.g. how often a planner chose a guidance law's plan), when it does.
 inline constexpr const char* kPolicyDiagnosticsFile = "policy-diagnostics.json";

@@ -40,10 +40,64 @@ namespace auvtrack {
 
 namespace fs = std::filesystem;
 
+namespace {
+
+// The best evaluated actors of the learning runs that lack eval-best.csv.
+void evaluate_best_actors(const std::vector<ExperimentRun>& runs, const ExperimentPlan& plan,
+                          const EvaluationOptions& options) {
+  std::vector<ExperimentRun> pending;
+  for (const ExperimentRun& run : runs) {
+    if (run.learns() && !fs::exists(run.dir / kBestActorEvaluationFile)) pending.push_back(run);
+  }
+  if (pending.empty()) return;
+  if (!options.load_best_policy)
+    throw std::runtime_error("this auvtrack was built without LibTorch");
+  for (const ExperimentRun& run : pending) {
+    if (!fs::exists(run.dir / rl::kBestPolicyFile)) {
+      throw std::runtime_error(fmt::format(
+          "{}: no {} to re-evaluate: the run evaluated nothing during training (its "
+          "train.eval_every is 0); give --train-evaluations N before it trains, or leave out "
+          "--best-actor-episodes",
+          run.dir.string(), rl::kBestPolicyFile));
+    }
+  }
+  std::mutex progress_mutex;
+  std::int64_t done_episodes = 0;
+  ProgressReporter progress("best-actor episodes",
+                            static_cast<std::int64_t>(pending.size()) * plan.best_actor_episodes,
+                            options.plain_progress);
+  const EpisodeProgress count_episode = [&](int) {
+    std::lock_guard lock(progress_mutex);
+    progress.update(++done_episodes, fmt::format("{} best actors", pending.size()));
+  };
+  JobRunner(kEvaluationThreads).run(static_cast<int>(pending.size()), [&](int k) {
+    const ExperimentRun& run = pending[static_cast<std::size_t>(k)];
+    try {
+      const LoadedPolicy loaded = options.load_best_policy(run.dir);
+      const EvaluationResult result =
+          evaluate_policy(loaded.scenario, *loaded.policy, plan.best_actor_episodes, plan.eval_seed,
+                          nullptr, 0, count_episode);
+      AtomicOutputFile csv(run.dir / kBestActorEvaluationFile);
+      write_episode_csv(csv.stream(), result);
+      csv.commit();
+    } catch (const std::exception& e) {
+      throw std::runtime_error(
+          fmt::format("evaluating the best actor of {}: {}", run.dir.string(), e.what()));
+    }
+  });
+  progress.finish(fmt::format("evaluated {} best actors × {} episodes", pending.size(),
+                              plan.best_actor_episodes));
+}
+
+}  // namespace
+
 void evaluate_runs(const std::vector<ExperimentRun>& runs, const Scenario& scenario,
                    const ExperimentPlan& plan, const EvaluationOptions& options) {
   const std::vector<ExperimentRun> pending = runs_to_evaluate(runs);
-  if (pending.empty()) return;
+  if (pending.empty()) {
+    if (plan.best_actor_episodes > 0) evaluate_best_actors(runs, plan, options);
+    return;
+  }
   std::mutex progress_mutex;
   std::int64_t done_episodes = 0;
   ProgressReporter progress("evaluation episodes",
@@ -98,6 +152,7 @@ void evaluate_runs(const std::vector<ExperimentRun>& runs, const Scenario& scena
   JobRunner(kEvaluationThreads).run(static_cast<int>(pending.size()), evaluate_one);
   progress.finish(
       fmt::format("evaluated {} policies × {} episodes", pending.size(), plan.eval_episodes));
+  if (plan.best_actor_episodes > 0) evaluate_best_actors(runs, plan, options);
 }
 
 }  // namespace auvtrack

@@ -48,6 +48,7 @@ struct TrainingOptions {
 // What an experiment command gets from its caller.
 struct ExperimentHooks {
   LearnedPolicyLoader load_learned_policy;  // empty: built without LibTorch
+  LearnedPolicyLoader load_best_policy;     // best_policy.pt; empty: built without LibTorch
   std::function<bool()> stop_requested;     // empty: never
   std::shared_ptr<JobLauncher> launcher;    // empty: --jobs child processes here
 };

@@ -109,9 +109,42 @@ bool ExperimentPlan::any_learning() const {
 }
 
 nlohmann::json ExperimentPlan::to_json() const {
-  return {{"scenario", scenario}, {"algorithms", algorithms},       {"seeds", seeds},
-          {"budget", budget},     {"eval_episodes", eval_episodes}, {"eval_seed", eval_seed},
-          {"config", config},     {"total_steps", total_steps}};
+  nlohmann::json out = {
+      {"scenario", scenario}, {"algorithms", algorithms},       {"seeds", seeds},
+      {"budget", budget},     {"eval_episodes", eval_episodes}, {"eval_seed", eval_seed},
+      {"config", config},     {"total_steps", total_steps}};
+  // Only when asked, so that plans written before the key existed still match.
+  if (train_evaluations > 0) out["train_evaluations"] = train_evaluations;
+  return out;
+}
+
+void check_evidence_options(const ExperimentPlan& plan) {
+  if (plan.train_evaluations < 0 || plan.best_actor_episodes < 0) {
+    throw std::invalid_argument("--train-evaluations and --best-actor-episodes must be >= 0");
+  }
+  if (plan.train_evaluations > 0 && !plan.counts_steps()) {
+    throw std::invalid_argument(
+        "--train-evaluations: the budget counts episodes (500 per run), not decisions; set "
+        "train.eval_every in the config instead, or use --budget quick or --total-steps");
+  }
+}
+
+std::string experiment_evidence_arguments(int train_evaluations, int best_actor_episodes) {
+  std::string out;
+  if (train_evaluations > 0) out += fmt::format(" --train-evaluations {}", train_evaluations);
+  if (best_actor_episodes > 0) out += fmt::format(" --best-actor-episodes {}", best_actor_episodes);
+  return out;
+}
+
+std::vector<std::string> reported_policies(const ExperimentPlan& plan) {
+  std::vector<std::string> out;
+  for (const std::string& a : plan.algorithms) {
+    out.push_back(a);
+    if (plan.best_actor_episodes > 0 && is_learning_algorithm(a)) {
+      out.push_back(a + std::string(kBestActorSuffix));
+    }
+  }
+  return out;
 }
 
 std::string resolved_scenario_argument(const std::string& argument) {
@@ -190,6 +223,9 @@ TrainConfig run_train_config(const ExperimentPlan& plan, const TrainConfig& base
   if (plan.counts_steps()) {
     c.total_steps = static_cast<std::int64_t>(plan.run_length(algorithm_name(algorithm)));
     c.episodes = 1000000;  // the step budget decides
+    if (plan.train_evaluations > 0) {
+      c.eval_every = std::max<std::int64_t>(1, c.total_steps / plan.train_evaluations);
+    }
   } else {
     c.total_steps = 0;
     c.episodes = kPaperEpisodes;

@@ -58,6 +58,15 @@ struct ExperimentPlan {
   std::uint64_t eval_seed = 2026;
   std::string config = "tuned";
   std::int64_t total_steps = 0;  // overrides the budget's length when > 0
+  // Evaluations during each learning run (train.eval_every = run length / N, so that every
+  // seed is evaluated at the same decisions): the sample-efficiency curves and best_policy.pt.
+  // 0 keeps the config's own eval_every. Only where the budget counts decisions.
+  int train_evaluations = 0;
+  // The best evaluated actor (best_policy.pt) re-evaluated on this many episodes (marl-eval's
+  // "absolute metric" uses ten times eval_episodes) and reported as "<policy>@best" beside the
+  // last actor; 0: not evaluated. An output choice, not part of the plan's runs (to_json leaves
+  // it out, so a finished experiment can add it).
+  int best_actor_episodes = 0;
 
   // Env decisions (quick, or an override) or episodes (paper) a run of `algorithm` trains for.
   double run_length(const std::string& algorithm) const;
@@ -91,6 +100,19 @@ struct ExperimentRun {
   bool learns() const { return is_learning_algorithm(algorithm); }
 };
 
+// Refuses train_evaluations where the budget counts episodes (std::invalid_argument naming
+// --train-evaluations), and best_actor_episodes without evaluations during training unless the
+// config has its own (checked per run when it is evaluated).
+void check_evidence_options(const ExperimentPlan& plan);
+// " --train-evaluations N --best-actor-episodes M" for the recorded command (each when > 0).
+std::string experiment_evidence_arguments(int train_evaluations, int best_actor_episodes);
+
+// The policies a report of the plan has, in order: the plan's algorithms, each learner
+// followed by "<learner>@best" when best_actor_episodes > 0.
+std::vector<std::string> reported_policies(const ExperimentPlan& plan);
+// The suffix of a best-evaluated-actor entry.
+inline constexpr std::string_view kBestActorSuffix = "@best";
+
 // Every run of the plan in report order: the plan's algorithms in turn, seeds 1..N of each
 // learner, the baseline's one run.
 std::vector<ExperimentRun> plan_runs(const ExperimentPlan& plan, const std::filesystem::path& dir);
@@ -100,7 +122,8 @@ std::vector<ExperimentRun> runs_to_train(const std::vector<ExperimentRun>& runs)
 std::vector<ExperimentRun> runs_to_evaluate(const std::vector<ExperimentRun>& runs);
 
 // The config every run of `algorithm` trains with: `base` with the algorithm, one thread
-// (runs share the machine) and the plan's length.
+// (runs share the machine), the plan's length and, when the plan asks for them, its evaluations
+// during training.
 TrainConfig run_train_config(const ExperimentPlan& plan, const TrainConfig& base,
                              Algorithm algorithm);
 // The same for a policy name of the plan: the "-no-guidance" variant also turns the guidance

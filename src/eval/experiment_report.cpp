@@ -30,6 +30,7 @@
 #include "core/directory_lock.h"
 #include "core/progress.h"
 #include "core/run_file_names.h"
+#include "core/statistics.h"
 #include "core/subprocess.h"
 #include "eval/experiment.h"
 #include "eval/experiment_jobs.h"
@@ -109,7 +110,7 @@ std::optional<std::vector<TrainingEvaluationPoint>> read_training_evaluations(
     return static_cast<std::size_t>(it - header.begin());
   };
   const std::size_t decisions = column("decisions"), wall = column("wall_s"),
-                    success = column("mean_success");
+                    success = column("mean_success"), system = column("system_success");
   std::vector<TrainingEvaluationPoint> points;
   for (int number = 2; std::getline(in, line); ++number) {
     if (line.empty()) continue;
@@ -121,11 +122,14 @@ std::optional<std::vector<TrainingEvaluationPoint>> read_training_evaluations(
     const std::optional<double> d = parse_number(fields[decisions]);
     const std::optional<double> w = parse_number(fields[wall]);
     const std::optional<double> m = parse_number(fields[success]);
-    if (!d || !w || !m || !std::isfinite(*d) || !std::isfinite(*w) || !std::isfinite(*m)) {
-      throw std::runtime_error(fmt::format(
-          "{}:{}: decisions, wall_s and mean_success must be numbers", path.string(), number));
+    const std::optional<double> s = parse_number(fields[system]);
+    if (!d || !w || !m || !s || !std::isfinite(*d) || !std::isfinite(*w) || !std::isfinite(*m) ||
+        !std::isfinite(*s)) {
+      throw std::runtime_error(
+          fmt::format("{}:{}: decisions, wall_s, mean_success and system_success must be numbers",
+                      path.string(), number));
     }
-    points.push_back({static_cast<std::int64_t>(*d), *w, *m});
+    points.push_back({static_cast<std::int64_t>(*d), *w, *m, *s});
   }
   return points;
 }
@@ -136,6 +140,42 @@ std::optional<TrainingEvaluationPoint> first_success(
     if (p.mean_success >= threshold) return p;
   }
   return std::nullopt;
+}
+
+nlohmann::json sample_efficiency_json(
+    const std::vector<std::vector<TrainingEvaluationPoint>>& seeds) {
+  // decisions -> the seeds' (mean per-AUV, system) success there
+  std::map<std::int64_t, std::vector<std::pair<double, double>>> at;
+  for (const std::vector<TrainingEvaluationPoint>& points : seeds) {
+    for (const TrainingEvaluationPoint& p : points) {
+      at[p.decisions].emplace_back(p.mean_success, p.system_success);
+    }
+  }
+  nlohmann::json out = {{"decisions", nlohmann::json::array()}, {"seeds", nlohmann::json::array()}};
+  nlohmann::json per_auv = {{"mean", nlohmann::json::array()},
+                            {"lo", nlohmann::json::array()},
+                            {"hi", nlohmann::json::array()}};
+  nlohmann::json system = per_auv;
+  const auto put = [](nlohmann::json& curve, const std::vector<double>& values) {
+    const MeanWithCi m = bootstrap_mean_ci(values);
+    curve["mean"].push_back(m.mean);
+    curve["lo"].push_back(m.ci95.lo);
+    curve["hi"].push_back(m.ci95.hi);
+  };
+  for (const auto& [decisions, values] : at) {
+    out["decisions"].push_back(decisions);
+    out["seeds"].push_back(values.size());
+    std::vector<double> a, s;
+    for (const auto& [x, y] : values) {
+      a.push_back(x);
+      s.push_back(y);
+    }
+    put(per_auv, a);
+    put(system, s);
+  }
+  out["mean_per_auv_success"] = per_auv;
+  out["system_success"] = system;
+  return out;
 }
 
 TimeSpread time_spread(const std::vector<std::optional<double>>& times) {
@@ -175,6 +215,7 @@ nlohmann::json experiment_report_json(const ExperimentPlan& plan, const fs::path
   for (const std::string& algorithm : plan.algorithms) {
     AlgorithmEvaluation evaluation{algorithm, {}};
     std::vector<std::optional<double>> success_wall_s, success_decisions;
+    std::vector<std::vector<TrainingEvaluationPoint>> evaluations;
     for (const ExperimentRun& run : runs) {
       if (run.algorithm != algorithm) continue;
       evaluation.seeds.push_back(
@@ -201,6 +242,7 @@ nlohmann::json experiment_report_json(const ExperimentPlan& plan, const fs::path
         entry["training"] = training;
       }
       if (const auto points = read_training_evaluations(run.dir)) {
+        evaluations.push_back(*points);
         const std::optional<TrainingEvaluationPoint> reached =
             first_success(*points, kTimeToSuccessThreshold);
         success_wall_s.push_back(reached ? std::optional<double>(reached->wall_s) : std::nullopt);
@@ -234,8 +276,22 @@ nlohmann::json experiment_report_json(const ExperimentPlan& plan, const fs::path
           {"threshold", kTimeToSuccessThreshold},
           {"wall_s", time_spread_json(time_spread(success_wall_s))},
           {"decisions", time_spread_json(time_spread(success_decisions))}};
+      algorithm_json["sample_efficiency"] = sample_efficiency_json(evaluations);
     }
     algorithms.push_back(algorithm_json);
+    if (plan.best_actor_episodes > 0 && is_learning_algorithm(algorithm)) {
+      // The best evaluated actor of each run on best_actor_episodes episodes (eval-best.csv).
+      AlgorithmEvaluation best{algorithm + std::string(kBestActorSuffix), {}};
+      for (const ExperimentRun& run : runs) {
+        if (run.algorithm != algorithm) continue;
+        best.seeds.push_back(
+            {run.seed, read_episode_csv(run.dir / kBestActorEvaluationFile,
+                                        plan.best_actor_episodes, scenario.num_auvs())});
+      }
+      nlohmann::json best_json = algorithm_report_json(best);
+      best_json["actor"] = "best";
+      algorithms.push_back(best_json);
+    }
   }
   nlohmann::json report = plan.to_json();
   report["scenario_name"] = scenario.name;
@@ -245,6 +301,8 @@ nlohmann::json experiment_report_json(const ExperimentPlan& plan, const fs::path
       "redrawing the training seeds, then the episodes within each drawn seed); iqm = "
       "interquartile mean of the per-seed means";
   report["algorithms"] = algorithms;
+  report["policies"] = reported_policies(plan);
+  report["best_actor_episodes"] = plan.best_actor_episodes;
   report["runs"] = runs_json;
   report["figure3_policy"] = choose_figure3_run(report, runs).label;
   return report;
@@ -397,6 +455,13 @@ std::string experiment_report_markdown(const nlohmann::json& report, const Exper
       report.at("scenario_name").get<std::string>(), report_context_markdown(report), plan.budget,
       budget_line, plan.config, plan.seeds, plan.eval_episodes, plan.eval_seed,
       results_markdown_table(report.at("algorithms")));
+  if (plan.best_actor_episodes > 0) {
+    md += fmt::format(
+        "\n`<learner>@best`: each run's best evaluated actor (best_policy.pt) re-evaluated on {} "
+        "episodes of the same evaluation seed (marl-eval's absolute metric); the learner's own "
+        "row is its last actor (policy.pt).\n",
+        plan.best_actor_episodes);
+  }
   md +=
       "\n## Training runs\n\n| run | env decisions at its last finished episode | episodes | "
       "wall time of its last training process |\n"

@@ -32,8 +32,10 @@ struct TrainingEvaluationPoint {
   std::int64_t decisions = 0;
   double wall_s = 0.0;  // training wall time, evaluations excluded
   double mean_success = 0.0;
+  double system_success = 0.0;
 };
-// The rows of RUN_DIR/evaluations.csv (columns decisions, wall_s, mean_success by name), or
+// The rows of RUN_DIR/evaluations.csv (columns decisions, wall_s, mean_success, system_success
+// by name), or
 // nothing when the run has no such file. Errors name the file and line.
 std::optional<std::vector<TrainingEvaluationPoint>> read_training_evaluations(
     const std::filesystem::path& run_dir);
@@ -54,6 +56,14 @@ TimeSpread time_spread(const std::vector<std::optional<double>>& times);
 // {"runs", "reached", "median", "min", "max"}, null for "not reached".
 nlohmann::json time_spread_json(const TimeSpread& spread);
 
+// A learner's sample-efficiency curve from its seeds' evaluations during training: at every
+// decision count that some seed was evaluated at, the mean over those seeds of mean per-AUV
+// and system success with the 95% percentile-bootstrap CI over seeds:
+// {"decisions": [..], "seeds": [seeds at each point], "mean_per_auv_success": {"mean": [..],
+// "lo": [..], "hi": [..]}, "system_success": {..}}. Empty points arrays when no seed has any.
+nlohmann::json sample_efficiency_json(
+    const std::vector<std::vector<TrainingEvaluationPoint>>& seeds);
+
 // The fields of a report that describe its making rather than its results.
 struct ReportContext {
   std::string command;
@@ -70,8 +80,10 @@ void put_report_context(nlohmann::json& report, const ReportContext& context);
 std::string report_context_markdown(const nlohmann::json& report);
 // report.json from the runs' eval.csv, trained.json, metrics.csv and evaluations.csv: the plan,
 // the context, "algorithms" (algorithm_report_json per algorithm of the plan, plus
-// "time_to_success" {"threshold", "wall_s": time_spread_json, "decisions": ...} when any of its
-// runs has evaluations.csv), "runs" (with "time_to_success" {"wall_s", "decisions"}, null when
+// "time_to_success" {"threshold", "wall_s": time_spread_json, "decisions": ...} and
+// "sample_efficiency" (sample_efficiency_json) when any of its runs has evaluations.csv; with
+// best_actor_episodes, a "<learner>@best" entry after each learner from its runs' eval-best.csv),
+// "policies" (reported_policies), "runs" (with "time_to_success" {"wall_s", "decisions"}, null when
 // not reached, for a run with evaluations.csv), "scenario_name", "statistics" and
 // "figure3_policy". Errors name the file at fault.
 nlohmann::json experiment_report_json(const ExperimentPlan& plan, const std::filesystem::path& dir,

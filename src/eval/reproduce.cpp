@@ -41,10 +41,11 @@ namespace fs = std::filesystem;
 
 std::string reproduce_command_line(const ReproduceRequest& r) {
   return fmt::format(
-      "auvtrack reproduce --scenario {} --algos {} --seeds {} --budget {} "
-      "--eval-episodes {} --eval-seed {} --config {} --jobs {} --out {}",
-      r.scenario, r.algorithms, r.seeds, r.budget, r.eval_episodes, r.eval_seed, r.config, r.jobs,
-      r.out);
+             "auvtrack reproduce --scenario {} --algos {} --seeds {} --budget {} "
+             "--eval-episodes {} --eval-seed {} --config {} --jobs {} --out {}",
+             r.scenario, r.algorithms, r.seeds, r.budget, r.eval_episodes, r.eval_seed, r.config,
+             r.jobs, r.out) +
+         experiment_evidence_arguments(r.train_evaluations, r.best_actor_episodes);
 }
 
 ReproduceOutcome run_reproduce(const ReproduceRequest& request, const ExperimentHooks& hooks) {
@@ -57,6 +58,9 @@ ReproduceOutcome run_reproduce(const ReproduceRequest& request, const Experiment
   plan.eval_seed = request.eval_seed;
   plan.config = request.config;
   plan.total_steps = request.total_steps;
+  plan.train_evaluations = request.train_evaluations;
+  plan.best_actor_episodes = request.best_actor_episodes;
+  check_evidence_options(plan);
   if (plan.any_learning() && !hooks.load_learned_policy) {
     throw std::runtime_error(
         "this auvtrack was built without LibTorch: only --algos lgvf can run; install "
@@ -76,7 +80,8 @@ ReproduceOutcome run_reproduce(const ReproduceRequest& request, const Experiment
   const TrainingOptions training =
       experiment_training_options(request.jobs, request.plain_progress, hooks, plan.any_learning());
   if (!train_runs(runs, plan, dir, training)) return {};
-  evaluate_runs(runs, scenario, plan, {request.plain_progress, hooks.load_learned_policy});
+  evaluate_runs(runs, scenario, plan,
+                {request.plain_progress, hooks.load_learned_policy, hooks.load_best_policy});
 
   const nlohmann::json report = experiment_report_json(
       plan, dir, runs, scenario, report_context_now(reproduce_command_line(request)));

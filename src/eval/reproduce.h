@@ -46,6 +46,8 @@ struct ReproduceRequest {
   bool plain_progress = false;
   bool figures = true;
   std::int64_t total_steps = 0;
+  int train_evaluations = 0;    // ExperimentPlan::train_evaluations
+  int best_actor_episodes = 0;  // ExperimentPlan::best_actor_episodes
 };
 // "auvtrack reproduce --scenario ... --out DIR" as report.json records it.
 std::string reproduce_command_line(const ReproduceRequest& request);

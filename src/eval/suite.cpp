@@ -16,8 +16,10 @@
 #include "core/directory_lock.h"
 #include "core/name_list.h"
 #include "core/subprocess.h"
+#include "eval/aggregates.h"
 #include "eval/experiment.h"
 #include "eval/markdown_format.h"
+#include "eval/marl_eval_export.h"
 #include "report/figures.h"
 #include "report/gnuplot.h"
 #include "report/html_report.h"
@@ -93,7 +95,17 @@ std::string suite_command_line(const SuiteRequest& r) {
                          r.seeds, r.budget, r.eval_episodes, r.eval_seed, r.config);
   if (r.total_steps > 0) command += fmt::format(" --total-steps {}", r.total_steps);
   command += fmt::format(" --jobs {} --out {}", r.jobs, r.out);
+  command += experiment_evidence_arguments(r.train_evaluations, r.best_actor_episodes);
   return command;
+}
+
+std::vector<std::string> suite_algorithms(std::vector<std::string> requested) {
+  for (const char* required : {kNormalisationFloor, kNormalisationReference}) {
+    if (std::find(requested.begin(), requested.end(), required) == requested.end()) {
+      requested.emplace_back(required);
+    }
+  }
+  return requested;
 }
 
 ExperimentPlan suite_task_plan(const SuiteRequest& request, const SuiteTask& task,
@@ -110,6 +122,11 @@ ExperimentPlan suite_task_plan(const SuiteRequest& request, const SuiteTask& tas
   plan.eval_seed = request.eval_seed;
   plan.config = request.config;
   plan.total_steps = request.total_steps;
+  plan.train_evaluations = request.train_evaluations >= 0 ? request.train_evaluations
+                           : plan.counts_steps()          ? kSuiteTrainEvaluations
+                                                          : 0;
+  plan.best_actor_episodes = request.best_actor_episodes;
+  check_evidence_options(plan);
   return plan;
 }
 
@@ -171,9 +188,9 @@ std::string measure_table(const nlohmann::json& suite, const std::string& title,
   return md + "\n";
 }
 
-// The floor and the reference of the normalised success: `straight` 0, `mpc-oracle` 1.
-constexpr const char* kFloorPolicy = "straight";
-constexpr const char* kReferencePolicy = "mpc-oracle";
+// The floor and the reference of the normalised success (eval/aggregates.h).
+constexpr const char* kFloorPolicy = kNormalisationFloor;
+constexpr const char* kReferencePolicy = kNormalisationReference;
 
 // tasks × policies of (x − floor)/(reference − floor) for the summary `key`, when both are
 // evaluated; "–" where the reference is not above the floor.
@@ -235,6 +252,15 @@ std::string suite_report_markdown(const nlohmann::json& suite) {
                          "system_success");
   md += normalised_table(suite, "Mean per-AUV success, normalised (straight 0, mpc-oracle 1)",
                          "mean_per_auv_success");
+  if (suite.contains("aggregates")) md += suite_aggregates_markdown(suite.at("aggregates"));
+  if (suite.value("best_actor_episodes", 0) > 0) {
+    md += fmt::format(
+        "`<learner>@best`: the run's best evaluated actor (best_policy.pt, the evaluation during "
+        "training with the highest mean per-AUV success) re-evaluated on {} episodes of the same "
+        "evaluation seed (marl-eval's absolute metric); the other learner columns, and the "
+        "headline, are the last actor (policy.pt).\n\n",
+        suite.at("best_actor_episodes").get<int>());
+  }
   md += "## Tasks\n\n| task | scenario | description |\n|---|---|---|\n";
   for (const nlohmann::json& task : suite.at("tasks")) {
     md += fmt::format("| {} | {} | {} |\n", task.at("name").get<std::string>(),
@@ -246,12 +272,9 @@ std::string suite_report_markdown(const nlohmann::json& suite) {
 
 SuiteOutcome run_suite(const SuiteRequest& request, const ExperimentHooks& hooks) {
   const std::vector<SuiteTask> tasks = parse_task_list(request.tasks);
-  std::vector<std::string> algorithms;
-  if (request.algorithms.empty()) {
-    algorithms = experiment_algorithm_names();
-  } else {
-    algorithms = parse_algorithm_list(request.algorithms);
-  }
+  const std::vector<std::string> algorithms =
+      suite_algorithms(request.algorithms.empty() ? experiment_algorithm_names()
+                                                  : parse_algorithm_list(request.algorithms));
   // Everything that can be refused is refused before hours of training.
   const std::vector<Scenario> scenarios = load_task_scenarios(tasks);
   std::vector<ExperimentPlan> plans;
@@ -273,6 +296,10 @@ SuiteOutcome run_suite(const SuiteRequest& request, const ExperimentHooks& hooks
                            {"eval_seed", request.eval_seed},
                            {"config", request.config},
                            {"total_steps", request.total_steps}};
+  // Only when there are evaluations during training, so that earlier plans still match.
+  if (plans.front().train_evaluations > 0) {
+    wanted["train_evaluations"] = plans.front().train_evaluations;
+  }
   for (const SuiteTask& task : tasks) wanted["tasks"].push_back(task.scenario);
   const fs::path out = request.out;
   check_or_write_plan_json(out, "suite-plan.json", wanted, "suite");
@@ -293,6 +320,8 @@ SuiteOutcome run_suite(const SuiteRequest& request, const ExperimentHooks& hooks
   const std::string command = suite_command_line(request);
   const ReportContext context = report_context_now(command);
   nlohmann::json suite = wanted;
+  suite["algorithms"] = reported_policies(plans.front());
+  suite["best_actor_episodes"] = request.best_actor_episodes;
   put_report_context(suite, context);
   suite["statistics"] =
       "per task and policy: mean over seeds x episodes with a 95% two-level bootstrap CI (2000 "
@@ -300,7 +329,7 @@ SuiteOutcome run_suite(const SuiteRequest& request, const ExperimentHooks& hooks
   suite["tasks"] = nlohmann::json::array();
   for (std::size_t t = 0; t < tasks.size(); ++t) {
     evaluate_runs(task_runs[t], scenarios[t], plans[t],
-                  {request.plain_progress, hooks.load_learned_policy});
+                  {request.plain_progress, hooks.load_learned_policy, hooks.load_best_policy});
     const nlohmann::json report =
         experiment_report_json(plans[t], task_dirs[t], task_runs[t], scenarios[t], context);
     write_file_atomically(task_dirs[t] / "report.json", report.dump(2) + "\n");
@@ -311,14 +340,33 @@ SuiteOutcome run_suite(const SuiteRequest& request, const ExperimentHooks& hooks
                               {"description", scenarios[t].description},
                               {"algorithms", report.at("algorithms")}});
   }
+  suite["aggregates"] = suite_aggregates_json(suite);
   write_file_atomically(out / "suite.json", suite.dump(2) + "\n");
   std::string md = suite_report_markdown(suite);
   if (request.figures) {
     fs::create_directories(out / "figures");
     report::draw_suite_success(out / "suite.json", out / "figures" / "suite_success.png");
-    md += "\n## Figure\n\n![System success per task and policy](figures/suite_success.png)\n";
+    md += "\n## Figures\n\n![System success per task and policy](figures/suite_success.png)\n";
+    const nlohmann::json& aggregates = suite.at("aggregates");
+    if (std::any_of(
+            aggregates.at("measures").begin(), aggregates.at("measures").end(),
+            [](const nlohmann::json& m) { return m.at("performance_profile").is_object(); })) {
+      report::draw_performance_profile(aggregates, out / "figures" / "performance_profile.png");
+      md += "\n![Performance profiles of the normalised scores](figures/performance_profile.png)\n";
+    }
+    if (report::draw_sample_efficiency(suite, "mean_per_auv_success",
+                                       out / "figures" / "sample_efficiency.png")) {
+      md += "\n![Mean per-AUV success evaluated during training](figures/sample_efficiency.png)\n";
+    }
   }
   write_file_atomically(out / "suite.md", md);
+  if (!request.export_marl_eval.empty()) {
+    std::vector<MarlEvalTask> export_tasks;
+    for (std::size_t t = 0; t < tasks.size(); ++t) {
+      export_tasks.push_back({tasks[t].name, task_runs[t], &plans[t], scenarios[t].num_auvs()});
+    }
+    write_file_atomically(request.export_marl_eval, marl_eval_json(export_tasks).dump(1) + "\n");
+  }
   report::write_html_report(out);
   return {true, measure_table(suite, "System success", "system_success", 3, true)};
 }

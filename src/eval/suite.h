@@ -11,6 +11,13 @@
 // OUT/suite.md              tasks × policies tables: system and mean per-AUV success with 95%
 //                           CIs, collisions, formation error
 // OUT/figures/suite_success.{png,svg}  system success per task and policy
+// OUT/figures/performance_profile.{png,svg}  the aggregates' performance profiles
+// OUT/figures/sample_efficiency.{png,svg}    the learners' mean per-AUV success evaluated
+//                                            during training, one panel per task
+//
+// Every suite evaluates `straight` and `mpc-oracle`, the floor and the reference of the
+// normalised scores (src/eval/aggregates.h), even when --algos leaves them out; suite.json
+// has "aggregates" (suite_aggregates_json) and suite.md its tables.
 #pragma once
 
 #include <cstdint>
@@ -40,6 +47,9 @@ std::vector<SuiteTask> parse_task_list(const std::string& list);
 // does not load.
 std::vector<Scenario> load_task_scenarios(const std::vector<SuiteTask>& tasks);
 
+// Evaluations during each learning run by default (the sample-efficiency curves' points).
+inline constexpr int kSuiteTrainEvaluations = 10;
+
 // What `auvtrack suite` was asked, as given on its command line.
 struct SuiteRequest {
   std::string tasks;       // empty: suite_task_names()
@@ -53,10 +63,19 @@ struct SuiteRequest {
   std::string out;
   bool plain_progress = false;
   bool figures = true;
-  std::int64_t total_steps = 0;  // overrides the budget's run length when > 0
+  std::int64_t total_steps = 0;
+  // ExperimentPlan::train_evaluations; -1: kSuiteTrainEvaluations where the budget counts
+  // decisions (the sample-efficiency curves need them), else the config's own.
+  int train_evaluations = -1;
+  int best_actor_episodes = 0;   // ExperimentPlan::best_actor_episodes
+  std::string export_marl_eval;  // non-empty: write marl_eval_json of the suite there  // overrides
+                                 // the budget's run length when > 0
 };
 // "auvtrack suite --tasks ... --out DIR" as suite.json records it.
 std::string suite_command_line(const SuiteRequest& request);
+// The policies a suite runs: `requested` (parsed --algos), then the normalisation's floor and
+// reference where it lacks them.
+std::vector<std::string> suite_algorithms(std::vector<std::string> requested);
 // The plan of one task's experiment under the request (algorithms already parsed).
 ExperimentPlan suite_task_plan(const SuiteRequest& request, const SuiteTask& task,
                                const std::vector<std::string>& algorithms);

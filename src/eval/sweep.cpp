@@ -651,7 +651,7 @@ SweepOutcome run_sweep(const SweepRequest& request, const ExperimentHooks& hooks
       task_runs.insert(task_runs.end(), these.begin(), these.end());
     }
     evaluate_runs(task_runs, scenarios[t], plans[t],
-                  {request.plain_progress, hooks.load_learned_policy});
+                  {request.plain_progress, hooks.load_learned_policy, hooks.load_best_policy});
   }
   for (std::size_t p = 0; p < points.size(); ++p) {
     nlohmann::json point = {{"id", points[p].id},

@@ -123,6 +123,18 @@ void draw_success_bars(const std::filesystem::path& report_json,
 void draw_suite_success(const std::filesystem::path& suite_json,
                         const std::filesystem::path& out_png);
 
+// The performance profiles of suite_aggregates_json (src/eval/aggregates.h): one panel per
+// measure, the fraction of runs above each normalised score with its 95% band, a line per
+// policy. Throws std::invalid_argument when no measure has a profile.
+void draw_performance_profile(const nlohmann::json& aggregates,
+                              const std::filesystem::path& out_png);
+// The learners' sample-efficiency curves of a suite.json ("sample_efficiency" of each entry,
+// eval/experiment_report.h) for `measure` ("mean_per_auv_success" or "system_success"): one
+// panel per task that has any, a line per learner with its band over seeds. Returns false (and
+// writes nothing) when no task has a curve.
+bool draw_sample_efficiency(const nlohmann::json& suite, const std::string& measure,
+                            const std::filesystem::path& out_png);
+
 // The points a sweep figure shows: the best ones.
 inline constexpr std::size_t kSweepFigurePoints = 20;
 // sweep.json (src/eval/sweep.h): {"tasks": [names], "ranking": [point ids, best first],

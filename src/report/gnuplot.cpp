@@ -119,6 +119,30 @@ std::string plot_command(const std::vector<std::string>& clauses) {
   return out;
 }
 
+const char* series_colour(std::size_t i) {
+  static constexpr const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e",
+                                             "#9467bd", "#8c564b", "#e377c2", "#17becf"};
+  return kColours[i % std::size(kColours)];
+}
+
+std::string png_and_svg_multiplot(const FigureFiles& files, int width, int height, int rows,
+                                  int columns, const std::string& title,
+                                  const std::string& panels) {
+  std::string out;
+  const std::string layout =
+      fmt::format("set multiplot layout {},{} title {}\n", rows, columns, gnuplot_quote(title));
+  out +=
+      fmt::format("\nset terminal pngcairo size {},{} noenhanced font 'Sans,11'\nset output {}\n",
+                  width, height, gnuplot_quote(files.name(".png")));
+  out += layout + panels + "unset multiplot\n";
+  out += fmt::format(
+      "set terminal svg size {},{} dynamic noenhanced font 'Sans,11' background rgb 'white'\n"
+      "set output {}\n",
+      width, height, gnuplot_quote(files.name(".svg")));
+  out += layout + panels + "unset multiplot\nunset output\n";
+  return out;
+}
+
 std::string png_and_svg(const FigureFiles& files, int width, int height, const std::string& plot) {
   return fmt::format(
       "\nset terminal pngcairo size {0},{1} noenhanced font 'Sans,11'\n"

@@ -56,6 +56,12 @@ std::string script_header(const FigureFiles& files, std::string_view what, std::
 std::string plot_command(const std::vector<std::string>& clauses);
 // Draws `plot` (a complete plot command) as F.png (pngcairo) and again as F.svg.
 std::string png_and_svg(const FigureFiles& files, int width, int height, const std::string& plot);
+// The same for a rows × columns multiplot: `panels` (the settings and plot command of every
+// panel, in order) is drawn once per terminal, under `title`.
+std::string png_and_svg_multiplot(const FigureFiles& files, int width, int height, int rows,
+                                  int columns, const std::string& title, const std::string& panels);
+// Colours of the series of a figure (curves, bars), cycled.
+const char* series_colour(std::size_t i);
 
 // Runs `gnuplot script_name` in `working_dir` (a ChildProcess, src/core/subprocess.h); throws
 // std::runtime_error with the exit status and the tail of gnuplot's stderr when it fails.

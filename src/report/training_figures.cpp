@@ -22,13 +22,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Colours per algorithm (curves) and per bar (AUV 1..L, then the system), cycled.
-const char* series_colour(std::size_t i) {
-  static constexpr const char* kColours[] = {"#1f77b4", "#d62728", "#2ca02c", "#ff7f0e",
-                                             "#9467bd", "#8c564b", "#e377c2", "#17becf"};
-  return kColours[i % std::size(kColours)];
-}
-
 // ---------------------------------------------------------------------------------------------
 // metrics.csv
 

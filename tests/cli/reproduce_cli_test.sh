@@ -38,6 +38,31 @@ for run in masac-seed1 masac-seed2 mappo-seed1 mappo-seed2; do
   grep -q '^total_steps = 120$' "$dir/x/runs/$run/config.toml" || fail "$run budget not 120 steps"
 done
 grep -q '^threads = 1$' "$dir/x/configs/masac.toml" || fail "runs should use one thread each"
+grep -q '^eval_every = 0$' "$dir/x/configs/masac.toml" || fail "reproduce evaluates during training by default"
+# The best evaluated actor needs evaluations during training: refused on these runs, by name.
+expect_error "best actor without evaluations" "no best_policy.pt to re-evaluate" \
+  "$bin" reproduce "${common[@]}" --total-steps 120 --best-actor-episodes 2 --out "$dir/x"
+[ -e "$dir/x/runs/masac-seed1/eval-best.csv" ] && fail "a refused best-actor evaluation left a file"
+# With evaluations during training: eval_every = 120 / 4 and the best actors beside the last.
+"$bin" reproduce "${base[@]}" --algos masac,lgvf --seeds 1 --total-steps 120 --train-evaluations 4 \
+  --best-actor-episodes 6 --no-figures --out "$dir/b" >/dev/null 2>"$dir/b.err" ||
+  fail "reproduce with best actors exit: $(tail -5 "$dir/b.err")"
+grep -q '^eval_every = 30$' "$dir/b/configs/masac.toml" || fail "--train-evaluations 4 of 120 decisions"
+[ "$(wc -l <"$dir/b/runs/masac-seed1/evaluations.csv")" -eq 5 ] || fail "4 evaluations during training"
+[ "$(wc -l <"$dir/b/runs/masac-seed1/eval-best.csv")" -eq 7 ] || fail "eval-best.csv: header + 6 episodes"
+grep -q '"train_evaluations": 4' "$dir/b/plan.json" || fail "plan.json lacks train_evaluations"
+python3 - "$dir/b/report.json" <<'PY' || fail "report.json best actor"
+import json, sys
+r = json.load(open(sys.argv[1]))
+names = [a["name"] for a in r["algorithms"]]
+assert names == ["masac", "masac@best", "lgvf"], names
+best = r["algorithms"][1]
+assert best["episodes_per_seed"] == 6 and best["actor"] == "best", best
+curve = r["algorithms"][0]["sample_efficiency"]
+assert curve["decisions"] == [30, 60, 90, 120], curve["decisions"]
+assert r["policies"] == names and r["best_actor_episodes"] == 6
+PY
+grep -q '^| masac@best |' "$dir/b/report.md" || fail "report.md lacks masac@best"
 python3 - "$dir/x/report.json" <<'PY' || fail "report.json content"
 import json, sys
 r = json.load(open(sys.argv[1]))
