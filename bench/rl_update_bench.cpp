@@ -174,10 +174,15 @@ void time_replay_updates(benchmark::State& state, Learner& agent, int warmup) {
   state.SetItemsProcessed(state.iterations());
 }
 
+// The kernels argument (range 3): 0 the fused update, 1 LibTorch autograd.
+UpdateKernels kernels_of(const benchmark::State& state) {
+  return state.range(3) == 0 ? UpdateKernels::kFused : UpdateKernels::kLibTorch;
+}
+
 void BM_MasacUpdate(benchmark::State& state) {
   configure_single_threaded_math();
   TrainConfig config = bench_config(state, Algorithm::kMasac);
-  config.update_kernels = state.range(3) == 0 ? UpdateKernels::kFused : UpdateKernels::kLibTorch;
+  config.update_kernels = kernels_of(state);
   torch::manual_seed(1);
   Masac agent(config, kAgents, kObs, 1, 1);
   time_replay_updates(state, agent, 5);
@@ -191,7 +196,8 @@ BENCHMARK(BM_MasacUpdate)
 
 void BM_Matd3Update(benchmark::State& state) {
   configure_single_threaded_math();
-  const TrainConfig config = bench_config(state, Algorithm::kMatd3);
+  TrainConfig config = bench_config(state, Algorithm::kMatd3);
+  config.update_kernels = kernels_of(state);
   torch::manual_seed(1);
   Matd3 agent(config, kAgents, kObs, 1, 1);
   time_replay_updates(state, agent, 6);
@@ -208,7 +214,8 @@ void BM_Matd3Update(benchmark::State& state) {
 
 void BM_MaddpgUpdate(benchmark::State& state) {
   configure_single_threaded_math();
-  const TrainConfig config = bench_config(state, Algorithm::kMaddpg);
+  TrainConfig config = bench_config(state, Algorithm::kMaddpg);
+  config.update_kernels = kernels_of(state);
   torch::manual_seed(1);
   Maddpg agent(config, kAgents, kObs, 1, 1);
   time_replay_updates(state, agent, 5);
@@ -216,16 +223,15 @@ void BM_MaddpgUpdate(benchmark::State& state) {
                     config);
 }
 
-// The off-policy learners other than MASAC: the same shapes as MASAC's rows.
-void off_policy_args(benchmark::internal::Benchmark* b) {
-  for (int networks : {0, 1}) {
-    for (int width : {64, 256}) {
-      for (int threads : {1, 2}) b->Args({width, threads, networks});
-    }
-  }
-}
-BENCHMARK(BM_Matd3Update)->Apply(off_policy_args)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_MaddpgUpdate)->Apply(off_policy_args)->Unit(benchmark::kMillisecond)->UseRealTime();
+// The off-policy learners other than MASAC: the same shapes and kernels as MASAC's rows.
+BENCHMARK(BM_Matd3Update)
+    ->ArgsProduct({{64, 256}, {1, 2}, {0, 1}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_MaddpgUpdate)
+    ->ArgsProduct({{64, 256}, {1, 2}, {0, 1}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // A full rollout of the config's shape, collected by the agent's own policy on random
 // observations and states, with random rewards and an episode end every 500 decisions.

@@ -26,8 +26,8 @@ PYTHON_BENCH = os.path.join(ROOT, "bench", "update_pytorch.py")
 ALGORITHMS = ("masac", "matd3", "maddpg", "mappo")
 CPP_NAMES = {"masac": "Masac", "matd3": "Matd3", "maddpg": "Maddpg", "mappo": "Mappo"}
 NETWORKS = {0: "joint", 1: "tuned"}
-# BM_MasacUpdate/64/1/0/0/real_time (width, threads, networks, kernels: 0 fused, 1 LibTorch);
-# MATD3 and MADDPG have no kernels argument, MAPPO no networks argument either.
+# BM_MasacUpdate/64/1/0/0/real_time (width, threads, networks, kernels: 0 fused, 1 LibTorch),
+# the same for MATD3 and MADDPG; MAPPO has neither a networks nor a kernels argument.
 RUN_NAME = re.compile(r"^BM_(\w+)Update/(\d+)/(\d+)(?:/(\d+))?(?:/(\d+))?/real_time$")
 
 
@@ -125,7 +125,7 @@ def run_cpp(binary, args):
             continue
         algorithm = match.group(1).lower()
         if match.group(5) == "1":
-            algorithm += "-libtorch"  # MASAC's LibTorch (autograd) update, the reference
+            algorithm += "-libtorch"  # the LibTorch (autograd) update, the reference
         width, threads = int(match.group(2)), int(match.group(3))
         networks = NETWORKS[int(match.group(4))] if match.group(4) else "tuned"
         rows[(algorithm, networks, width, threads)] = entry
@@ -207,18 +207,18 @@ def print_table(context, cpp_rows, py_report, py_rows, mappo_shape):
         py = py_row["updates_per_second"] if py_row else None
         gflops = " / ".join(rate(e["GFLOP/s"] if e else None) for e in (one, two))
         print(f"| {algorithm} | {networks} | {width} | {cpp_rate(one, True)} "
-              f"| {cpp_rate(two, not algorithm.startswith('masac'))} | {ratio(c2, c1)} | {py_rate(py_row)} "
+              f"| {cpp_rate(two, algorithm.endswith('-libtorch') or algorithm == 'mappo')} | {ratio(c2, c1)} | {py_rate(py_row)} "
               f"| {ratio(c1, py)} | {ratio(c2, py)} | {gflops} |")
     print()
     print(f"*: the process ran on a CPU for under {MIN_CPU_SHARE:.0%} of the timed wall time "
           "(other work on the machine): not a measurement of the code.")
-    print("masac: the fused update (update_kernels = fused, the default); masac-libtorch: the "
-          "same update by LibTorch autograd (update_kernels = libtorch).")
+    print("masac, matd3, maddpg: the fused update (update_kernels = fused, the default); "
+          "<learner>-libtorch: the same update by LibTorch autograd (update_kernels = libtorch).")
     print("updates/s: masac and maddpg, one full update; matd3, one critic step (the actor and "
           "the targets move every 2nd); mappo, one minibatch gradient step.")
     print("networks: joint = joint critic + actor with agent index; tuned = agent-centred critic "
-          "+ index-free actor. Only masac has a 2-thread update; the others' 2-thread rows run "
-          "the same single-threaded update.")
+          "+ index-free actor. The fused updates have a 2-thread update (two batch halves side "
+          "by side); the LibTorch and mappo 2-thread rows run the same single-threaded update.")
     if mappo_shape:
         steps, envs, minibatches, epochs = mappo_shape
         print(f"mappo: one update = {epochs} epochs x {minibatches} minibatches over a rollout "

@@ -49,9 +49,10 @@ enum class CriticView {
                   // other AUVs in); its output is Q_i (a team head: the mean over the agents)
 };
 
-// How MASAC computes an update's gradients (the other learners always use LibTorch).
+// How MASAC, MATD3 and MADDPG compute an update's gradients (MAPPO always uses LibTorch).
 enum class UpdateKernels {
-  kFused,     // hand-written forward and backward passes on OpenBLAS (rl/masac_fused.h)
+  kFused,     // hand-written forward and backward passes on OpenBLAS (rl/masac_fused.h,
+              // rl/deterministic_fused.h)
   kLibTorch,  // LibTorch modules and autograd (the reference the fused passes are tested on)
 };
 

@@ -287,8 +287,8 @@ const std::array kTrainFields{
           enum_member<&T::update_kernels, kUpdateKernels>(),
           "",
           {},
-          "MASAC: gradients by hand-written passes on OpenBLAS (fused) or by LibTorch autograd "
-          "(libtorch); the same update to float rounding"},
+          "MASAC, MATD3, MADDPG: gradients by hand-written passes on OpenBLAS (fused) or by "
+          "LibTorch autograd (libtorch); the same update to float rounding"},
 
     Field{"noise_start", &T::noise_start, "-", closed(0, 100),
           "MADDPG, MATD3: Gaussian exploration σ at the start (1 = half the yaw-rate range), "

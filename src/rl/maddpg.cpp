@@ -31,6 +31,26 @@ Maddpg::Maddpg(const TrainConfig& config, int num_agents, int observation_size, 
   hard_update(*critic_target_params_, *critic_params_);
   actor_optimizer_ = make_adam(*actor_params_, config.actor_lr);
   critic_optimizer_ = make_adam(*critic_params_, config.critic_lr);
+  make_fused_update(observation_size);
+}
+
+void Maddpg::make_fused_update(int observation_size) {
+  if (config_.update_kernels != UpdateKernels::kFused) return;
+  fused_ = std::make_unique<FusedDeterministicGradients>(
+      config_, num_agents_, observation_size, reward_heads_,
+      FusedDeterministicGradients::Networks{*actor_,
+                                            *actor_target_,
+                                            {critic_.get()},
+                                            {critic_target_.get()},
+                                            *actor_params_,
+                                            *actor_target_params_,
+                                            *critic_params_,
+                                            *critic_target_params_},
+      FusedDeterministicGradients::Smoothing{});
+  if (config_.threads >= 2) {
+    pool_ = std::make_unique<ThreadPool>(2);
+    pool_->parallel_for(2, [](int, int) { at::init_num_threads(); });
+  }
 }
 
 void Maddpg::on_env_steps(std::int64_t total_env_steps) {
@@ -47,8 +67,31 @@ torch::Tensor Maddpg::act(const torch::Tensor& observations, Acting mode) {
 }
 
 UpdateStats Maddpg::update(const ReplayBatch& batch) {
+  UpdateStats stats;
+  if (fused_) {
+    const auto r = fused_->critic_gradient(batch, nullptr, pool_.get());
+    stats = {{"critic_loss", r.critic_loss}, {"q_mean", r.q_mean}};
+  } else {
+    stats = critic_gradient(batch, torch::Tensor());
+  }
+  clip_gradients({critic_params_->values()}, config_.grad_clip_norm);
+  critic_optimizer_->step();
+
+  // Every agent's action comes from its current actor; the (stepped) critic's gradient flows
+  // to each.
+  stats["actor_loss"] = fused_ ? fused_->actor_gradient(batch, pool_.get()) : actor_gradient(batch);
+  clip_gradients({actor_params_->values()}, config_.grad_clip_norm);
+  actor_optimizer_->step();
+
+  polyak_update(*critic_target_params_, *critic_params_, config_.tau);
+  polyak_update(*actor_target_params_, *actor_params_, config_.tau);
+  return stats;
+}
+
+UpdateStats Maddpg::critic_gradient(const ReplayBatch& batch, const torch::Tensor&) {
   torch::Tensor target;
   {
+    // y = r + γ(1 − d)·Q_t(s', μ_t(s')).
     torch::NoGradGuard no_grad;
     const torch::Tensor next_action = actor_target_->mean_action(batch.next_observations);
     target = batch.rewards + config_.gamma * (1.0 - batch.terminals) *
@@ -58,22 +101,20 @@ UpdateStats Maddpg::update(const ReplayBatch& batch) {
   const torch::Tensor critic_loss = torch::mse_loss(q, target);
   critic_params_->zero_grad();
   critic_loss.backward();
-  clip_gradients({critic_params_->values()}, config_.grad_clip_norm);
-  critic_optimizer_->step();
+  return {{"critic_loss", critic_loss.item<double>()}, {"q_mean", q.mean().item<double>()}};
+}
 
-  // Every agent's action comes from its current actor; the critic's gradient flows to each.
+double Maddpg::actor_gradient(const ReplayBatch& batch) {
   const torch::Tensor actor_loss =
       -critic_->forward(batch.observations, actor_->mean_action(batch.observations)).mean();
   actor_params_->zero_grad();
   actor_loss.backward();
-  clip_gradients({actor_params_->values()}, config_.grad_clip_norm);
-  actor_optimizer_->step();
+  return actor_loss.item<double>();
+}
 
-  polyak_update(*critic_target_params_, *critic_params_, config_.tau);
-  polyak_update(*actor_target_params_, *actor_params_, config_.tau);
-  return {{"critic_loss", critic_loss.item<double>()},
-          {"actor_loss", actor_loss.item<double>()},
-          {"q_mean", q.mean().item<double>()}};
+DeterministicAgentState Maddpg::state() const {
+  return deterministic_agent_state(*actor_params_, *actor_target_params_, *critic_params_,
+                                   *critic_target_params_);
 }
 
 void Maddpg::save(torch::serialize::OutputArchive& archive) {

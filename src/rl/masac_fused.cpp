@@ -60,11 +60,11 @@ FusedMasacGradients::FusedMasacGradients(const TrainConfig& config, int num_agen
       reward_heads_(reward_heads),
       gamma_(config.gamma),
       target_entropy_(config.target_entropy),
-      view_(networks.q1.view()),
-      shared_actor_(networks.actor.shared()),
-      actor_agent_index_(networks.actor.reads_agent_index()),
-      critic_rows_per_sample_(view_ == CriticView::kAgentCentred ? num_agents : 1),
-      critic_input_size_(num_agents * (observation_size + 1)) {
+      critic_layout_{num_agents, observation_size, reward_heads, networks.q1.view()},
+      actor_layout_{num_agents, observation_size, networks.actor.shared(),
+                    networks.actor.reads_agent_index()},
+      critic_rows_per_sample_(critic_layout_.rows_per_sample()),
+      critic_input_size_(critic_layout_.input_size()) {
   if (networks.actor.action_size() != 1) {
     throw std::invalid_argument("the fused MASAC update needs one action per agent");
   }
@@ -103,7 +103,7 @@ void FusedMasacGradients::size_shards(int batch_size) {
     shard.samples = batch_size * (s + 1) / kShards - shard.first_sample;
     const auto sb = static_cast<std::size_t>(shard.samples);
     const auto agents = static_cast<std::size_t>(num_agents_);
-    const int actor_rows = shared_actor_ ? shard.samples * num_agents_ : shard.samples;
+    const int actor_rows = actor_layout_.rows(shard.samples);
     shard.actor_input.resize(actor_networks_.size());
     shard.actor_pass.resize(actor_networks_.size());
     for (std::size_t g = 0; g < actor_networks_.size(); ++g) {
@@ -217,13 +217,13 @@ void FusedMasacGradients::run_shard(Shard& shard, const ReplayBatch& batch, cons
   // ---- Critic step (line 10–11) ----
   // y = r + β(1 − d)(min_j Q_t,j(s', ã') − α log π(ã'|s')), ã' ~ π(·|s').
   sample_actions(shard, next_observations, next_noise + agent_offset);
-  fill_critic_input(sb, next_observations, shard.action.data(), shard.critic_input.data());
+  critic_layout_.fill_input(sb, next_observations, shard.action.data(), shard.critic_input.data());
   q1_target_.forward(critic_target_values_, shard.critic_input.data(), critic_rows,
                      shard.critic_pass[0]);
   q2_target_.forward(critic_target_values_, shard.critic_input.data(), critic_rows,
                      shard.critic_pass[1]);
-  critic_values(sb, shard.critic_pass[0].output.data(), shard.q1.data());
-  critic_values(sb, shard.critic_pass[1].output.data(), shard.q2.data());
+  critic_layout_.values(sb, shard.critic_pass[0].output.data(), shard.q1.data());
+  critic_layout_.values(sb, shard.critic_pass[1].output.data(), shard.q2.data());
   for (int b = 0; b < sb; ++b) {
     float team_entropy = 0.0F;  // a team head pays every agent's entropy term
     for (int i = 0; i < agents; ++i) team_entropy += shard.log_prob[b * agents + i] * alpha[i];
@@ -236,11 +236,11 @@ void FusedMasacGradients::run_shard(Shard& shard, const ReplayBatch& batch, cons
     }
   }
   // Both critics regress on the target: loss = MSE(Q1, y) + MSE(Q2, y).
-  fill_critic_input(sb, observations, actions, shard.critic_input.data());
+  critic_layout_.fill_input(sb, observations, actions, shard.critic_input.data());
   q1_.forward(critic_values_, shard.critic_input.data(), critic_rows, shard.critic_pass[0]);
   q2_.forward(critic_values_, shard.critic_input.data(), critic_rows, shard.critic_pass[1]);
-  critic_values(sb, shard.critic_pass[0].output.data(), shard.q1.data());
-  critic_values(sb, shard.critic_pass[1].output.data(), shard.q2.data());
+  critic_layout_.values(sb, shard.critic_pass[0].output.data(), shard.q1.data());
+  critic_layout_.values(sb, shard.critic_pass[1].output.data(), shard.q2.data());
   const double mse_scale = 2.0 / (static_cast<double>(batch_size) * heads);
   for (int k = 0; k < sb * heads; ++k) {
     const double e1 = static_cast<double>(shard.q1[k]) - shard.target[k];
@@ -251,8 +251,8 @@ void FusedMasacGradients::run_shard(Shard& shard, const ReplayBatch& batch, cons
     shard.d_q1[k] = static_cast<float>(mse_scale * e1);
     shard.d_q2[k] = static_cast<float>(mse_scale * e2);
   }
-  critic_output_gradient(sb, shard.d_q1.data(), shard.d_output1.data());
-  critic_output_gradient(sb, shard.d_q2.data(), shard.d_output2.data());
+  critic_layout_.output_gradient(sb, shard.d_q1.data(), shard.d_output1.data());
+  critic_layout_.output_gradient(sb, shard.d_q2.data(), shard.d_output2.data());
   q1_.backward(critic_values_, shard.d_output1.data(), shard.critic_pass[0],
                shard.critic_gradient.data());
   q2_.backward(critic_values_, shard.d_output2.data(), shard.critic_pass[1],
@@ -262,11 +262,11 @@ void FusedMasacGradients::run_shard(Shard& shard, const ReplayBatch& batch, cons
   // loss = mean_b Σ_i (α_i log π_i(ã|s) − Q_i) (one team head: Σ_i α_i log π_i − Q) with every
   // agent's action resampled, through the critics before their step.
   sample_actions(shard, observations, noise + agent_offset);
-  fill_critic_input(sb, observations, shard.action.data(), shard.critic_input.data());
+  critic_layout_.fill_input(sb, observations, shard.action.data(), shard.critic_input.data());
   q1_.forward(critic_values_, shard.critic_input.data(), critic_rows, shard.critic_pass[0]);
   q2_.forward(critic_values_, shard.critic_input.data(), critic_rows, shard.critic_pass[1]);
-  critic_values(sb, shard.critic_pass[0].output.data(), shard.q1.data());
-  critic_values(sb, shard.critic_pass[1].output.data(), shard.q2.data());
+  critic_layout_.values(sb, shard.critic_pass[0].output.data(), shard.q1.data());
+  critic_layout_.values(sb, shard.critic_pass[1].output.data(), shard.q2.data());
   const float d_q = -1.0F / static_cast<float>(batch_size);
   for (int k = 0; k < sb * heads; ++k) {
     const float q1 = shard.q1[k], q2 = shard.q2[k];
@@ -292,17 +292,10 @@ void FusedMasacGradients::run_shard(Shard& shard, const ReplayBatch& batch, cons
   const std::array<std::vector<float>*, 2> d_qs{&shard.d_q1, &shard.d_q2};
   const std::array<std::vector<float>*, 2> d_outputs{&shard.d_output1, &shard.d_output2};
   for (int c = 0; c < 2; ++c) {
-    critic_output_gradient(sb, d_qs[c]->data(), d_outputs[c]->data());
+    critic_layout_.output_gradient(sb, d_qs[c]->data(), d_outputs[c]->data());
     critics[c]->backward(critic_values_, d_outputs[c]->data(), shard.critic_pass[c], nullptr,
                          shard.d_critic_input.data(), action_column, agents);
-    for (int b = 0; b < sb; ++b) {
-      for (int r = 0; r < critic_rows_per_sample_; ++r) {
-        const float* row = shard.d_critic_input.data() +
-                           static_cast<std::size_t>(b * critic_rows_per_sample_ + r) * agents;
-        // Joint: column j is agent j. Agent-centred row i: column k is agent (i + k) mod L.
-        for (int k = 0; k < agents; ++k) shard.d_action[b * agents + (r + k) % agents] += row[k];
-      }
-    }
+    critic_layout_.add_action_gradient(sb, shard.d_critic_input.data(), shard.d_action.data());
   }
   actor_backward(shard, shard.d_action.data(), shard.d_log_prob.data());
 }
@@ -311,39 +304,15 @@ void FusedMasacGradients::sample_actions(Shard& shard, const float* observations
                                          const float* noise) {
   const int sb = shard.samples;
   const int agents = num_agents_;
-  const int obs = observation_size_;
   for (std::size_t g = 0; g < actor_networks_.size(); ++g) {
     const DenseMlp& network = actor_networks_[g];
     float* input = shard.actor_input[g].data();
-    int rows = 0;
-    if (shared_actor_) {
-      // Rows (b, i) in batch order; with the agent index, one-hot i after the observation.
-      const int width = network.input_size();
-      for (int b = 0; b < sb; ++b) {
-        for (int i = 0; i < agents; ++i) {
-          float* row = input + static_cast<std::size_t>(b * agents + i) * width;
-          const float* source = observations + static_cast<std::size_t>(b * agents + i) * obs;
-          std::copy(source, source + obs, row);
-          if (actor_agent_index_) {
-            std::fill(row + obs, row + width, 0.0F);
-            row[obs + i] = 1.0F;
-          }
-        }
-      }
-      rows = sb * agents;
-    } else {
-      // Agent g's network on its own observations, rows b.
-      for (int b = 0; b < sb; ++b) {
-        const float* source = observations + static_cast<std::size_t>(b * agents) * obs +
-                              static_cast<std::size_t>(g) * obs;
-        std::copy(source, source + obs, input + static_cast<std::size_t>(b) * obs);
-      }
-      rows = sb;
-    }
+    const int rows = actor_layout_.rows(sb);
+    actor_layout_.fill_input(static_cast<int>(g), sb, observations, network.input_size(), input);
     network.forward(actor_values_, input, rows, shard.actor_pass[g]);
     const float* out = shard.actor_pass[g].output.data();  // [rows, 2]: mean, log-std
     for (int r = 0; r < rows; ++r) {
-      const int k = shared_actor_ ? r : r * agents + static_cast<int>(g);
+      const int k = actor_layout_.agent_entry(static_cast<int>(g), r);
       shard.mean[k] = out[2 * r];
       shard.raw_log_std[k] = out[2 * r + 1];
     }
@@ -368,11 +337,10 @@ void FusedMasacGradients::sample_actions(Shard& shard, const float* observations
 void FusedMasacGradients::actor_backward(Shard& shard, const float* d_action,
                                          const float* d_log_prob) {
   const int sb = shard.samples;
-  const int agents = num_agents_;
   for (std::size_t g = 0; g < actor_networks_.size(); ++g) {
-    const int rows = shared_actor_ ? sb * agents : sb;
+    const int rows = actor_layout_.rows(sb);
     for (int r = 0; r < rows; ++r) {
-      const int k = shared_actor_ ? r : r * agents + static_cast<int>(g);
+      const int k = actor_layout_.agent_entry(static_cast<int>(g), r);
       const double a = shard.action[k];
       const double sigma = std::exp(static_cast<double>(shard.log_std[k]));
       // With ε fixed, z = μ + σε, a = tanh z and log π = −ε²/2 − s − log√2π
@@ -388,59 +356,6 @@ void FusedMasacGradients::actor_backward(Shard& shard, const float* d_action,
     }
     actor_networks_[g].backward(actor_values_, shard.d_actor_output.data(), shard.actor_pass[g],
                                 shard.actor_gradient.data());
-  }
-}
-
-void FusedMasacGradients::fill_critic_input(int batch_rows, const float* observations,
-                                            const float* actions, float* input) const {
-  const int agents = num_agents_;
-  const int obs = observation_size_;
-  const std::size_t width = static_cast<std::size_t>(critic_input_size_);
-  for (int b = 0; b < batch_rows; ++b) {
-    const float* sample_obs = observations + static_cast<std::size_t>(b * agents) * obs;
-    const float* sample_actions = actions + static_cast<std::size_t>(b) * agents;
-    for (int r = 0; r < critic_rows_per_sample_; ++r) {
-      // Row r of the sample: every observation, then every action, from agent r on.
-      float* row = input + static_cast<std::size_t>(b * critic_rows_per_sample_ + r) * width;
-      for (int k = 0; k < agents; ++k) {
-        const int agent = (r + k) % agents;
-        std::copy(sample_obs + static_cast<std::size_t>(agent) * obs,
-                  sample_obs + static_cast<std::size_t>(agent + 1) * obs,
-                  row + static_cast<std::size_t>(k) * obs);
-        row[agents * obs + k] = sample_actions[agent];
-      }
-    }
-  }
-}
-
-void FusedMasacGradients::critic_values(int batch_rows, const float* output, float* q) const {
-  if (view_ == CriticView::kJoint) {
-    std::copy(output, output + static_cast<std::size_t>(batch_rows) * reward_heads_, q);
-    return;
-  }
-  // Agent-centred: Q_i is row i's output; one team head is their mean.
-  const int agents = num_agents_;
-  for (int b = 0; b < batch_rows; ++b) {
-    const float* rows = output + static_cast<std::size_t>(b) * agents;
-    if (reward_heads_ == agents) {
-      std::copy(rows, rows + agents, q + static_cast<std::size_t>(b) * agents);
-    } else {
-      float sum = 0.0F;
-      for (int i = 0; i < agents; ++i) sum += rows[i];
-      q[b] = sum / static_cast<float>(agents);
-    }
-  }
-}
-
-void FusedMasacGradients::critic_output_gradient(int batch_rows, const float* d_q,
-                                                 float* d_output) const {
-  if (view_ == CriticView::kJoint || reward_heads_ == num_agents_) {
-    std::copy(d_q, d_q + static_cast<std::size_t>(batch_rows) * reward_heads_, d_output);
-    return;
-  }
-  const int agents = num_agents_;
-  for (int b = 0; b < batch_rows; ++b) {
-    for (int i = 0; i < agents; ++i) d_output[b * agents + i] = d_q[b] / static_cast<float>(agents);
   }
 }
 

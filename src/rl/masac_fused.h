@@ -16,6 +16,7 @@
 #include "config/train_config.h"
 #include "core/thread_pool.h"
 #include "rl/dense_mlp.h"
+#include "rl/fused_layout.h"
 #include "rl/networks.h"
 #include "rl/replay_buffer.h"
 
@@ -70,12 +71,6 @@ class FusedMasacGradients {
   void sample_actions(Shard& shard, const float* observations, const float* noise);
   // The actor's backward pass from ∂loss/∂action and ∂loss/∂log π [sb, L] of the last sample.
   void actor_backward(Shard& shard, const float* d_action, const float* d_log_prob);
-  // Rows [critic rows, critic input] for observations [sb, L, obs] and actions [sb, L].
-  void fill_critic_input(int batch_rows, const float* observations, const float* actions,
-                         float* input) const;
-  // q [sb, heads] from a critic's output rows, and ∂loss/∂output from ∂loss/∂q.
-  void critic_values(int batch_rows, const float* output, float* q) const;
-  void critic_output_gradient(int batch_rows, const float* d_q, float* d_output) const;
 
   int num_agents_;
   int observation_size_;
@@ -83,9 +78,8 @@ class FusedMasacGradients {
   int batch_size_ = 0;  // the rows the shards are cut for (size_shards)
   double gamma_;
   double target_entropy_;
-  CriticView view_;
-  bool shared_actor_;
-  bool actor_agent_index_;
+  CriticLayout critic_layout_;
+  ActorLayout actor_layout_;
   int critic_rows_per_sample_;  // L (agent-centred) or 1 (joint)
   int critic_input_size_;
   std::vector<DenseMlp> actor_networks_;  // one if shared, else L

@@ -38,6 +38,26 @@ Matd3::Matd3(const TrainConfig& config, int num_agents, int observation_size, in
   hard_update(*critic_target_params_, *critic_params_);
   actor_optimizer_ = make_adam(*actor_params_, config.actor_lr);
   critic_optimizer_ = make_adam(*critic_params_, config.critic_lr);
+  make_fused_update(num_agents, observation_size, reward_heads);
+}
+
+void Matd3::make_fused_update(int num_agents, int observation_size, int reward_heads) {
+  if (config_.update_kernels != UpdateKernels::kFused) return;
+  fused_ = std::make_unique<FusedDeterministicGradients>(
+      config_, num_agents, observation_size, reward_heads,
+      FusedDeterministicGradients::Networks{*actor_,
+                                            *actor_target_,
+                                            {q1_.get(), q2_.get()},
+                                            {q1_target_.get(), q2_target_.get()},
+                                            *actor_params_,
+                                            *actor_target_params_,
+                                            *critic_params_,
+                                            *critic_target_params_},
+      FusedDeterministicGradients::Smoothing{true, config_.policy_noise, config_.noise_clip});
+  if (config_.threads >= 2) {
+    pool_ = std::make_unique<ThreadPool>(2);
+    pool_->parallel_for(2, [](int, int) { at::init_num_threads(); });
+  }
 }
 
 void Matd3::on_env_steps(std::int64_t total_env_steps) {
@@ -68,6 +88,28 @@ UpdateStats Matd3::update(const ReplayBatch& batch) {
   const torch::Tensor& next_obs = batch.next_observations;
   const torch::Tensor next_noise =
       torch::randn({next_obs.size(0), next_obs.size(1), 1}, generator_);
+  UpdateStats stats;
+  if (fused_) {
+    const auto r = fused_->critic_gradient(batch, next_noise.data_ptr<float>(), pool_.get());
+    stats = {{"critic_loss", r.critic_loss}, {"q_mean", r.q_mean}};
+  } else {
+    stats = critic_gradient(batch, next_noise);
+  }
+  clip_gradients({critic_params_->values()}, config_.grad_clip_norm);
+  critic_optimizer_->step();
+  ++critic_updates_;
+  if (critic_updates_ % config_.policy_delay != 0) return stats;
+
+  // Delayed: the actor ascends Q1 (TD3 uses the first critic), then every target moves.
+  stats["actor_loss"] = fused_ ? fused_->actor_gradient(batch, pool_.get()) : actor_gradient(batch);
+  clip_gradients({actor_params_->values()}, config_.grad_clip_norm);
+  actor_optimizer_->step();
+  polyak_update(*critic_target_params_, *critic_params_, config_.tau);
+  polyak_update(*actor_target_params_, *actor_params_, config_.tau);
+  return stats;
+}
+
+UpdateStats Matd3::critic_gradient(const ReplayBatch& batch, const torch::Tensor& next_noise) {
   const torch::Tensor target = critic_target(batch, next_noise);
   // Both critics regress on the same target.
   const torch::Tensor input = q1_->joint_input(batch.observations, batch.actions);
@@ -76,24 +118,20 @@ UpdateStats Matd3::update(const ReplayBatch& batch) {
       torch::mse_loss(q1, target) + torch::mse_loss(q2_->evaluate(input), target);
   critic_params_->zero_grad();
   critic_loss.backward();
-  clip_gradients({critic_params_->values()}, config_.grad_clip_norm);
-  critic_optimizer_->step();
-  ++critic_updates_;
-  UpdateStats stats = {{"critic_loss", critic_loss.item<double>()},
-                       {"q_mean", q1.mean().item<double>()}};
-  if (critic_updates_ % config_.policy_delay != 0) return stats;
+  return {{"critic_loss", critic_loss.item<double>()}, {"q_mean", q1.mean().item<double>()}};
+}
 
-  // Delayed: the actor ascends Q1 (TD3 uses the first critic), then every target moves.
+double Matd3::actor_gradient(const ReplayBatch& batch) {
   const torch::Tensor actor_loss =
       -q1_->forward(batch.observations, actor_->mean_action(batch.observations)).mean();
   actor_params_->zero_grad();
   actor_loss.backward();
-  clip_gradients({actor_params_->values()}, config_.grad_clip_norm);
-  actor_optimizer_->step();
-  polyak_update(*critic_target_params_, *critic_params_, config_.tau);
-  polyak_update(*actor_target_params_, *actor_params_, config_.tau);
-  stats["actor_loss"] = actor_loss.item<double>();
-  return stats;
+  return actor_loss.item<double>();
+}
+
+DeterministicAgentState Matd3::state() const {
+  return deterministic_agent_state(*actor_params_, *actor_target_params_, *critic_params_,
+                                   *critic_target_params_);
 }
 
 void Matd3::save(torch::serialize::OutputArchive& archive) {

@@ -10,7 +10,9 @@
 #include <memory>
 
 #include "config/train_config.h"
+#include "core/thread_pool.h"
 #include "rl/agent.h"
+#include "rl/deterministic_fused.h"
 
 namespace auvtrack::rl {
 
@@ -33,6 +35,7 @@ class Matd3 final : public OffPolicyAgent {
   void load(torch::serialize::InputArchive& archive) override;
   MultiAgentActor actor() override { return actor_; }
   void on_env_steps(std::int64_t total_env_steps) override;
+  DeterministicAgentState state() const;
 
   // y = r + γ(1 − d)·min_j Q_t,j(s', ã'), ã' = smoothed_target_action(μ_t(s'), next_noise).
   torch::Tensor critic_target(const ReplayBatch& batch, const torch::Tensor& next_noise);
@@ -56,6 +59,16 @@ class Matd3 final : public OffPolicyAgent {
   std::unique_ptr<PackedParameters> actor_params_, actor_target_params_, critic_params_,
       critic_target_params_;
   std::unique_ptr<torch::optim::Adam> actor_optimizer_, critic_optimizer_;
+  // update_kernels = "fused": the gradients by hand (deterministic_fused.h); its shards run
+  // side by side on pool_ when config.threads >= 2.
+  std::unique_ptr<FusedDeterministicGradients> fused_;
+  std::unique_ptr<ThreadPool> pool_;
+
+  // The LibTorch gradients (update_kernels = "libtorch") of the critic loss and the actor loss.
+  UpdateStats critic_gradient(const ReplayBatch& batch, const torch::Tensor& next_noise);
+  double actor_gradient(const ReplayBatch& batch);
+  // Builds fused_ and pool_ when the config asks for fused kernels.
+  void make_fused_update(int num_agents, int observation_size, int reward_heads);
 };
 
 }  // namespace auvtrack::rl

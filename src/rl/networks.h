@@ -68,6 +68,7 @@ class MultiAgentActorImpl : public torch::nn::Module {
   int action_size() const { return action_size_; }
   bool shared() const { return shared_; }
   bool reads_agent_index() const { return agent_index_; }
+  bool stochastic() const { return stochastic_; }
   // The networks: one if shared, else one per agent in agent order.
   const std::vector<Mlp>& networks() const { return networks_; }
 
