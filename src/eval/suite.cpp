@@ -226,6 +226,36 @@ std::string normalised_table(const nlohmann::json& suite, const std::string& tit
   return md + "\n";
 }
 
+// tasks × policies of the generalization gap (train − test instances) of the summary `key`,
+// for the tasks that are distributions; "" when none is.
+std::string generalization_table(const nlohmann::json& suite, const std::string& title,
+                                 const std::string& key) {
+  const std::vector<std::string> algorithms =
+      suite.at("algorithms").get<std::vector<std::string>>();
+  std::string rows;
+  for (const nlohmann::json& task : suite.at("tasks")) {
+    std::string row = fmt::format("| {} |", task.at("name").get<std::string>());
+    bool any = false;
+    for (const std::string& a : algorithms) {
+      const nlohmann::json* entry = find_algorithm(task, a);
+      if (entry == nullptr || !entry->contains("generalization")) {
+        row += " – |";
+        continue;
+      }
+      any = true;
+      row += fmt::format(" {} |", with_ci(entry->at("generalization").at(key).at("gap"), 3));
+    }
+    if (any) rows += row + "\n";
+  }
+  if (rows.empty()) return "";
+  return fmt::format(
+             "## {}\n\nOn the distribution tasks: success on training instances (eval-train.csv) "
+             "minus success on held-out test instances (eval.csv), the same evaluation episodes "
+             "[95% bootstrap CI]; each task's report.md has both sides.\n\n| task |",
+             title) +
+         policy_columns(algorithms) + rows + "\n";
+}
+
 }  // namespace
 
 std::string suite_report_markdown(const nlohmann::json& suite) {
@@ -252,6 +282,9 @@ std::string suite_report_markdown(const nlohmann::json& suite) {
                          "system_success");
   md += normalised_table(suite, "Mean per-AUV success, normalised (straight 0, mpc-oracle 1)",
                          "mean_per_auv_success");
+  md += generalization_table(suite, "Generalization gap, system success", "system_success");
+  md += generalization_table(suite, "Generalization gap, mean per-AUV success",
+                             "mean_per_auv_success");
   if (suite.contains("aggregates")) md += suite_aggregates_markdown(suite.at("aggregates"));
   if (suite.value("best_actor_episodes", 0) > 0) {
     md += fmt::format(

@@ -122,6 +122,22 @@ TEST(SuiteTest, MarkdownTablesPutTasksInRowsAndTheBestInBold) {
   // An undefined measure has dashes and no bold.
   EXPECT_NE(md.find("| paper | – [–, –] | – [–, –] |"), std::string::npos) << md;
   EXPECT_NE(md.find("| hard | /x/hard.toml | hard |"), std::string::npos) << md;
+  // No task is a distribution: no generalization table; no aggregates without them in the JSON.
+  EXPECT_EQ(md.find("Generalization gap"), std::string::npos) << md;
+  EXPECT_EQ(md.find("Aggregates over tasks"), std::string::npos) << md;
+
+  // A distribution task's entries carry the gap (train − test): one row, a dash elsewhere.
+  const nlohmann::json gap = {{"test", summary(0.8, 0.7, 0.9)},
+                              {"train", summary(0.9, 0.8, 1.0)},
+                              {"gap", summary(0.1, 0.02, 0.18)}};
+  suite["tasks"][0]["algorithms"][0]["generalization"] = {{"system_success", gap},
+                                                          {"mean_per_auv_success", gap}};
+  const std::string with_gap = suite_report_markdown(suite);
+  EXPECT_NE(with_gap.find("## Generalization gap, system success\n"), std::string::npos)
+      << with_gap;
+  EXPECT_NE(with_gap.find("| paper | 0.100 [0.020, 0.180] | – |\n\n"), std::string::npos)
+      << with_gap;
+  EXPECT_EQ(with_gap.find("| hard | – |"), std::string::npos) << with_gap;
 }
 
 }  // namespace
