@@ -34,6 +34,9 @@ RESULTS = "docs/results"
 # The suite runs the README and docs/results.md show, by their folder under docs/results/.
 SUITE_CLASSICAL = "suite-results"  # the classical controllers on every task
 SUITE_LEARNERS = "suite-learners"  # every learner and classical controller on every task
+SUITE_FIVE_SEEDS = "suite-five-seeds"  # five training seeds, with the aggregates over tasks
+# The suite figures an import copies when the run drew them.
+SUITE_FIGURES = ("suite_success", "performance_profile", "sample_efficiency")
 ABLATION = "suite-ablation"        # the guidance ablation's suite runs
 
 
@@ -139,9 +142,10 @@ def import_run(kind: str, args: list) -> None:
             raise ResultsError(f"NAME must be lower-case letters, digits and '-' (got {name!r})")
         out = ROOT / RESULTS / name
         copy_report(run, out, "suite", commit=commit)
-        source = run / "figures" / "suite_success.png"
-        if source.exists():
-            copy_file(source, out / "suite_success.png")
+        for figure in SUITE_FIGURES:
+            source = run / "figures" / f"{figure}.png"
+            if source.exists():
+                copy_file(source, out / f"{figure}.png")
     elif kind == "ablation" and len(args) >= 2:
         name, runs = args[0], [pathlib.Path(a) for a in args[1:]]
         if not re.fullmatch(r"[a-z0-9-]+", name):
@@ -263,6 +267,24 @@ def results_page() -> str:
         if (results / folder / "suite_success.png").exists():
             parts += [f"![System success per task and policy](results/{folder}/suite_success.png)",
                       ""]
+    five = results / SUITE_FIVE_SEEDS
+    if (five / "suite.json").exists():
+        suite = read_json(five / "suite.json")
+        suite_md = (five / "suite.md").read_text()
+        parts += ["## Five seeds", "",
+                  f"{provenance(suite)}; {suite['seeds']} training seeds per learner, "
+                  f"{suite['eval_episodes']} evaluation episodes per policy and task (evaluation "
+                  f"seed {suite['eval_seed']}); the aggregates are docs/evidence.md's. The whole "
+                  f"report: [results/{SUITE_FIVE_SEEDS}/suite.md](results/{SUITE_FIVE_SEEDS}/"
+                  f"suite.md).", "",
+                  demote(section_of(suite_md, "## System success", "## Collisions")), "",
+                  demote(section_of(suite_md, "## Aggregates over tasks", "## Tasks")), ""]
+        for figure, caption in [("performance_profile", "Performance profiles of the normalised "
+                                                        "scores"),
+                                ("sample_efficiency", "Mean per-AUV success evaluated during "
+                                                      "training, mean and 95% CI over seeds")]:
+            if (five / f"{figure}.png").exists():
+                parts += [f"![{caption}](results/{SUITE_FIVE_SEEDS}/{figure}.png)", ""]
     ablation = sorted((results / ABLATION).glob("*-suite.json"),
                       key=lambda p: int(p.name.split("-")[0]))
     if ablation:

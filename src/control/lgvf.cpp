@@ -97,7 +97,13 @@ LgvfPolicy::LgvfPolicy(const Scenario& scenario, LgvfGains gains) : gains_(gains
   if (!std::isfinite(gains_.heading_gain_per_s)) {
     throw std::invalid_argument("lgvf: heading_gain_per_s must be finite");
   }
+  if (!std::isfinite(gains_.wall_lane_offset_m)) {
+    throw std::invalid_argument("lgvf: wall_lane_offset_m must be finite");
+  }
+  read_scenario(scenario);
+}
 
+void LgvfPolicy::read_scenario(const Scenario& scenario) {
   standoff_ = scenario.reward.standoff_radius_m;
   band_outer_ = scenario.success.band_outer_m;
   heading_gain_ =
@@ -110,9 +116,6 @@ LgvfPolicy::LgvfPolicy(const Scenario& scenario, LgvfGains gains) : gains_(gains
     // r0 outside the (shrunk) band: no room for modulation inside it.
     radius_low_ = radius_high_ = standoff_;
   }
-  if (!std::isfinite(gains_.wall_lane_offset_m)) {
-    throw std::invalid_argument("lgvf: wall_lane_offset_m must be finite");
-  }
   lane_offset_ = gains_.wall_lane_offset_m > 0.0
                      ? gains_.wall_lane_offset_m
                      : scenario.auv.speed_mps / std::max(std::abs(scenario.auv.yaw_rate_min_radps),
@@ -120,6 +123,8 @@ LgvfPolicy::LgvfPolicy(const Scenario& scenario, LgvfGains gains) : gains_(gains
 }
 
 void LgvfPolicy::reset(const TrackingEnv& env, std::uint64_t) {
+  // The episode's instance: a distribution may draw r0, the band, the speed or the yaw limits.
+  read_scenario(env.scenario());
   radii_.clear();
   resize(env.num_agents());
 }

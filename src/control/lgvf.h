@@ -216,6 +216,9 @@ class LgvfPolicy final : public Policy {
   // Heading errors within this of ±π are U-turns, turned toward the side of r_i [rad].
   static constexpr double kUturnWindowRad = 0.5;
 
+  // The scenario's scalars the law uses (r0, the band, the decision period, the speed and yaw
+  // limits), read at construction and again from each episode's instance at reset().
+  void read_scenario(const Scenario& scenario);
   // `target_m` is the env's target estimate (TrackingEnv::target_estimate()).
   void compute_radii(const WorldState& w, Vec2 target_m, bool lanes);
   void resize(int num_auvs);

@@ -51,6 +51,7 @@ MpcPolicy::MpcPolicy(const Scenario& scenario, PlannerKnowledge knowledge)
 
 void MpcPolicy::reset(const TrackingEnv& env, std::uint64_t seed) {
   scenario_ = env.scenario();
+  config_ = scenario_.mpc;  // the episode's instance (a distribution may draw [mpc] values)
   num_auvs_ = env.num_agents();
   rng_.reseed(derive_seed(seed, 0x6d70632d706c616eULL));  // apart from the world's streams
   lgvf_.reset(env, seed);

@@ -558,3 +558,37 @@ TEST(LgvfCurrentTest, ACurrentStrongerThanTheAuvGivesTheBestEffortHeading) {
 
 }  // namespace
 }  // namespace auvtrack
+
+namespace auvtrack {
+namespace {
+
+TEST(LgvfPolicyTest, ReadsEachEpisodesInstanceAtReset) {
+  // A distribution over r0 and the AUV speed: the law follows the instance each reset draws, as
+  // a law made from that instance does.
+  const Scenario distribution = parse_scenario(
+      "[reward]\nstandoff_radius_m = { uniform = [1.8, 2.2] }\n"
+      "[auv]\nstarts_m = [[4.0, 4.0], [4.0, 3.0]]\nspeed_mps = { choice = [0.08, 0.12] }\n",
+      "test");
+  TrackingEnv env(distribution, InstanceSplit::kTest);
+  LgvfPolicy policy(distribution);
+  std::vector<double> radii;
+  for (const std::uint64_t seed : {1, 2, 3, 4, 5, 6}) {
+    env.reset(seed);
+    policy.reset(env, seed);
+    LgvfPolicy fresh(env.scenario());
+    fresh.reset(env, seed);
+    EXPECT_EQ(policy.radius_low_m(), fresh.radius_low_m()) << seed;
+    EXPECT_EQ(policy.radius_high_m(), fresh.radius_high_m()) << seed;
+    EXPECT_EQ(policy.heading_gain_per_s(), fresh.heading_gain_per_s()) << seed;
+    std::vector<double> a(static_cast<std::size_t>(env.num_agents()));
+    std::vector<double> b(a.size());
+    policy.act(env, a);
+    fresh.act(env, b);
+    EXPECT_EQ(a, b) << seed;
+    radii.push_back(env.scenario().reward.standoff_radius_m);
+  }
+  EXPECT_NE(radii.front(), radii.back());  // the instances differ
+}
+
+}  // namespace
+}  // namespace auvtrack
