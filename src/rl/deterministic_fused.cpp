@@ -178,11 +178,7 @@ FusedDeterministicGradients::CriticResult FusedDeterministicGradients::critic_gr
   }
   prepare(batch);
   run_shards(pool, [&](Shard& shard) { critic_shard(shard, batch, next_noise); });
-  for (std::int64_t k = 0; k < critic_size_; ++k) {
-    float sum = 0.0F;
-    for (const Shard& shard : shards_) sum += shard.critic_gradient[k];
-    critic_gradient_[k] = sum;
-  }
+  add_shard_shares(critic_gradient_, critic_size_, shards_, &Shard::critic_gradient);
   CriticResult result;
   const double values = static_cast<double>(batch_size_) * reward_heads_;
   for (std::size_t c = 0; c < critics_.size(); ++c) {
@@ -199,11 +195,7 @@ FusedDeterministicGradients::CriticResult FusedDeterministicGradients::critic_gr
 double FusedDeterministicGradients::actor_gradient(const ReplayBatch& batch, ThreadPool* pool) {
   prepare(batch);
   run_shards(pool, [&](Shard& shard) { actor_shard(shard, batch); });
-  for (std::int64_t k = 0; k < actor_size_; ++k) {
-    float sum = 0.0F;
-    for (const Shard& shard : shards_) sum += shard.actor_gradient[k];
-    actor_gradient_[k] = sum;
-  }
+  add_shard_shares(actor_gradient_, actor_size_, shards_, &Shard::actor_gradient);
   double loss = 0;
   for (const Shard& shard : shards_) loss += shard.actor_loss_sum;
   return loss / (static_cast<double>(batch_size_) * reward_heads_);

@@ -5,9 +5,24 @@
 // tensors (MultiAgentActorImpl::heads, CentralCriticImpl::joint_input and evaluate).
 #pragma once
 
+#include <cstdint>
+#include <vector>
+
 #include "config/train_config.h"
 
 namespace auvtrack::rl {
+
+// out[k] = the sum over the shards, in shard order, of (shard.*share)[k] for k < size: the
+// gradient shares of a fused update added the same way on one thread or two.
+template <class Shard>
+void add_shard_shares(float* out, std::int64_t size, const std::vector<Shard>& shards,
+                      std::vector<float> Shard::*share) {
+  for (std::int64_t k = 0; k < size; ++k) {
+    float sum = 0.0F;
+    for (const Shard& shard : shards) sum += (shard.*share)[static_cast<std::size_t>(k)];
+    out[k] = sum;
+  }
+}
 
 struct CriticLayout {
   int num_agents = 1;

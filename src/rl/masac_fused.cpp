@@ -156,16 +156,8 @@ FusedMasacGradients::Result FusedMasacGradients::compute(const ReplayBatch& batc
   }
 
   // The shares, added in shard order.
-  for (std::int64_t k = 0; k < critic_size_; ++k) {
-    float sum = 0.0F;
-    for (const Shard& shard : shards_) sum += shard.critic_gradient[k];
-    critic_gradient_[k] = sum;
-  }
-  for (std::int64_t k = 0; k < actor_size_; ++k) {
-    float sum = 0.0F;
-    for (const Shard& shard : shards_) sum += shard.actor_gradient[k];
-    actor_gradient_[k] = sum;
-  }
+  add_shard_shares(critic_gradient_, critic_size_, shards_, &Shard::critic_gradient);
+  add_shard_shares(actor_gradient_, actor_size_, shards_, &Shard::actor_gradient);
   Result result;
   double error1 = 0, error2 = 0, q1_sum = 0, actor_loss = 0, log_prob = 0;
   std::vector<double> agent_log_prob(static_cast<std::size_t>(num_agents_), 0.0);

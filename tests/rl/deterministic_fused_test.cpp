@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/rng.h"
+#include "fused_test_support.h"
 #include "rl/maddpg.h"
 #include "rl/matd3.h"
 #include "rl/networks.h"
@@ -20,14 +21,14 @@
 namespace auvtrack::rl {
 namespace {
 
-double relative_error(const torch::Tensor& a, const torch::Tensor& b) {
-  const double norm = b.norm().item<double>();
-  const double difference = (a - b).norm().item<double>();
-  return norm > 0 ? difference / norm : difference;
-}
+using fused_test::expect_tensors_match;
+using fused_test::mlp_parameter_sizes;
+using fused_test::relative_error;
 
 constexpr double kTolerance = 1e-4;
 constexpr int kAgents = 3, kObs = 5, kBatch = 24;
+
+ReplayBuffer filled_replay(int heads) { return fused_test::filled_replay(kAgents, kObs, heads); }
 
 enum class Learner { kMaddpg, kMatd3 };
 
@@ -56,21 +57,6 @@ TrainConfig config_of(const Shape& shape, UpdateKernels kernels, int threads, in
   return config;
 }
 
-ReplayBuffer filled_replay(int heads) {
-  ReplayBuffer replay(200, kAgents, kObs, 1, heads);
-  Rng rng(3);
-  for (int k = 0; k < 100; ++k) {
-    std::vector<float> obs(kAgents * kObs), next(kAgents * kObs), act(kAgents), rew(heads), term(1);
-    for (float& x : obs) x = static_cast<float>(rng.uniform(-1.0, 1.0));
-    for (float& x : next) x = static_cast<float>(rng.uniform(-1.0, 1.0));
-    for (float& x : act) x = static_cast<float>(rng.uniform(-1.0, 1.0));
-    for (float& x : rew) x = static_cast<float>(rng.uniform(-2.0, 1.0));
-    term[0] = k % 7 == 0 ? 1.0F : 0.0F;
-    replay.add(1, obs.data(), act.data(), rew.data(), next.data(), term.data());
-  }
-  return replay;
-}
-
 // One agent of either learner behind the interface the tests need.
 struct Agent {
   std::unique_ptr<Maddpg> maddpg;
@@ -96,34 +82,6 @@ Agent make_agent(const Shape& shape, UpdateKernels kernels, int threads = 1, int
     agent.matd3 = std::make_unique<Matd3>(config, kAgents, kObs, shape.heads, 21);
   }
   return agent;
-}
-
-std::vector<std::int64_t> mlp_parameter_sizes(int in, const std::vector<int>& hidden, int out) {
-  std::vector<std::int64_t> sizes;
-  int previous = in;
-  std::vector<int> widths = hidden;
-  widths.push_back(out);
-  for (int width : widths) {
-    sizes.push_back(static_cast<std::int64_t>(previous) * width);
-    sizes.push_back(width);
-    previous = width;
-  }
-  return sizes;
-}
-
-void expect_tensors_match(const torch::Tensor& fused, const torch::Tensor& reference,
-                          const std::vector<std::int64_t>& sizes, double tolerance,
-                          const std::string& what) {
-  ASSERT_EQ(fused.numel(), reference.numel()) << what;
-  std::int64_t offset = 0;
-  for (std::size_t k = 0; k < sizes.size(); ++k) {
-    EXPECT_LT(
-        relative_error(fused.narrow(0, offset, sizes[k]), reference.narrow(0, offset, sizes[k])),
-        tolerance)
-        << what << " tensor " << k;
-    offset += sizes[k];
-  }
-  EXPECT_EQ(offset, fused.numel()) << what;
 }
 
 class FusedDeterministicTest : public ::testing::TestWithParam<Shape> {};

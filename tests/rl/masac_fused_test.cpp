@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/rng.h"
+#include "fused_test_support.h"
 #include "rl/dense_mlp.h"
 #include "rl/masac.h"
 #include "rl/networks.h"
@@ -18,12 +19,8 @@
 namespace auvtrack::rl {
 namespace {
 
-// ‖a − b‖ / ‖b‖ (‖a‖ when b is zero): the relative error of one gradient tensor.
-double relative_error(const torch::Tensor& a, const torch::Tensor& b) {
-  const double norm = b.norm().item<double>();
-  const double difference = (a - b).norm().item<double>();
-  return norm > 0 ? difference / norm : difference;
-}
+using fused_test::mlp_parameter_sizes;
+using fused_test::relative_error;
 
 constexpr double kTolerance = 1e-4;
 
@@ -94,6 +91,8 @@ TEST(DenseMlpTest, RefusesLayersThatDoNotChainTooManyRowsAndBadColumns) {
 
 constexpr int kAgents = 3, kObs = 5, kBatch = 24;
 
+ReplayBuffer filled_replay(int heads) { return fused_test::filled_replay(kAgents, kObs, heads); }
+
 struct Shape {
   std::string name;
   bool shared_actor;
@@ -117,21 +116,6 @@ TrainConfig config_of(const Shape& shape, UpdateKernels kernels, int threads) {
   return config;
 }
 
-ReplayBuffer filled_replay(int heads) {
-  ReplayBuffer replay(200, kAgents, kObs, 1, heads);
-  Rng rng(3);
-  for (int k = 0; k < 100; ++k) {
-    std::vector<float> obs(kAgents * kObs), next(kAgents * kObs), act(kAgents), rew(heads), term(1);
-    for (float& x : obs) x = static_cast<float>(rng.uniform(-1.0, 1.0));
-    for (float& x : next) x = static_cast<float>(rng.uniform(-1.0, 1.0));
-    for (float& x : act) x = static_cast<float>(rng.uniform(-1.0, 1.0));
-    for (float& x : rew) x = static_cast<float>(rng.uniform(-2.0, 1.0));
-    term[0] = k % 7 == 0 ? 1.0F : 0.0F;
-    replay.add(1, obs.data(), act.data(), rew.data(), next.data(), term.data());
-  }
-  return replay;
-}
-
 // A MASAC agent of `shape` whose networks start from torch seed 11 (the same for every
 // kernel choice and thread count).
 std::unique_ptr<Masac> make_agent(const Shape& shape, UpdateKernels kernels, int threads = 1) {
@@ -153,35 +137,6 @@ std::unique_ptr<Masac> make_agent(const Shape& shape, UpdateKernels kernels, int
     agent->load(in);
   }
   return agent;
-}
-
-// Parameter tensor sizes of an MLP in → hidden → out, in Module::parameters() order.
-std::vector<std::int64_t> mlp_parameter_sizes(int in, const std::vector<int>& hidden, int out) {
-  std::vector<std::int64_t> sizes;
-  int previous = in;
-  std::vector<int> widths = hidden;
-  widths.push_back(out);
-  for (int width : widths) {
-    sizes.push_back(static_cast<std::int64_t>(previous) * width);
-    sizes.push_back(width);
-    previous = width;
-  }
-  return sizes;
-}
-
-// Every parameter tensor of a packed gradient, compared one by one.
-void expect_tensors_match(const torch::Tensor& fused, const torch::Tensor& reference,
-                          const std::vector<std::int64_t>& sizes, const std::string& what) {
-  ASSERT_EQ(fused.numel(), reference.numel()) << what;
-  std::int64_t offset = 0;
-  for (std::size_t k = 0; k < sizes.size(); ++k) {
-    EXPECT_LT(
-        relative_error(fused.narrow(0, offset, sizes[k]), reference.narrow(0, offset, sizes[k])),
-        kTolerance)
-        << what << " tensor " << k;
-    offset += sizes[k];
-  }
-  EXPECT_EQ(offset, fused.numel()) << what;
 }
 
 class FusedMasacTest : public ::testing::TestWithParam<Shape> {};
@@ -210,8 +165,10 @@ TEST_P(FusedMasacTest, GradientsOfAnUpdateMatchAutograd) {
     const auto sizes = mlp_parameter_sizes(actor_in, {16, 12}, 2);
     actor_sizes.insert(actor_sizes.end(), sizes.begin(), sizes.end());
   }
-  expect_tensors_match(f.critic_gradient, r.critic_gradient, critic_sizes, "critic gradient");
-  expect_tensors_match(f.actor_gradient, r.actor_gradient, actor_sizes, "actor gradient");
+  fused_test::expect_tensors_match(f.critic_gradient, r.critic_gradient, critic_sizes, kTolerance,
+                                   "critic gradient");
+  fused_test::expect_tensors_match(f.actor_gradient, r.actor_gradient, actor_sizes, kTolerance,
+                                   "actor gradient");
   EXPECT_LT(relative_error(f.log_alpha_gradient, r.log_alpha_gradient), kTolerance);
   for (const auto& [name, value] : reference_stats) {
     ASSERT_EQ(fused_stats.count(name), 1u) << name;

@@ -134,7 +134,7 @@ TEST(TrainerTest, CurriculumIsDeterministicAndResumesExactly) {
 TEST(TrainerTest, StopRequestFinishesTheEpisodeAndResumesExactly) {
   for (Algorithm algorithm : {Algorithm::kMasac, Algorithm::kMappo}) {
     RunConfig run = tiny_run(algorithm);
-    run.train.episodes = 60;  // the stop request may come late on a loaded machine
+    run.train.episodes = 60;            // the stop request may come late on a loaded machine
     run.train.checkpoint_every = 1000;  // only the stop's checkpoint lies between the two halves
     const fs::path straight = fresh_dir("stop_straight"), stopped = fresh_dir("stop_split");
     train_new_run(run, straight, quiet());
