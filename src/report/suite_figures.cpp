@@ -30,6 +30,17 @@ std::size_t colour_of(std::vector<std::string>& names, const std::string& name) 
   return names.size() - 1;
 }
 
+// A round tick step (1, 2 or 5 × 10^k) that puts at most about four ticks on [0, span].
+double tick_step(double span) {
+  if (!(span > 0.0)) return 1.0;
+  const double rough = span / 4.0;
+  const double power = std::pow(10.0, std::floor(std::log10(rough)));
+  for (const double m : {1.0, 2.0, 5.0}) {
+    if (m * power >= rough) return m * power;
+  }
+  return 10.0 * power;
+}
+
 std::string colour_styles(const std::vector<std::string>& names) {
   std::string styles;
   for (std::size_t k = 0; k < names.size(); ++k) {
@@ -107,12 +118,15 @@ bool draw_sample_efficiency(const nlohmann::json& suite, const std::string& meas
     std::vector<std::string> clauses;
     const std::string file = files.name("." + task_name + ".dat");
     std::size_t index = 0;
+    double last_decision = 0.0;
     for (const nlohmann::json& a : task.at("algorithms")) {
       if (!a.contains("sample_efficiency")) continue;
       const nlohmann::json& curve = a.at("sample_efficiency");
       if (curve.at("decisions").empty()) continue;
       const std::string name = a.at("name").get<std::string>();
       const nlohmann::json& values = curve.at(measure);
+      last_decision =
+          std::max(last_decision, curve.at("decisions").back().get<std::int64_t>() * 1.0);
       fmt::format_to(std::back_inserter(data),
                      "# {}: decisions  mean  ci95_lo  ci95_hi  seeds (over seeds)\n", name);
       for (std::size_t k = 0; k < curve.at("decisions").size(); ++k) {
@@ -136,8 +150,9 @@ bool draw_sample_efficiency(const nlohmann::json& suite, const std::string& meas
     files.add_data(task_name, data);
     panels += fmt::format(
         "set title {}\nset xlabel 'training decisions'\nset ylabel {}\n"
-        "set yrange [0:1]\n",
-        gnuplot_quote(task_name), gnuplot_quote(measure_title(measure)));
+        "set yrange [0:1]\nset xtics 0, {}\n",
+        gnuplot_quote(task_name), gnuplot_quote(measure_title(measure)),
+        data_number(tick_step(last_decision)));
     panels += plot_command(clauses);
     ++drawn;
   }
