@@ -26,8 +26,7 @@ double quantile_sorted(const std::vector<double>& sorted, double q) {
 }
 
 MeanWithCi from_resampled_means(double mean, std::vector<double> means, int count) {
-  std::sort(means.begin(), means.end());
-  return {mean, {quantile_sorted(means, 0.025), quantile_sorted(means, 0.975)}, count};
+  return {mean, percentile_interval(std::move(means)), count};
 }
 
 // The percentile interval of `resamples` resampled means around the mean of `pooled`; each
@@ -45,6 +44,11 @@ MeanWithCi resampled_interval(const std::vector<double>& pooled, int resamples, 
 }
 
 }  // namespace
+
+Interval percentile_interval(std::vector<double> values) {
+  std::sort(values.begin(), values.end());
+  return {quantile_sorted(values, 0.025), quantile_sorted(values, 0.975)};
+}
 
 MeanWithCi bootstrap_mean_ci(std::span<const double> values, int resamples, std::uint64_t seed) {
   return stratified_bootstrap_mean_ci({std::vector<double>(values.begin(), values.end())},

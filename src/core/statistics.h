@@ -21,6 +21,10 @@ struct MeanWithCi {
 
 double mean_of(std::span<const double> values);
 
+// The percentile 95% interval (2.5% and 97.5% quantiles, numpy's linear interpolation) of
+// resampled statistics; `values` must not be empty.
+Interval percentile_interval(std::vector<double> values);
+
 // Percentile bootstrap 95% CI of the mean (resamples with replacement).
 MeanWithCi bootstrap_mean_ci(std::span<const double> values, int resamples = 2000,
                              std::uint64_t seed = 12345);

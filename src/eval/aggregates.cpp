@@ -82,19 +82,6 @@ TaskRunScores resample_within_tasks(const TaskRunScores& scores, Rng& rng) {
   return out;
 }
 
-// Linear-interpolated quantile of sorted values (numpy's default method).
-double quantile_of_sorted(const std::vector<double>& sorted, double q) {
-  const double position = q * static_cast<double>(sorted.size() - 1);
-  const auto below = static_cast<std::size_t>(std::floor(position));
-  const std::size_t above = std::min(below + 1, sorted.size() - 1);
-  return sorted[below] + (position - static_cast<double>(below)) * (sorted[above] - sorted[below]);
-}
-
-Interval percentile_interval(std::vector<double> values) {
-  std::sort(values.begin(), values.end());
-  return {quantile_of_sorted(values, 0.025), quantile_of_sorted(values, 0.975)};
-}
-
 void check_resamples(int resamples) {
   if (resamples < 1) throw std::invalid_argument("bootstrap: resamples must be >= 1");
 }
