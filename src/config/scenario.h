@@ -294,6 +294,7 @@ struct MpcConfig {
   int horizon_decisions = 40;       // decisions planned ahead [-]
   int samples = 40;                 // sampled yaw-rate sequences per iteration [-]
   int iterations = 2;               // sampling rounds per decision, each around the last mean [-]
+  int threads = 1;                  // planner threads for the rollouts (the plan is the same) [-]
   double noise_radps = 0.35;        // σ of the sampled yaw-rate perturbations [rad/s]
   double temperature = 0.5;         // λ of the weights, relative to the costs' spread [-]
   double discount = 0.97;           // γ per decision of the horizon [-]

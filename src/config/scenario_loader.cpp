@@ -574,6 +574,9 @@ const std::array kMpcFields{
     Field<MpcConfig>{"iterations", &MpcConfig::iterations, "rounds", closed(1, 100),
                      "sampling rounds per decision, each around the previous round's weighted "
                      "mean"},
+    Field<MpcConfig>{"threads", &MpcConfig::threads, "threads", closed(1, 64),
+                     "threads sharing a round's rollouts; the noise is drawn and the plans "
+                     "compared in sample order, so the plan does not depend on it"},
     Field<MpcConfig>{"noise_radps", &MpcConfig::noise_radps, "rad/s", closed(0, 100),
                      "σ, standard deviation of the sampled yaw-rate perturbations (each sample "
                      "clipped to [ω_min, ω_max])"},

@@ -60,7 +60,16 @@ void MpcPolicy::reset(const TrackingEnv& env, std::uint64_t seed) {
   warm_.assign(n, 0.0);
   best_.assign(n, 0.0);
   history_.clear();
-  land_nodes_.resize(GriddedCurrent::kMaxNearestLandNodes);
+  const int threads = config_.threads;
+  scratch_.resize(static_cast<std::size_t>(threads));
+  for (RolloutScratch& scratch : scratch_) {
+    scratch.land_nodes.resize(GriddedCurrent::kMaxNearestLandNodes);
+  }
+  if (threads >= 2 && (!pool_ || pool_->num_threads() != threads)) {
+    pool_ = std::make_unique<ThreadPool>(threads);
+  } else if (threads < 2) {
+    pool_.reset();
+  }
   measured_ = false;
   planning_world_.reset();
   const int substeps = config_.oracle_substeps;
@@ -184,7 +193,7 @@ void MpcPolicy::load_root(const TrackingEnv& env) {
 // ---------------------------------------------------------------------------------------------
 // the planning model
 
-void MpcPolicy::model_step(WorldState& state, std::span<const double> yaw_rates) {
+void MpcPolicy::model_step(WorldState& state, std::span<const double> yaw_rates) const {
   if (knowledge_ == PlannerKnowledge::kOracle) {
     step_world(planning_world_ ? *planning_world_ : *truth_, state, yaw_rates);
     return;
@@ -223,7 +232,8 @@ void MpcPolicy::model_step(WorldState& state, std::span<const double> yaw_rates)
   state.left_arena = left;
 }
 
-double MpcPolicy::decision_cost(const WorldState& state, bool contact_known, double* band_terms) {
+double MpcPolicy::decision_cost(RolloutScratch& scratch, const WorldState& state,
+                                bool contact_known, double* band_terms) const {
   const Scenario& sc = scenario_;
   const MpcConfig& k = config_;
   const int n = num_auvs_;
@@ -239,7 +249,10 @@ double MpcPolicy::decision_cost(const WorldState& state, bool contact_known, dou
 
   double cost = 0.0;
   double band = 0.0;
-  contact_.assign(static_cast<std::size_t>(n), 0);
+  std::vector<unsigned char>& contact = scratch.contact;
+  std::vector<int>& land_nodes = scratch.land_nodes;
+  std::vector<double>& phase = scratch.phase;
+  contact.assign(static_cast<std::size_t>(n), 0);
   const auto clearance = [&](double c) {
     if (c < margin) cost += k.weight_clearance * square((margin - c) / margin);
   };
@@ -255,7 +268,7 @@ double MpcPolicy::decision_cost(const WorldState& state, bool contact_known, dou
     for (int j = i + 1; j < n; ++j) {
       const double c = norm(q - state.auvs[j].position_m) - 2.0 * r;
       clearance(c);
-      if (!contact_known && c < 0.0) contact_[j] = 1, touching = true;
+      if (!contact_known && c < 0.0) contact[j] = 1, touching = true;
     }
     for (const Obstacle& o : sc.obstacles) {
       const double c = norm(q - o.centre_at(state.time_s)) - o.radius_m - r;
@@ -264,27 +277,27 @@ double MpcPolicy::decision_cost(const WorldState& state, bool contact_known, dou
     }
     if (land != nullptr && !land->land_nodes().empty()) {
       const double reach = land->land_radius_m() + r + margin;
-      const int found = land->nearest_land_nodes(q, reach, land_nodes_);
+      const int found = land->nearest_land_nodes(q, reach, land_nodes);
       for (int m = 0; m < found; ++m) {
-        const double c = norm(q - land->land_nodes()[land_nodes_[m]]) - land->land_radius_m() - r;
+        const double c = norm(q - land->land_nodes()[land_nodes[m]]) - land->land_radius_m() - r;
         clearance(c);
         if (!contact_known && c < 0.0) touching = true;
       }
     }
     clearance(h - std::max(std::abs(q.x), std::abs(q.y)));
-    if (touching || contact_[i]) cost += k.weight_contact;
+    if (touching || contact[i]) cost += k.weight_contact;
   }
   if (n >= 2 && k.weight_spacing > 0.0) {
-    phase_.resize(static_cast<std::size_t>(n));
+    phase.resize(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) {
       const Vec2 rel = state.auvs[i].position_m - target;
-      phase_[i] = std::atan2(rel.y, rel.x);
+      phase[i] = std::atan2(rel.y, rel.x);
     }
-    std::sort(phase_.begin(), phase_.end());
+    std::sort(phase.begin(), phase.end());
     const double even = 2.0 * kPi / n;
     double spread = 0.0;
     for (int i = 0; i < n; ++i) {
-      const double gap = i + 1 < n ? phase_[i + 1] - phase_[i] : phase_[0] + 2.0 * kPi - phase_[i];
+      const double gap = i + 1 < n ? phase[i + 1] - phase[i] : phase[0] + 2.0 * kPi - phase[i];
       spread += square((gap - even) / even);
     }
     band += k.weight_spacing * spread / n;
@@ -296,28 +309,30 @@ double MpcPolicy::decision_cost(const WorldState& state, bool contact_known, dou
 // ---------------------------------------------------------------------------------------------
 // plans
 
-double MpcPolicy::rollout(std::span<const double> plan, LgvfPolicy* guidance,
-                          std::vector<double>* record) {
+double MpcPolicy::rollout(RolloutScratch& scratch, std::span<const double> plan,
+                          LgvfPolicy* guidance, std::vector<double>* record) {
   const int horizon = config_.horizon_decisions;
   const int n = num_auvs_;
   const bool oracle = knowledge_ == PlannerKnowledge::kOracle;
-  sim_ = root_;
-  action_.resize(static_cast<std::size_t>(n));
+  WorldState& sim = scratch.sim;
+  std::vector<double>& action = scratch.action;
+  sim = root_;
+  action.resize(static_cast<std::size_t>(n));
   if (record) record->clear();
   double total = 0.0;
   double weight = 1.0;
   for (int step = 0; step < horizon; ++step) {
     if (guidance) {
-      run_law(*guidance, sim_, action_);
-      if (record) record->insert(record->end(), action_.begin(), action_.end());
+      run_law(*guidance, sim, action);
+      if (record) record->insert(record->end(), action.begin(), action.end());
     } else {
-      std::copy_n(plan.begin() + static_cast<std::ptrdiff_t>(step) * n, n, action_.begin());
+      std::copy_n(plan.begin() + static_cast<std::ptrdiff_t>(step) * n, n, action.begin());
     }
-    model_step(sim_, action_);
+    model_step(sim, action);
     weight *= config_.discount;
     double band = 0.0;
-    total += weight * decision_cost(sim_, oracle, &band);
-    if (sim_.left_arena) {
+    total += weight * decision_cost(scratch, sim, oracle, &band);
+    if (sim.left_arena) {
       total += config_.weight_arena_exit +
                config_.weight_outside_band * n * static_cast<double>(horizon - 1 - step);
       if (record) record->resize(static_cast<std::size_t>(horizon * n), 0.0);
@@ -325,8 +340,30 @@ double MpcPolicy::rollout(std::span<const double> plan, LgvfPolicy* guidance,
     }
     if (step + 1 == horizon) total += config_.terminal_weight * weight * band;
   }
-  ++stats_.rollouts;
   return total;
+}
+
+void MpcPolicy::rollout_samples(int samples) {
+  const std::size_t size = static_cast<std::size_t>(config_.horizon_decisions * num_auvs_);
+  const auto run = [&](RolloutScratch& scratch, int begin, int end) {
+    for (int s = begin; s < end; ++s) {
+      const std::span<const double> u(samples_.data() + size * static_cast<std::size_t>(s), size);
+      costs_[s] = rollout(scratch, u, nullptr, nullptr);
+    }
+  };
+  if (pool_) {
+    // One chunk per thread (the pool splits [0, threads) into single indices).
+    const int threads = pool_->num_threads();
+    pool_->parallel_for(threads, [&](int first, int last) {
+      for (int t = first; t < last; ++t) {
+        run(scratch_[static_cast<std::size_t>(t)], samples * t / threads,
+            samples * (t + 1) / threads);
+      }
+    });
+  } else {
+    run(scratch_[0], 0, samples);
+  }
+  stats_.rollouts += samples;
 }
 
 void MpcPolicy::consider(std::span<const double> plan, double cost, Source source) {
@@ -344,14 +381,16 @@ double MpcPolicy::plan_cost(const TrackingEnv& env, std::span<const double> plan
         fmt::format("mpc: a plan has horizon × AUVs = {} yaw rates (got {})", size, plan.size()));
   }
   prepare(env);
-  return rollout(plan, nullptr, nullptr);
+  ++stats_.rollouts;
+  return rollout(scratch_[0], plan, nullptr, nullptr);
 }
 
 std::vector<double> MpcPolicy::guidance_plan(const TrackingEnv& env, bool current_aware) {
   prepare(env);
   LgvfPolicy law = current_aware ? lgvf_current_ : lgvf_;
   std::vector<double> plan;
-  rollout({}, &law, &plan);
+  ++stats_.rollouts;
+  rollout(scratch_[0], {}, &law, &plan);
   return plan;
 }
 
@@ -364,15 +403,18 @@ void MpcPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) {
   const double hi = scenario_.auv.yaw_rate_max_radps;
 
   // Candidates: the warm start and the guidance laws' plans.
+  RolloutScratch& serial = scratch_[0];
   best_cost_ = kInfinity;
-  consider(warm_, rollout(warm_, nullptr, nullptr), Source::kWarmStart);
+  consider(warm_, rollout(serial, warm_, nullptr, nullptr), Source::kWarmStart);
+  ++stats_.rollouts;
   lgvf_cost_ = lgvf_current_cost_ = kInfinity;
   if (config_.guidance_candidates) {
     LgvfPolicy law = lgvf_;
-    lgvf_cost_ = rollout({}, &law, &plan_record_);
+    lgvf_cost_ = rollout(serial, {}, &law, &plan_record_);
     consider(plan_record_, lgvf_cost_, Source::kLgvf);
     LgvfPolicy aware = lgvf_current_;
-    lgvf_current_cost_ = rollout({}, &aware, &plan_record_);
+    lgvf_current_cost_ = rollout(serial, {}, &aware, &plan_record_);
+    stats_.rollouts += 2;
     consider(plan_record_, lgvf_current_cost_, Source::kLgvfCurrent);
   }
 
@@ -382,13 +424,18 @@ void MpcPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) {
   samples_.resize(size * static_cast<std::size_t>(samples));
   costs_.resize(static_cast<std::size_t>(samples));
   for (int round = 0; round < config_.iterations; ++round) {
+    // The noise is drawn in sample order before any rollout, so the samples do not depend on
+    // how the rollouts are shared among threads.
     for (int s = 0; s < samples; ++s) {
-      const std::span<double> u(samples_.data() + size * static_cast<std::size_t>(s), size);
+      double* u = samples_.data() + size * static_cast<std::size_t>(s);
       for (std::size_t j = 0; j < size; ++j) {
         u[j] = std::clamp(mean_[j] + config_.noise_radps * rng_.normal(), lo, hi);
       }
-      costs_[s] = rollout(u, nullptr, nullptr);
-      consider(u, costs_[s], Source::kSample);
+    }
+    rollout_samples(samples);
+    for (int s = 0; s < samples; ++s) {
+      consider({samples_.data() + size * static_cast<std::size_t>(s), size}, costs_[s],
+               Source::kSample);
     }
     const double least = *std::min_element(costs_.begin(), costs_.end());
     double average = 0.0;
@@ -403,7 +450,8 @@ void MpcPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) {
       for (std::size_t j = 0; j < size; ++j) mean_[j] += w * u[j];
     }
     for (double& m : mean_) m /= total;
-    consider(mean_, rollout(mean_, nullptr, nullptr), Source::kMean);
+    consider(mean_, rollout(serial, mean_, nullptr, nullptr), Source::kMean);
+    ++stats_.rollouts;
   }
 
   std::copy_n(best_.begin(), n, yaw_rates_radps.begin());
@@ -430,6 +478,7 @@ void MpcPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) {
   std::copy(best_.end() - n, best_.end(), warm_.end() - n);
   // The guidance laws' own state (orbit direction) follows the real decisions.
   if (config_.guidance_candidates) {
+    action_.resize(static_cast<std::size_t>(n));
     run_law(lgvf_, root_, action_);
     run_law(lgvf_current_, root_, action_);
   }

@@ -37,7 +37,10 @@
 //    time, the target's true motion (its random turns and evasion included) and every contact
 //    of every physics step are exact. It estimates what is achievable on a task.
 //
-// Deterministic for a seed: the samples come from the planner's own stream of reset()'s seed.
+// Deterministic for a seed: the samples come from the planner's own stream of reset()'s seed,
+// drawn before a round's rollouts; with [mpc] threads ≥ 2 the rollouts of a round run on
+// that many threads (each with its own scratch) and are compared in sample order afterwards,
+// so the plan does not depend on the number of threads.
 #pragma once
 
 #include <cstdint>
@@ -50,6 +53,7 @@
 
 #include "control/lgvf.h"
 #include "control/policy.h"
+#include "core/thread_pool.h"
 
 namespace auvtrack {
 
@@ -127,11 +131,24 @@ class MpcPolicy final : public Policy {
   // The planning model's state now (root_) from the env.
   void load_root(const TrackingEnv& env);
   // Advances `state` one decision with the team's yaw rates on the planning model.
-  void model_step(WorldState& state, std::span<const double> yaw_rates);
+  void model_step(WorldState& state, std::span<const double> yaw_rates) const;
+  // What one rollout writes: each planner thread has its own.
+  struct RolloutScratch {
+    WorldState sim;
+    std::vector<double> action;
+    std::vector<double> phase;
+    std::vector<int> land_nodes;
+    std::vector<unsigned char> contact;
+  };
   // Cost of one plan from root_; `record` (may be null) gets the plan lgvf makes when
-  // `guidance` is given (then `plan` is ignored).
-  double rollout(std::span<const double> plan, LgvfPolicy* guidance, std::vector<double>* record);
-  double decision_cost(const WorldState& state, bool contact_known, double* band_terms);
+  // `guidance` is given (then `plan` is ignored). Without `guidance` it reads only the
+  // planner's state fixed for the decision, so rollouts on separate scratch run in parallel.
+  double rollout(RolloutScratch& scratch, std::span<const double> plan, LgvfPolicy* guidance,
+                 std::vector<double>* record);
+  double decision_cost(RolloutScratch& scratch, const WorldState& state, bool contact_known,
+                       double* band_terms) const;
+  // Costs of the K plans in samples_ into costs_, on config_.threads threads.
+  void rollout_samples(int samples);
   // One decision of a guidance law at `state` on the planning model's knowledge.
   void run_law(LgvfPolicy& law, const WorldState& state, std::span<double> out);
   void consider(std::span<const double> plan, double cost, Source source);
@@ -151,7 +168,8 @@ class MpcPolicy final : public Policy {
   std::deque<std::vector<Measurement>> history_;  // per decision, newest last
   double target_sigma_m_ = 0.0;                   // position uncertainty of the estimate [m]
   WorldState root_;
-  WorldState sim_;  // scratch of rollout()
+  std::vector<RolloutScratch> scratch_;  // one per planner thread; [0] for the serial rollouts
+  std::unique_ptr<ThreadPool> pool_;     // config_.threads ≥ 2
   std::vector<double> warm_;
   std::vector<double> best_;
   double best_cost_ = 0.0;
@@ -166,9 +184,6 @@ class MpcPolicy final : public Policy {
   std::vector<double> costs_;
   std::vector<double> plan_record_;
   std::vector<double> action_;
-  std::vector<double> phase_;
-  std::vector<int> land_nodes_;
-  std::vector<unsigned char> contact_;
   CurrentField::Snapshot snapshot_now_;
   CurrentField::Snapshot snapshot_mid_;
   PlannerStats stats_;

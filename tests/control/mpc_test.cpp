@@ -149,6 +149,34 @@ TEST_P(PlannerTest, IsDeterministicForASeed) {
   EXPECT_NE(actions(5), actions(6));
 }
 
+TEST_P(PlannerTest, PlansTheSameOnAnyNumberOfThreads) {
+  // 13 samples: the threads' shares differ in size.
+  Scenario s = load_scenario("obstacle-field");
+  s.mpc.samples = 13;
+  s.mpc.iterations = 2;
+  s.mpc.horizon_decisions = 20;
+  const auto actions = [&](int threads) {
+    Scenario t = s;
+    t.mpc.threads = threads;
+    TrackingEnv env(t);
+    MpcPolicy mpc(t, GetParam());
+    env.reset(3);
+    mpc.reset(env, 11);
+    std::vector<double> all, action(static_cast<std::size_t>(env.num_agents()));
+    for (int k = 0; k < 25; ++k) {
+      mpc.act(env, action);
+      all.insert(all.end(), action.begin(), action.end());
+      all.push_back(mpc.chosen_cost());
+      env.step(std::span<const double>(action));
+    }
+    all.push_back(static_cast<double>(mpc.stats().rollouts));
+    return all;
+  };
+  const std::vector<double> one = actions(1);
+  EXPECT_EQ(actions(2), one);
+  EXPECT_EQ(actions(3), one);
+}
+
 INSTANTIATE_TEST_SUITE_P(BothPlanners, PlannerTest,
                          testing::Values(PlannerKnowledge::kMeasured, PlannerKnowledge::kOracle),
                          [](const testing::TestParamInfo<PlannerKnowledge>& info) {
@@ -256,7 +284,7 @@ TEST(MpcTest, RejectsAPlanOfTheWrongSize) {
 
 TEST(MpcConfigTest, EveryKeyIsReadAndChecked) {
   const Scenario s = parse_scenario(
-      "base = \"paper\"\n[mpc]\nhorizon_decisions = 7\nsamples = 3\niterations = 4\n"
+      "base = \"paper\"\n[mpc]\nhorizon_decisions = 7\nsamples = 3\niterations = 4\nthreads = 3\n"
       "noise_radps = 0.2\ntemperature = 2.0\ndiscount = 0.9\nguidance_candidates = false\n"
       "oracle_substeps = 0\ncurrent_forecast = \"constant\"\ncurrent_history_decisions = 9\n"
       "weight_outside_band = 2\nweight_distance = 3\nweight_spacing = 4\nweight_contact = 5\n"
@@ -266,6 +294,7 @@ TEST(MpcConfigTest, EveryKeyIsReadAndChecked) {
   EXPECT_EQ(s.mpc.horizon_decisions, 7);
   EXPECT_EQ(s.mpc.samples, 3);
   EXPECT_EQ(s.mpc.iterations, 4);
+  EXPECT_EQ(s.mpc.threads, 3);
   EXPECT_EQ(s.mpc.noise_radps, 0.2);
   EXPECT_EQ(s.mpc.temperature, 2.0);
   EXPECT_EQ(s.mpc.discount, 0.9);
@@ -289,6 +318,8 @@ TEST(MpcConfigTest, EveryKeyIsReadAndChecked) {
       {"horizon_decisions = 0", "mpc.horizon_decisions"},
       {"samples = 0", "mpc.samples"},
       {"iterations = 0", "mpc.iterations"},
+      {"threads = 0", "mpc.threads"},
+      {"threads = 65", "mpc.threads"},
       {"noise_radps = -0.1", "mpc.noise_radps"},
       {"temperature = 0", "mpc.temperature"},
       {"discount = 0", "mpc.discount"},
