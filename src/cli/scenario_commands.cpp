@@ -19,6 +19,7 @@
 #include "eval/field_netcdf.h"
 #include "eval/field_table.h"
 #include "eval/registry.h"
+#include "sim/instance_feasibility.h"
 
 namespace auvtrack::cli {
 
@@ -90,7 +91,7 @@ void register_instance(CLI::App& app) {
                           : evaluation_episode_seed(opt->seeds.eval_seed, opt->seeds.episode);
     const Scenario scenario = load_scenario(opt->scenario);
     const InstanceSplit split = parse_split(opt->split);
-    const InstanceDraw draw = draw_instance(scenario, split, episode_seed);
+    const InstanceDraw draw = draw_checked_instance(scenario, split, episode_seed);
     AtomicOutputFile file(opt->out);
     file.stream() << fmt::format(
         "# The {} instance of '{}' for episode seed {} ({} draw{}); replay the episode with\n"

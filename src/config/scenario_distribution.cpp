@@ -371,6 +371,7 @@ struct RandomSpec {
   bool reflection = false;
   int max_attempts = 200;
   double target_path_margin_m = -1.0;  // < 0: not checked
+  bool current_weaker_than_auv = false;
   std::optional<TargetRandomizer> target;
   std::optional<StartRandomizer> auv_starts;
   std::optional<VortexRandomizer> vortices;
@@ -539,6 +540,7 @@ RandomSpec read_random(const toml::table& table, const SourceMap& sources) {
   spec.max_attempts = static_cast<int>(attempts);
   spec.target_path_margin_m =
       r.number("target_path_margin_m", config_detail::closed(-1, kMaxLength), -1);
+  spec.current_weaker_than_auv = r.boolean("current_weaker_than_auv", false);
   if (const toml::table* t = r.sub_table("target")) {
     RandomTable rt(*t, "random.target", sources);
     TargetRandomizer target;
@@ -886,12 +888,20 @@ namespace {
 
 // The instance as the distribution writes it (its own observation and name).
 InstanceDraw draw_from(const ScenarioDistribution& d, InstanceSplit split,
-                       std::uint64_t episode_seed) {
+                       std::uint64_t episode_seed, InstanceCheck check) {
   const std::uint64_t seed = instance_seed(split, episode_seed);
   std::string last_reason;
   for (int attempt = 0; attempt < d.random.max_attempts; ++attempt) {
     try {
-      return {draw_once(d, derive_seed(seed, static_cast<std::uint64_t>(attempt))), attempt + 1};
+      Scenario s = draw_once(d, derive_seed(seed, static_cast<std::uint64_t>(attempt)));
+      if (d.random.current_weaker_than_auv && check != nullptr) {
+        std::string why = check(s);
+        if (!why.empty()) {
+          last_reason = std::move(why);
+          continue;
+        }
+      }
+      return {std::move(s), attempt + 1};
     } catch (const Rejected& rejected) {
       last_reason = rejected.reason;
     } catch (const ConfigError& error) {
@@ -907,14 +917,23 @@ InstanceDraw draw_from(const ScenarioDistribution& d, InstanceSplit split,
 }  // namespace
 
 InstanceDraw draw_instance(const Scenario& scenario, InstanceSplit split,
-                           std::uint64_t episode_seed) {
+                           std::uint64_t episode_seed, InstanceCheck check) {
   if (!scenario.distribution) return {scenario, 1};
-  InstanceDraw draw = draw_from(*scenario.distribution, split, episode_seed);
+  if (needs_instance_check(scenario) && check == nullptr) {
+    throw std::logic_error(
+        "draw_instance: random.current_weaker_than_auv needs the physics check "
+        "(sim/instance_feasibility.h); without it the draw would differ from the env's");
+  }
+  InstanceDraw draw = draw_from(*scenario.distribution, split, episode_seed, check);
   // The observation and name are the caller's (a learner's observation settings, a transfer
   // evaluation's, apply to every instance).
   draw.scenario.observation = scenario.observation;
   draw.scenario.name = scenario.name;
   return draw;
+}
+
+bool needs_instance_check(const Scenario& scenario) {
+  return scenario.distribution && scenario.distribution->random.current_weaker_than_auv;
 }
 
 std::string distribution_summary(const Scenario& scenario) {
@@ -940,6 +959,11 @@ std::string distribution_summary(const Scenario& scenario) {
   if (r.obstacles) {
     out += fmt::format("random.obstacles: count {}, radius {}\n", r.obstacles->count.text(),
                        r.obstacles->radius_m.text());
+  }
+  if (r.current_weaker_than_auv) {
+    out +=
+        "random.current_weaker_than_auv: the drift weaker than the AUVs somewhere along the "
+        "target's path\n";
   }
   if (r.rotation != Rotation::kNone || r.reflection) {
     out += fmt::format("random: rotation {}, reflection {}\n",
@@ -1090,8 +1114,10 @@ Scenario read_distribution(const toml::table& table, std::string_view source_nam
     d->values = d->spec;
     d->values.erase("random");
   }
-  // One instance (the nominal); when none is feasible this is the error.
-  Scenario nominal = draw_from(*d, InstanceSplit::kTrain, 0).scenario;
+  // One instance (the nominal); when none is feasible this is the error. The physics rules
+  // (random.current_weaker_than_auv) are not applied to it: config cannot evaluate a current,
+  // and the nominal serves only as the distribution's representative (its layout, its keys).
+  Scenario nominal = draw_from(*d, InstanceSplit::kTrain, 0, nullptr).scenario;
   const bool obstacles_vary = d->random.obstacles && !d->random.obstacles->count.is_constant();
   if (obstacles_vary && nominal.observation.nearest_obstacles == 0) {
     throw ConfigError(fmt::format(

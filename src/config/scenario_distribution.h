@@ -11,12 +11,15 @@
 //
 // Each episode draws its instance from its episode seed (instance_seed): the same seed gives the
 // same instance in the CLI, the vector env, Python and MPI. Infeasible draws (a start in contact,
-// an obstacle on the target's path, a target path that leaves the arena) are redrawn, at most
-// random.max_attempts times; a distribution none of whose draws is feasible is a ConfigError.
+// an obstacle on the target's path, a target path that leaves the arena, and with
+// random.current_weaker_than_auv a current nowhere weaker than the AUVs along the target's path)
+// are redrawn, at most random.max_attempts times; a distribution none of whose draws is feasible
+// is a ConfigError.
 //
 // A Scenario read from such a file holds one drawn instance (the nominal: instance_seed(kTrain,
-// 0)) in its fields and the distribution in Scenario::distribution; scenario_to_toml writes the
-// distribution, so a run folder keeps what it trained on.
+// 0), drawn without the physics rules) in its fields and the distribution in
+// Scenario::distribution; scenario_to_toml writes the distribution, so a run folder keeps what it
+// trained on.
 #pragma once
 
 #include <cstdint>
@@ -45,10 +48,20 @@ struct InstanceDraw {
   int attempts = 1;   // draws made; attempts − 1 were rejected as infeasible
 };
 
+// A feasibility rule that needs the physics, given by the layer above (config imports nothing
+// from sim): the reason a drawn instance is infeasible, or an empty string when it is feasible.
+// The rule of every distribution is sim/instance_feasibility.h's instance_infeasibility.
+using InstanceCheck = std::string (*)(const Scenario& instance);
+
 // The instance of `split` for `episode_seed`: for a fixed scenario the scenario itself (one
-// attempt), for a distribution its draw. Throws ConfigError when no draw is feasible.
+// attempt), for a distribution its draw. Throws ConfigError when no draw is feasible, and
+// std::logic_error when the distribution asks for a physics rule and `check` is null (the draw
+// would differ from the checked callers').
 InstanceDraw draw_instance(const Scenario& scenario, InstanceSplit split,
-                           std::uint64_t episode_seed);
+                           std::uint64_t episode_seed, InstanceCheck check = nullptr);
+
+// Whether the distribution's draws need the physics check (random.current_weaker_than_auv).
+bool needs_instance_check(const Scenario& scenario);
 
 // Whether the scenario is a distribution.
 inline bool is_distribution(const Scenario& scenario) { return scenario.distribution != nullptr; }

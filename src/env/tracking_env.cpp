@@ -7,13 +7,14 @@
 #include <stdexcept>
 
 #include "env/guidance_field.h"
+#include "sim/instance_feasibility.h"
 
 namespace auvtrack {
 
 TrackingEnv::TrackingEnv(Scenario scenario, InstanceSplit split)
     : source_(std::move(scenario)),
       split_(split),
-      model_(draw_instance(source_, split, 0).scenario),
+      model_(draw_checked_instance(source_, split, 0).scenario),
       observation_layout_(model_.scenario) {
   const Scenario& s = model_.scenario;
   num_auvs_ = s.num_auvs();
@@ -61,7 +62,7 @@ void TrackingEnv::load_instance(Scenario instance) {
 
 void TrackingEnv::reset(std::uint64_t seed) {
   if (is_distribution(source_)) {
-    InstanceDraw draw = draw_instance(source_, split_, seed);
+    InstanceDraw draw = draw_checked_instance(source_, split_, seed);
     instance_attempts_ = draw.attempts;
     load_instance(std::move(draw.scenario));
   }

@@ -75,6 +75,19 @@ same_results local ranks || fail "mpi run differs from the local run"
 grep -q "rank 2: " ranks.err || fail "no per-rank summary: $(tail -8 ranks.err)"
 grep -q '^# .*\[rank [12]\] auvtrack train' ranks/logs/*.log || fail "no job ran on a worker rank"
 
+# 1b. A distribution on three ranks: every rank draws the instances the local run draws (the
+# training's episodes and the evaluation's, the physics rule of current_weaker_than_auv
+# included), so the files are the same; the three evaluation episodes differ.
+printf 'name = "tiny-random"\n[time]\nmax_decisions = 40\n[auv]\nstarts_m = [[4.0, 4.0], [4.0, 3.0]]\n[target]\nheading_rad = { uniform = [0.0, 6.28] }\n[current]\nbackground_mps = [{ uniform = [0.0, 0.2] }, 0.0]\n[random]\ncurrent_weaker_than_auv = true\n' >tiny-random.toml
+drun=(reproduce --scenario "$dir/tiny-random.toml" --config "$dir/train.toml" --eval-episodes 3
+  --plain-progress --no-figures --algos mappo,lgvf --seeds 2 --total-steps 200)
+"$bin" "${drun[@]}" --out dlocal >/dev/null 2>dlocal.err || fail "local distribution run: $(tail -3 dlocal.err)"
+"${plain_mpi[@]}" -n 3 "$bin" "${drun[@]}" --launcher mpi --out dranks >/dev/null 2>dranks.err ||
+  fail "mpi distribution run: $(tail -5 dranks.err)"
+same_results dlocal dranks || fail "the mpi run draws other instances than the local run"
+[ "$(cut -d, -f3 dranks/runs/lgvf/eval.csv | tail -n +2 | sort -u | wc -l)" -eq 3 ] ||
+  fail "the three evaluation episodes are not three different instances"
+
 # 2. A worker killed mid-run: its job runs again elsewhere; the results do not change.
 long=("${common[@]}" --algos masac --seeds 3 --total-steps 2000)
 "$bin" "${long[@]}" --out clean >/dev/null 2>clean.err || fail "clean run: $(tail -3 clean.err)"
