@@ -17,7 +17,9 @@ void register_suite(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "suite", "Train and evaluate every policy on every task of the suite (resumable)");
   cmd->add_option("--tasks", r->tasks,
-                  fmt::format("Comma-separated presets or TOML files (default: {})",
+                  fmt::format("Comma-separated presets or TOML files (default: the distribution "
+                              "tasks {}; the fixed instances by name: {})",
+                              fmt::join(suite_default_task_names(), ","),
                               fmt::join(suite_task_names(), ",")))
       ->check(name_list());
   cmd->add_option(

@@ -37,6 +37,17 @@ const std::vector<std::string>& suite_task_names() {
   return names;
 }
 
+const std::vector<std::string>& suite_default_task_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const TaskSpec& task : kSuiteTasks) {
+      out.push_back(std::string(task.name) + std::string(kDistributionTaskSuffix));
+    }
+    return out;
+  }();
+  return names;
+}
+
 namespace {
 
 bool is_task_name(const std::string& name) {
@@ -51,7 +62,7 @@ bool is_task_name(const std::string& name) {
 
 std::vector<SuiteTask> parse_task_list(const std::string& list) {
   const std::vector<std::string> items =
-      list.empty() ? suite_task_names() : parse_name_list("--tasks", list);
+      list.empty() ? suite_default_task_names() : parse_name_list("--tasks", list);
   std::vector<SuiteTask> tasks;
   std::set<std::string> names;
   for (const std::string& item : items) {

@@ -30,8 +30,12 @@
 
 namespace auvtrack {
 
-// The suite's tasks (scenario presets), in report order.
+// The suite's tasks (scenario presets: the fixed instances), in report order.
 const std::vector<std::string>& suite_task_names();
+// The tasks `suite` runs without --tasks: the distribution version of each suite task
+// (<task>-random, docs/distributions.md), in the same order. The fixed instances stay
+// selectable by name.
+const std::vector<std::string>& suite_default_task_names();
 
 // One task: its name in the suite (a preset's name, or a file's stem) and the scenario
 // argument it is loaded from (a preset name, or the file's absolute path).
@@ -52,7 +56,7 @@ inline constexpr int kSuiteTrainEvaluations = 10;
 
 // What `auvtrack suite` was asked, as given on its command line.
 struct SuiteRequest {
-  std::string tasks;       // empty: suite_task_names()
+  std::string tasks;       // empty: suite_default_task_names()
   std::string algorithms;  // empty: every learner and every classical baseline
   int seeds = 3;
   std::string budget = "quick";  // or "full" (the paper's 500 episodes per run)

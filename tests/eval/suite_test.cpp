@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "config/scenario_distribution.h"
 #include "config/scenario_loader.h"
 
 namespace auvtrack {
@@ -30,13 +31,19 @@ TEST(SuiteTest, EveryTaskIsAPresetThatLoads) {
   }
 }
 
-TEST(SuiteTest, TaskListDefaultsToTheSuite) {
+TEST(SuiteTest, TaskListDefaultsToTheDistributionTasks) {
   const std::vector<SuiteTask> tasks = parse_task_list("");
   ASSERT_EQ(tasks.size(), suite_task_names().size());
+  ASSERT_EQ(suite_default_task_names().size(), suite_task_names().size());
   for (std::size_t k = 0; k < tasks.size(); ++k) {
-    EXPECT_EQ(tasks[k].name, suite_task_names()[k]);
-    EXPECT_EQ(tasks[k].scenario, suite_task_names()[k]);
+    EXPECT_EQ(tasks[k].name, suite_task_names()[k] + "-random");
+    EXPECT_EQ(tasks[k].scenario, suite_default_task_names()[k]);
+    EXPECT_TRUE(is_distribution(load_scenario(tasks[k].scenario))) << tasks[k].name;
   }
+  // The fixed instances stay selectable by name.
+  const std::vector<SuiteTask> fixed = parse_task_list("paper,strong-currents");
+  ASSERT_EQ(fixed.size(), 2u);
+  EXPECT_FALSE(is_distribution(load_scenario(fixed[1].scenario)));
 }
 
 TEST(SuiteTest, FilesAreNamedByTheirStemAndMadeAbsolute) {
