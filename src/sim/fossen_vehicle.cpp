@@ -59,7 +59,10 @@ FossenVehicle::Params FossenVehicle::params(const Scenario& s, int auv, double y
   return p;
 }
 
-std::array<double, 4> FossenVehicle::allocate(const Params& p, const std::array<double, 3>& tau) {
+namespace {
+
+[[gnu::always_inline]] inline std::array<double, 4> allocate_into_limits(
+    const FossenVehicle::Params& p, const std::array<double, 3>& tau) {
   std::array<double, 4> f{};
   double scale = 1.0;
   for (int i = 0; i < 4; ++i) {
@@ -72,13 +75,20 @@ std::array<double, 4> FossenVehicle::allocate(const Params& p, const std::array<
   return f;
 }
 
+}  // namespace
+
+std::array<double, 4> FossenVehicle::allocate(const Params& p, const std::array<double, 3>& tau) {
+  return allocate_into_limits(p, tau);
+}
+
 namespace {
 
 struct Forces {
   double surge, sway, yaw;  // C(ν)ν + D(ν)ν
 };
 
-Forces coriolis_and_damping(const FossenVehicle::Params& p, double u, double v, double r) {
+[[gnu::always_inline]] inline Forces coriolis_and_damping(const FossenVehicle::Params& p, double u,
+                                                          double v, double r) {
   return {-p.mass_sway * v * r + (p.du + p.duu * std::abs(u)) * u,
           p.mass_surge * u * r + (p.dv + p.dvv * std::abs(v)) * v,
           (p.mass_sway - p.mass_surge) * u * v + (p.dr + p.drr * std::abs(r)) * r};
@@ -93,16 +103,26 @@ std::array<double, 4> FossenVehicle::command(const Params& p, const Motion& m) {
       p.mass_surge * p.surge_rate * (p.surge_command_mps - m.u) + hull.surge,
       p.hold_sway ? p.mass_sway * p.sway_rate * (0.0 - m.v) + hull.sway : 0.0,
       p.inertia_yaw * p.yaw_rate_gain * (p.yaw_rate_command_radps - m.r) + hull.yaw};
-  std::array<double, 4> f = allocate(p, tau_d);
+  std::array<double, 4> f = allocate_into_limits(p, tau_d);
   if (p.failed_thruster >= 0) f[p.failed_thruster] = 0.0;
   return f;
 }
 
-std::array<double, 3> FossenVehicle::acceleration(const Params& p, double u, double v, double r,
-                                                  const std::array<double, 3>& tau) {
+namespace {
+
+[[gnu::always_inline]] inline std::array<double, 3> hull_acceleration(
+    const FossenVehicle::Params& p, double u, double v, double r,
+    const std::array<double, 3>& tau) {
   const Forces hull = coriolis_and_damping(p, u, v, r);
   return {(tau[0] - hull.surge) * p.inverse_mass_surge, (tau[1] - hull.sway) * p.inverse_mass_sway,
           (tau[2] - hull.yaw) * p.inverse_inertia_yaw};
+}
+
+}  // namespace
+
+std::array<double, 3> FossenVehicle::acceleration(const Params& p, double u, double v, double r,
+                                                  const std::array<double, 3>& tau) {
+  return hull_acceleration(p, u, v, r, tau);
 }
 
 void FossenVehicle::start(const Scenario& s, int auv, double yaw_rate_radps, double dt_s,
@@ -115,6 +135,7 @@ void FossenVehicle::start(const Scenario& s, int auv, double yaw_rate_radps, dou
   state.params.yaw_rate_command_radps = yaw_rate_radps;
   Motion& m = state.motion;
   m.heading_rad = heading_rad;  // the world keeps the heading (and wraps it)
+  m.heading_unit = {std::cos(heading_rad), std::sin(heading_rad)};
   if (!state.initialized) {
     const Params& p = state.params;
     m.u = s.auv.speed_mps;
@@ -129,12 +150,16 @@ void FossenVehicle::start(const Scenario& s, int auv, double yaw_rate_radps, dou
 
 namespace {
 
-// The unit vector `heading` turned by δ: (cos δ, sin δ) by their Taylor series for |δ| ≤ 0.25
-// (the remainder δ¹⁰/10! < 3·10⁻¹³), the library's otherwise.
-Vec2 rotated_by(Vec2 heading, double delta) {
+// The unit vector `heading` turned by δ: (cos δ, sin δ) by their Taylor series, to δ⁶ and δ⁷
+// for |δ| ≤ 0.06 (a Runge–Kutta stage's turn at the defaults: the remainder δ⁸/8! < 5·10⁻¹⁵)
+// and to δ⁸ and δ⁹ for |δ| ≤ 0.25 (δ¹⁰/10! < 3·10⁻¹³), the library's otherwise.
+[[gnu::always_inline]] inline Vec2 rotated_by(Vec2 heading, double delta) {
   double c, s;
-  if (std::abs(delta) <= 0.25) {
-    const double d2 = delta * delta;
+  const double d2 = delta * delta;
+  if (std::abs(delta) <= 0.06) {
+    c = 1.0 + d2 * (-1.0 / 2.0 + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0)));
+    s = delta * (1.0 + d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0))));
+  } else if (std::abs(delta) <= 0.25) {
     c = 1.0 + d2 * (-1.0 / 2.0 + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0 + d2 * (1.0 / 40320.0))));
     s = delta * (1.0 + d2 * (-1.0 / 6.0 +
                              d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0 + d2 * (1.0 / 362880.0)))));
@@ -173,28 +198,30 @@ Vec2 FossenVehicle::own_displacement(State& state) {
                                    tau_target[2] + decay * gap[2]};
     };
     for (int step = 0; step < p.steps; ++step) {
-      // Runge–Kutta on (ψ, u, v, r) and the displacement; one sin/cos per step, the stages'
-      // headings the step's rotated by their small offsets (rotated_by).
-      const Vec2 h0{std::cos(m.heading_rad), std::sin(m.heading_rad)};
+      // Runge–Kutta on (ψ, u, v, r) and the displacement; the stages' headings are the step's
+      // rotated by their small offsets (rotated_by), and so is the next step's.
+      const Vec2 h0 = m.heading_unit;
       const std::array<double, 3> tau_mid = tau_at(p.half_step_decay);
       const std::array<double, 3> tau_end = tau_at(p.step_decay);
       auto velocity = [](Vec2 heading, double u, double v) {
         return Vec2{u * heading.x - v * heading.y, u * heading.y + v * heading.x};
       };
-      const std::array<double, 3> a1 = acceleration(p, m.u, m.v, m.r, tau_at(1.0));
+      const std::array<double, 3> a1 = hull_acceleration(p, m.u, m.v, m.r, tau_at(1.0));
       const Vec2 w1 = velocity(h0, m.u, m.v);
       const double u2 = m.u + 0.5 * h * a1[0], v2 = m.v + 0.5 * h * a1[1],
                    r2 = m.r + 0.5 * h * a1[2];
       const Vec2 w2 = velocity(rotated_by(h0, 0.5 * h * m.r), u2, v2);
-      const std::array<double, 3> a2 = acceleration(p, u2, v2, r2, tau_mid);
+      const std::array<double, 3> a2 = hull_acceleration(p, u2, v2, r2, tau_mid);
       const double u3 = m.u + 0.5 * h * a2[0], v3 = m.v + 0.5 * h * a2[1],
                    r3 = m.r + 0.5 * h * a2[2];
       const Vec2 w3 = velocity(rotated_by(h0, 0.5 * h * r2), u3, v3);
-      const std::array<double, 3> a3 = acceleration(p, u3, v3, r3, tau_mid);
+      const std::array<double, 3> a3 = hull_acceleration(p, u3, v3, r3, tau_mid);
       const double u4 = m.u + h * a3[0], v4 = m.v + h * a3[1], r4 = m.r + h * a3[2];
       const Vec2 w4 = velocity(rotated_by(h0, h * r3), u4, v4);
-      const std::array<double, 3> a4 = acceleration(p, u4, v4, r4, tau_end);
-      m.heading_rad += h / 6.0 * (m.r + 2.0 * r2 + 2.0 * r3 + r4);
+      const std::array<double, 3> a4 = hull_acceleration(p, u4, v4, r4, tau_end);
+      const double turn = h / 6.0 * (m.r + 2.0 * r2 + 2.0 * r3 + r4);
+      m.heading_rad += turn;
+      m.heading_unit = rotated_by(h0, turn);
       m.u += h / 6.0 * (a1[0] + 2.0 * a2[0] + 2.0 * a3[0] + a4[0]);
       m.v += h / 6.0 * (a1[1] + 2.0 * a2[1] + 2.0 * a3[1] + a4[1]);
       m.r += h / 6.0 * (a1[2] + 2.0 * a2[2] + 2.0 * a3[2] + a4[2]);

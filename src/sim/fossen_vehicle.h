@@ -54,6 +54,9 @@ struct FossenVehicle {
     double heading_rad = 0.0;
     double u = 0.0, v = 0.0, r = 0.0;  // surge, sway [m/s], yaw rate [rad/s]
     std::array<double, 4> force_n{};
+    // (cos ψ, sin ψ): set by start() from the world's heading at each decision, then turned by
+    // each Runge–Kutta step's heading change (no sin/cos per step).
+    Vec2 heading_unit{1.0, 0.0};
   };
   struct State {
     bool initialized = false;  // false until the first decision after a reset

@@ -38,6 +38,7 @@ FossenVehicle::State motion_state(const Scenario& s, FossenVehicle::Motion motio
     state.params.reverse_max = 0.0;
   }
   state.motion = motion;
+  state.motion.heading_unit = {std::cos(motion.heading_rad), std::sin(motion.heading_rad)};
   state.initialized = true;
   return state;
 }
