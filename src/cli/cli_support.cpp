@@ -58,6 +58,12 @@ CLI::Option* add_seed_option(CLI::App* cmd, const std::string& name, std::uint64
   return add_integer_option(cmd, name, target, description, 0, kMaxRunSeed);
 }
 
+CLI::Option* add_episode_seed_option(CLI::App* cmd, const std::string& name, std::uint64_t& target,
+                                     const std::string& description) {
+  return add_integer_option(cmd, name, target, description, 0,
+                            std::numeric_limits<std::uint64_t>::max());
+}
+
 CLI::Option* add_time_option(CLI::App* cmd, double& target, const std::string& description) {
   const CLI::Validator finite_non_negative(
       [](std::string& text) -> std::string {

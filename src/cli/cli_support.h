@@ -55,6 +55,11 @@ CLI::Option* add_integer_option(CLI::App* cmd, const std::string& name, T& targe
 // A seed option: [0, kMaxRunSeed] (a run file's TOML integer holds no more).
 CLI::Option* add_seed_option(CLI::App* cmd, const std::string& name, std::uint64_t& target,
                              const std::string& description);
+// An episode seed option: any 64-bit value [0, 2^64 − 1], as `instance --eval-seed S
+// --episode k` prints them (evaluation_episode_seed), for the commands that play one episode
+// and store its seed in no run file (`instance --seed`, `simulate --seed`).
+CLI::Option* add_episode_seed_option(CLI::App* cmd, const std::string& name, std::uint64_t& target,
+                                     const std::string& description);
 
 // "--time": seconds, finite and >= 0.
 CLI::Option* add_time_option(CLI::App* cmd, double& target, const std::string& description);

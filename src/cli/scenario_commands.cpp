@@ -68,7 +68,7 @@ void register_instance(CLI::App& app) {
       "Write the instance an episode draws from a scenario distribution as a fixed scenario TOML "
       "(docs/distributions.md): `simulate --scenario FILE --seed N` then replays that episode");
   cmd->add_option("--scenario", opt->scenario, "Preset name or TOML file")->capture_default_str();
-  CLI::Option* seed = add_seed_option(cmd, "--seed", opt->seeds.seed, "Episode seed");
+  CLI::Option* seed = add_episode_seed_option(cmd, "--seed", opt->seeds.seed, "Episode seed");
   CLI::Option* eval_seed =
       add_seed_option(cmd, "--eval-seed", opt->seeds.eval_seed,
                       "Instead of --seed: the evaluation seed of `eval --seed` (with --episode)");
@@ -172,7 +172,7 @@ void register_simulate(CLI::App& app) {
   cmd->add_option("--policy", opt->policy, "Built-in policy")
       ->required()
       ->check(CLI::IsMember(builtin_policy_names()));
-  add_seed_option(cmd, "--seed", opt->seed, "Episode seed")->required();
+  add_episode_seed_option(cmd, "--seed", opt->seed, "Episode seed")->required();
   cmd->add_option("--out", opt->out, "Trajectory CSV (long format)");
   add_force_flag(cmd, opt->force);
   cmd->callback([opt] {

@@ -24,6 +24,16 @@ cmp -s "$dir/d.csv" "$dir/f.csv" || fail "the instance file does not replay the 
 # episode k of `eval --seed S`
 "$bin" instance --scenario paper-random --eval-seed 1000 --episode 2 --out "$dir/e2.toml" >"$dir/e2.seed" || fail "instance --eval-seed"
 "$bin" eval --policy lgvf --scenario "$dir/e2.toml" --episodes 1 --seed "$(cat "$dir/e2.seed")" >/dev/null || fail "eval the instance"
+# Episode seeds are 64-bit: episode 28 of `eval --seed 2026` has one above 2^63, which
+# simulate must take to replay it.
+"$bin" instance --scenario paper-random --eval-seed 2026 --episode 28 --out "$dir/e28.toml" >"$dir/e28.seed" ||
+  fail "instance --episode 28"
+[ "$(cat "$dir/e28.seed")" = "15336409678948739952" ] || fail "episode 28's seed: $(cat "$dir/e28.seed")"
+"$bin" simulate --scenario "$dir/e28.toml" --policy lgvf --seed "$(cat "$dir/e28.seed")" >/dev/null ||
+  fail "simulate refuses an episode seed above 2^63"
+"$bin" instance --scenario paper-random --seed 18446744073709551615 --out "$dir/emax.toml" >/dev/null ||
+  fail "instance refuses the largest episode seed"
+expect_error "simulate seed past 2^64" "--seed" "$bin" simulate --policy lgvf --seed 18446744073709551616
 expect_error "instance without a seed" "--seed" "$bin" instance --scenario paper-random --out "$dir/x.toml"
 expect_error "instance --episode without --eval-seed" "--eval-seed" "$bin" instance --scenario paper-random --episode 2 --out "$dir/x.toml"
 expect_error "instance bad split" "--split" "$bin" instance --scenario paper-random --seed 1 --split validation --out "$dir/x.toml"

@@ -10,14 +10,18 @@ seed_range="must be an integer in [0, 9223372036854775807]"
 int_max=2147483647
 int64_max=9223372036854775807
 
-# Seeds: no sign, no wrapping, no empty value.
-expect_error "seed -1" "--seed: $seed_range (got '-1')" "$bin" simulate --policy random --seed -1
-expect_error "seed 2^64" "--seed: $seed_range (got '18446744073709551616')" \
+# Seeds: no sign, no wrapping, no empty value. A run's seeds fit a TOML integer (< 2^63); an
+# episode seed (simulate, instance) is any 64-bit value, as `instance --episode` prints them.
+episode_range="must be an integer in [0, 18446744073709551615]"
+expect_error "seed -1" "--seed: $episode_range (got '-1')" "$bin" simulate --policy random --seed -1
+expect_error "seed 2^64" "--seed: $episode_range (got '18446744073709551616')" \
   "$bin" simulate --policy random --seed 18446744073709551616
-expect_error "seed 2^63" "--seed: $seed_range (got '9223372036854775808')" \
-  "$bin" simulate --policy random --seed 9223372036854775808
-expect_error "empty seed" "--seed: $seed_range (got '')" "$bin" simulate --policy random --seed ""
-expect_error "seed 1e3" "--seed: $seed_range (got '1e3')" "$bin" simulate --policy random --seed 1e3
+"$bin" simulate --policy random --seed 9223372036854775808 >/dev/null ||
+  fail "simulate refuses the episode seed 2^63"
+expect_error "eval seed 2^63" "--seed: $seed_range (got '9223372036854775808')" \
+  "$bin" eval --policy lgvf --seed 9223372036854775808
+expect_error "empty seed" "--seed: $episode_range (got '')" "$bin" simulate --policy random --seed ""
+expect_error "seed 1e3" "--seed: $episode_range (got '1e3')" "$bin" simulate --policy random --seed 1e3
 expect_error "eval seed" "--seed: $seed_range (got '-5')" "$bin" eval --policy lgvf --seed -5
 expect_error "train seed" "--seed: $seed_range (got '-1')" "$bin" train --seed -1 --out "$dir/t"
 expect_error "plot seed" "--seed: $seed_range (got '-1')" \
