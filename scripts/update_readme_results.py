@@ -222,6 +222,13 @@ def demote(md: str, levels: int = 2) -> str:
     return "\n".join(("#" * levels + l) if l.startswith("#") else l for l in md.splitlines())
 
 
+def read_suite(folder: pathlib.Path):
+    """The suite report kept in `folder` (its JSON and Markdown), or None when absent."""
+    if not (folder / "suite.json").exists():
+        return None
+    return read_json(folder / "suite.json"), (folder / "suite.md").read_text()
+
+
 def results_page() -> str:
     results = ROOT / RESULTS
     report = read_json(results / "report.json")
@@ -269,9 +276,8 @@ def results_page() -> str:
             parts += [f"![System success per task and policy](results/{folder}/suite_success.png)",
                       ""]
     five = results / SUITE_FIVE_SEEDS
-    if (five / "suite.json").exists():
-        suite = read_json(five / "suite.json")
-        suite_md = (five / "suite.md").read_text()
+    if found := read_suite(five):
+        suite, suite_md = found
         parts += ["## Five seeds", "",
                   f"{provenance(suite)}; {suite['seeds']} training seeds per learner, "
                   f"{suite['eval_episodes']} evaluation episodes per policy and task (evaluation "
@@ -286,10 +292,8 @@ def results_page() -> str:
                                                       "training, mean and 95% CI over seeds")]:
             if (five / f"{figure}.png").exists():
                 parts += [f"![{caption}](results/{SUITE_FIVE_SEEDS}/{figure}.png)", ""]
-    planners = results / SUITE_PLANNERS_RANDOM
-    if (planners / "suite.json").exists():
-        suite = read_json(planners / "suite.json")
-        suite_md = (planners / "suite.md").read_text()
+    if found := read_suite(results / SUITE_PLANNERS_RANDOM):
+        suite, suite_md = found
         parts += ["## The controllers and planners on the distribution tasks", "",
                   f"{provenance(suite)}; {suite['eval_episodes']} held-out test instances per "
                   f"policy and task (evaluation seed {suite['eval_seed']}); docs/control.md reads "
