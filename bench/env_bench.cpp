@@ -16,6 +16,7 @@
 #include "config/scenario_loader.h"
 #include "core/rng.h"
 #include "env/vector_env.h"
+#include "sim/instance_feasibility.h"
 
 namespace auvtrack {
 namespace {
@@ -101,21 +102,29 @@ BENCHMARK(BM_SingleEnvSensing)->DenseRange(0, 3)->Unit(benchmark::kMicrosecond);
 
 // Drawing one instance of `paper-random` (docs/distributions.md): what every reset of a
 // distribution adds, rejected draws included. The episode it starts runs 2000 decisions
-// (BM_SingleEnv's time each); the label gives the draw as a share of that episode.
+// (BM_SingleEnv's time each); the label gives the draw as a share of that episode. Arg 1:
+// `strong-currents-random` with random.current_weaker_than_auv, the physics rule
+// (sim/instance_feasibility.h) evaluating the current along the target's path on every draw.
 void BM_InstanceDraw(benchmark::State& state) {
-  const Scenario s = load_scenario("paper-random");
+  const bool current_rule = state.range(0) == 1;
+  const Scenario s = current_rule ? parse_scenario(
+                                        "base = \"strong-currents-random\"\n[random]\n"
+                                        "current_weaker_than_auv = true\n",
+                                        "bench.toml")
+                                  : load_scenario("paper-random");
   std::uint64_t seed = 0;
   long long attempts = 0;
   for (auto _ : state) {
-    const InstanceDraw draw = draw_instance(s, InstanceSplit::kTrain, seed++);
+    const InstanceDraw draw = draw_checked_instance(s, InstanceSplit::kTrain, seed++);
     attempts += draw.attempts;
     benchmark::DoNotOptimize(draw.scenario.obstacles.data());
   }
   state.counters["draws_per_instance"] =
       static_cast<double>(attempts) / static_cast<double>(state.iterations());
   state.SetItemsProcessed(state.iterations());
+  state.SetLabel(current_rule ? "strong-currents-random, current rule" : "paper-random");
 }
-BENCHMARK(BM_InstanceDraw)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_InstanceDraw)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 // Resets of a paper-random env (drawing the instance and rebuilding the world model) against
 // resets of the fixed `paper`.
