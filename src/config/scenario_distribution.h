@@ -50,7 +50,8 @@ struct InstanceDraw {
 
 // A feasibility rule that needs the physics, given by the layer above (config imports nothing
 // from sim): the reason a drawn instance is infeasible, or an empty string when it is feasible.
-// The rule of every distribution is sim/instance_feasibility.h's instance_infeasibility.
+// It is called for random.current_weaker_than_auv: sim/instance_feasibility.h's
+// current_infeasibility.
 using InstanceCheck = std::string (*)(const Scenario& instance);
 
 // The instance of `split` for `episode_seed`: for a fixed scenario the scenario itself (one

@@ -29,8 +29,4 @@ std::string current_infeasibility(const Scenario& s) {
       straight ? "path" : "start", weakest, s.auv.speed_mps);
 }
 
-std::string instance_infeasibility(const Scenario& instance) {
-  return current_infeasibility(instance);
-}
-
 }  // namespace auvtrack

@@ -20,14 +20,11 @@ inline constexpr int kCurrentCheckPoints = 65;
 // current's (advection or drag coupling, as the vehicles feel it).
 std::string current_infeasibility(const Scenario& instance);
 
-// The draw_instance() check of every distribution rule above (today the current rule).
-std::string instance_infeasibility(const Scenario& instance);
-
-// draw_instance() with instance_infeasibility: the draw every caller (env, CLI, Python, MPI)
+// draw_instance() with current_infeasibility: the draw every caller (env, CLI, Python, MPI)
 // makes, so one seed gives one instance everywhere.
 inline InstanceDraw draw_checked_instance(const Scenario& scenario, InstanceSplit split,
                                           std::uint64_t episode_seed) {
-  return draw_instance(scenario, split, episode_seed, &instance_infeasibility);
+  return draw_instance(scenario, split, episode_seed, &current_infeasibility);
 }
 
 }  // namespace auvtrack
