@@ -15,10 +15,6 @@ std::string Bounds::text(bool integer) const {
                      max_open ? ')' : ']');
 }
 
-std::string join_path(const std::string& path, std::string_view key) {
-  return path.empty() ? std::string(key) : fmt::format("{}.{}", path, key);
-}
-
 namespace {
 
 std::string must_be(const Bounds& bounds, bool integer) {

@@ -177,7 +177,6 @@ void describe_schema(std::vector<KeyInfo>& out, const std::string& path, bool in
                      const Schema<S>& schema, const S& s);
 
 // The non-template parts (field_list.cpp).
-std::string join_path(const std::string& path, std::string_view key);
 void check_number(const Checker& check, const std::string& key, double value, Bounds bounds);
 void check_integer(const Checker& check, const std::string& key, std::int64_t value, Bounds bounds);
 void check_vector(const Checker& check, const std::string& key, Vec2 value, Bounds bounds);

@@ -625,9 +625,9 @@ class ScenarioDistribution {
 
 namespace {
 
-struct Rejected {
-  std::string reason;
-};
+// Why a randomizer refused a draw, or nothing when it succeeded. Returned, not thrown: about
+// half of all draws of a typical distribution are refused, and unwinding cost a sixth of a draw.
+using Rejection = std::optional<std::string>;
 
 // Distance from p to the segment ab.
 double distance_to_segment(Vec2 p, Vec2 a, Vec2 b) {
@@ -651,7 +651,7 @@ Vec2 point_in_disk(Rng& rng, double radius) {
 
 constexpr int kPlacementTries = 100;
 
-void place_starts(const StartRandomizer& spec, Rng& rng, Scenario& s) {
+Rejection place_starts(const StartRandomizer& spec, Rng& rng, Scenario& s) {
   // The cluster's centre, redrawn (cheaply, here) until its disk lies inside the arena.
   double distance = 0.0, bearing = 0.0, radius = 0.0;
   Vec2 centre{};
@@ -665,8 +665,8 @@ void place_starts(const StartRandomizer& spec, Rng& rng, Scenario& s) {
     inside = std::abs(centre.x) <= limit && std::abs(centre.y) <= limit;
   }
   if (!inside) {
-    throw Rejected{fmt::format("random.auv_starts: no cluster centre inside the arena in {} tries",
-                               kPlacementTries)};
+    return fmt::format("random.auv_starts: no cluster centre inside the arena in {} tries",
+                       kPlacementTries);
   }
   std::vector<Vec2>& starts = s.auv.starts_m;
   for (std::size_t i = 0; i < starts.size(); ++i) {
@@ -678,10 +678,10 @@ void place_starts(const StartRandomizer& spec, Rng& rng, Scenario& s) {
       if (placed) starts[i] = p;
     }
     if (!placed) {
-      throw Rejected{
-          fmt::format("random.auv_starts: no start {} found {} m from the others in "
-                      "{} tries (cluster radius {:.3g} m)",
-                      i, spec.min_spacing_m, kPlacementTries, radius)};
+      return fmt::format(
+          "random.auv_starts: no start {} found {} m from the others in {} tries (cluster "
+          "radius {:.3g} m)",
+          i, spec.min_spacing_m, kPlacementTries, radius);
     }
   }
   if (spec.heading_spread_rad) {
@@ -690,6 +690,7 @@ void place_starts(const StartRandomizer& spec, Rng& rng, Scenario& s) {
     s.auv.heading_min_rad = towards - 0.5 * spread;
     s.auv.heading_max_rad = towards + 0.5 * spread;
   }
+  return std::nullopt;
 }
 
 void place_vortices(const VortexRandomizer& spec, Rng& rng, Scenario& s) {
@@ -712,7 +713,7 @@ void place_vortices(const VortexRandomizer& spec, Rng& rng, Scenario& s) {
   }
 }
 
-void place_obstacles(const ObstacleRandomizer& spec, Rng& rng, Scenario& s) {
+Rejection place_obstacles(const ObstacleRandomizer& spec, Rng& rng, Scenario& s) {
   const std::int64_t count = spec.count.draw_integer(rng);
   s.obstacles.clear();
   const Vec2 path_start = s.target.start_m, path_end = target_path_end(s);
@@ -747,13 +748,14 @@ void place_obstacles(const ObstacleRandomizer& spec, Rng& rng, Scenario& s) {
                });
     }
     if (!placed) {
-      throw Rejected{
-          fmt::format("random.obstacles: no place for obstacle {} clear of the starts, "
-                      "the target's path and the other obstacles in {} tries",
-                      k, kPlacementTries)};
+      return fmt::format(
+          "random.obstacles: no place for obstacle {} clear of the starts, the target's path "
+          "and the other obstacles in {} tries",
+          k, kPlacementTries);
     }
     s.obstacles.push_back(o);
   }
+  return std::nullopt;
 }
 
 // x → −x when `reflect`, then a rotation by `angle` about the origin.
@@ -794,8 +796,8 @@ void transform_scenario(const RigidTransform& t, Scenario& s) {
 }
 
 // The randomizers of [random] on `s` (the distribution values already drawn), with the
-// streams of `seed`; throws Rejected (or ConfigError from the checks) when infeasible.
-void randomize(const ScenarioDistribution& d, std::uint64_t seed, Scenario& s) {
+// streams of `seed`; returns why when infeasible (the checks throw ConfigError).
+Rejection randomize(const ScenarioDistribution& d, std::uint64_t seed, Scenario& s) {
   const RandomSpec& r = d.random;
   if (r.target) {
     Rng rng(derive_seed(seed, 1));
@@ -803,7 +805,7 @@ void randomize(const ScenarioDistribution& d, std::uint64_t seed, Scenario& s) {
   }
   if (r.auv_starts) {
     Rng rng(derive_seed(seed, 2));
-    place_starts(*r.auv_starts, rng, s);
+    if (Rejection why = place_starts(*r.auv_starts, rng, s)) return why;
   }
   if (r.vortices) {
     Rng rng(derive_seed(seed, 3));
@@ -811,7 +813,7 @@ void randomize(const ScenarioDistribution& d, std::uint64_t seed, Scenario& s) {
   }
   if (r.obstacles) {
     Rng rng(derive_seed(seed, 4));
-    place_obstacles(*r.obstacles, rng, s);
+    if (Rejection why = place_obstacles(*r.obstacles, rng, s)) return why;
   }
   if (r.rotation != Rotation::kNone || r.reflection) {
     Rng rng(derive_seed(seed, 5));
@@ -828,14 +830,15 @@ void randomize(const ScenarioDistribution& d, std::uint64_t seed, Scenario& s) {
     const Vec2 end = target_path_end(s);
     for (const Vec2 p : {s.target.start_m, end}) {
       if (std::abs(p.x) > limit || std::abs(p.y) > limit) {
-        throw Rejected{
-            fmt::format("random.target_path_margin_m: the target's straight path ends "
-                        "at [{:.3g}, {:.3g}], less than {} m inside the arena",
-                        end.x, end.y, r.target_path_margin_m)};
+        return fmt::format(
+            "random.target_path_margin_m: the target's straight path ends at [{:.3g}, {:.3g}], "
+            "less than {} m inside the arena",
+            end.x, end.y, r.target_path_margin_m);
       }
     }
   }
   config_detail::finish_scenario(s, d.base_directory, config_detail::Checker(nullptr));
+  return std::nullopt;
 }
 
 // The randomizers are tried this often on one draw of the distribution values before the values
@@ -843,8 +846,9 @@ void randomize(const ScenarioDistribution& d, std::uint64_t seed, Scenario& s) {
 constexpr int kRandomizerTries = 8;
 
 // One attempt: the distribution values drawn and read, then the randomizers tried up to
-// kRandomizerTries times; throws Rejected (or ConfigError from the checks) when none is feasible.
-Scenario draw_once(const ScenarioDistribution& d, std::uint64_t attempt_seed) {
+// kRandomizerTries times into `out`; returns why when none is feasible (or throws ConfigError
+// from the checks).
+Rejection draw_once(const ScenarioDistribution& d, std::uint64_t attempt_seed, Scenario& out) {
   toml::table table = d.values;  // the keys were checked when the distribution was read
   Rng leaves(derive_seed(attempt_seed, 0));
   for (const Leaf& leaf : d.leaves) put_drawn(table, leaf, leaves);
@@ -853,12 +857,11 @@ Scenario draw_once(const ScenarioDistribution& d, std::uint64_t attempt_seed) {
   const Scenario values = config_detail::read_scenario_table(root);
   const int tries = d.has_random ? kRandomizerTries : 1;
   for (int k = 0;; ++k) {
-    Scenario s = values;
+    out = values;
     try {
-      randomize(d, derive_seed(attempt_seed, 16 + static_cast<std::uint64_t>(k)), s);
-      return s;
-    } catch (const Rejected&) {
-      if (k + 1 == tries) throw;
+      Rejection why =
+          randomize(d, derive_seed(attempt_seed, 16 + static_cast<std::uint64_t>(k)), out);
+      if (!why || k + 1 == tries) return why;
     } catch (const ConfigError&) {
       if (k + 1 == tries) throw;
     }
@@ -893,7 +896,11 @@ InstanceDraw draw_from(const ScenarioDistribution& d, InstanceSplit split,
   std::string last_reason;
   for (int attempt = 0; attempt < d.random.max_attempts; ++attempt) {
     try {
-      Scenario s = draw_once(d, derive_seed(seed, static_cast<std::uint64_t>(attempt)));
+      Scenario s;
+      if (Rejection why = draw_once(d, derive_seed(seed, static_cast<std::uint64_t>(attempt)), s)) {
+        last_reason = std::move(*why);
+        continue;
+      }
       if (d.random.current_weaker_than_auv && check != nullptr) {
         std::string why = check(s);
         if (!why.empty()) {
@@ -902,8 +909,6 @@ InstanceDraw draw_from(const ScenarioDistribution& d, InstanceSplit split,
         }
       }
       return {std::move(s), attempt + 1};
-    } catch (const Rejected& rejected) {
-      last_reason = rejected.reason;
     } catch (const ConfigError& error) {
       last_reason = error.what();
     }

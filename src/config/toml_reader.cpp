@@ -60,6 +60,15 @@ std::string_view describe(const toml::node& node) {
   return "nothing";
 }
 
+std::string join_path(const std::string& path, std::string_view key) {
+  // Concatenated by hand: every key read and checked builds its path (fmt costs twice as much).
+  std::string joined;
+  joined.reserve(path.size() + 1 + key.size());
+  if (!path.empty()) joined.append(path).push_back('.');
+  joined.append(key);
+  return joined;
+}
+
 // ---------------------------------------------------------------------------------------------
 // SourceMap
 
@@ -96,34 +105,34 @@ const toml::table& empty_table() {
 
 void TableReader::read(std::string_view key, std::string& out) {
   if (const toml::node* node = find(key))
-    out = value_of<std::string>(*node, path_of(key), "a string");
+    out = value_of<std::string>(*node, found_path_, "a string");
 }
 
 void TableReader::read(std::string_view key, bool& out) {
-  if (const toml::node* node = find(key)) out = value_of<bool>(*node, path_of(key), "a boolean");
+  if (const toml::node* node = find(key)) out = value_of<bool>(*node, found_path_, "a boolean");
 }
 
 void TableReader::read(std::string_view key, int& out) {
-  if (const toml::node* node = find(key)) out = int_value(*node, path_of(key));
+  if (const toml::node* node = find(key)) out = int_value(*node, found_path_);
 }
 
 void TableReader::read(std::string_view key, std::int64_t& out) {
   if (const toml::node* node = find(key))
-    out = value_of<std::int64_t>(*node, path_of(key), "an integer");
+    out = value_of<std::int64_t>(*node, found_path_, "an integer");
 }
 
 void TableReader::read(std::string_view key, double& out) {
-  if (const toml::node* node = find(key)) out = number(*node, path_of(key));
+  if (const toml::node* node = find(key)) out = number(*node, found_path_);
 }
 
 void TableReader::read(std::string_view key, Vec2& out) {
-  if (const toml::node* node = find(key)) out = vec2(*node, path_of(key));
+  if (const toml::node* node = find(key)) out = vec2(*node, found_path_);
 }
 
 void TableReader::read(std::string_view key, std::vector<Vec2>& out) {
   const toml::node* node = find(key);
   if (!node) return;
-  const std::string path = path_of(key);
+  const std::string path = found_path_;
   const toml::array* array = node->as_array();
   if (!array) {
     fail(*node, path, fmt::format("expected an array of [x, y] arrays, got {}", describe(*node)));
@@ -139,7 +148,7 @@ void TableReader::read(std::string_view key, std::vector<Vec2>& out) {
 void TableReader::read(std::string_view key, std::vector<int>& out) {
   const toml::node* node = find(key);
   if (!node) return;
-  const std::string path = path_of(key);
+  const std::string path = found_path_;
   const toml::array* array = node->as_array();
   if (!array) {
     fail(*node, path, fmt::format("expected an array of integers, got {}", describe(*node)));
@@ -156,9 +165,9 @@ void TableReader::read_one_of(std::string_view key, std::string& out,
                               std::span<const std::string_view> allowed) {
   const toml::node* node = find(key);
   if (!node) return;
-  const std::string& text = value_of<std::string>(*node, path_of(key), "a string");
+  const std::string& text = value_of<std::string>(*node, found_path_, "a string");
   if (std::find(allowed.begin(), allowed.end(), text) == allowed.end()) {
-    fail_unknown_value(*node, path_of(key), text, allowed);
+    fail_unknown_value(*node, found_path_, text, allowed);
   }
   out = text;
 }
@@ -201,14 +210,15 @@ void TableReader::reject_unknown_keys() const {
   }
 }
 
-std::string TableReader::path_of(std::string_view key) const {
-  return path_.empty() ? std::string(key) : fmt::format("{}.{}", path_, key);
-}
+std::string TableReader::path_of(std::string_view key) const { return join_path(path_, key); }
 
 const toml::node* TableReader::find(std::string_view key) {
   known_.push_back(key);
   const toml::node* node = table_.get(key);
-  if (node) sources_.add(path_of(key), node->source());
+  if (node) {
+    found_path_ = path_of(key);
+    sources_.add(found_path_, node->source());
+  }
   return node;
 }
 

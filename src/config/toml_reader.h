@@ -65,6 +65,9 @@ std::string quoted_list(const Range& names) {
 // Levenshtein distance.
 std::size_t edit_distance(std::string_view a, std::string_view b);
 
+// The key path of `key` inside the table at `path`: "key" at the root, else "path.key".
+std::string join_path(const std::string& path, std::string_view key);
+
 // The candidate closest to `word` when it is close enough to be a typo of it, else "".
 template <class Range>
 std::string_view closest_match(std::string_view word, const Range& candidates) {
@@ -193,7 +196,8 @@ class TableReader {
   std::string path_of(std::string_view key) const;
 
  private:
-  // The node of `key`, or nullptr; either way `key` becomes a known key of this table.
+  // The node of `key`, or nullptr; either way `key` becomes a known key of this table. A node
+  // found leaves its full path in found_path_ (read right after: every read needs it).
   const toml::node* find(std::string_view key);
 
   TableReader sub_table(std::string_view key);
@@ -223,6 +227,7 @@ class TableReader {
   toml::source_position position_;
   SourceMap& sources_;
   std::vector<std::string_view> known_;  // keys asked for (string literals of the schema)
+  std::string found_path_;               // the path of the key find() found last
 };
 
 // ---------------------------------------------------------------------------------------------
