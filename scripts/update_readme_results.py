@@ -35,7 +35,7 @@ RESULTS = "docs/results"
 SUITE_CLASSICAL = "suite-results"  # the classical controllers on every task
 SUITE_LEARNERS = "suite-learners"  # every learner and classical controller on every task
 SUITE_FIVE_SEEDS = "suite-five-seeds"  # five training seeds, with the aggregates over tasks
-SUITE_PLANNERS_RANDOM = "suite-planners-random"  # the controllers on the distribution tasks
+SUITE_LEARNERS_RANDOM = "suite-learners-random"  # every policy on the distribution tasks
 # The suite figures an import copies when the run drew them.
 SUITE_FIGURES = ("suite_success", "performance_profile", "sample_efficiency")
 ABLATION = "suite-ablation"        # the guidance ablation's suite runs
@@ -292,17 +292,20 @@ def results_page() -> str:
                                                       "training, mean and 95% CI over seeds")]:
             if (five / f"{figure}.png").exists():
                 parts += [f"![{caption}](results/{SUITE_FIVE_SEEDS}/{figure}.png)", ""]
-    if found := read_suite(results / SUITE_PLANNERS_RANDOM):
+    if found := read_suite(results / SUITE_LEARNERS_RANDOM):
         suite, suite_md = found
-        parts += ["## The controllers and planners on the distribution tasks", "",
-                  f"{provenance(suite)}; {suite['eval_episodes']} held-out test instances per "
-                  f"policy and task (evaluation seed {suite['eval_seed']}); docs/control.md reads "
-                  f"them. The whole report: [results/{SUITE_PLANNERS_RANDOM}/suite.md]"
-                  f"(results/{SUITE_PLANNERS_RANDOM}/suite.md).", "",
+        parts += ["## Every policy on the distribution tasks", "",
+                  f"{provenance(suite)}; {suite['seeds']} training seed(s) per learner, "
+                  f"{suite['eval_episodes']} held-out test instances per policy and task "
+                  f"(evaluation seed {suite['eval_seed']}); docs/suite.md and docs/control.md "
+                  f"read them. The whole report: [results/{SUITE_LEARNERS_RANDOM}/suite.md]"
+                  f"(results/{SUITE_LEARNERS_RANDOM}/suite.md).", "",
                   demote(section_of(suite_md, "## System success", "## Collisions")), ""]
-        if "## System success, normalised" in suite_md:
-            parts += [demote(section_of(suite_md, "## System success, normalised",
-                                        "## Aggregates over tasks")), ""]
+        for heading, stop in [("## System success, normalised", "## Generalization gap"),
+                              ("## Generalization gap", "## Aggregates over tasks"),
+                              ("## Aggregates over tasks", "## Tasks")]:
+            if heading in suite_md:
+                parts += [demote(section_of(suite_md, heading, stop)), ""]
     ablation = sorted((results / ABLATION).glob("*-suite.json"),
                       key=lambda p: int(p.name.split("-")[0]))
     if ablation:
