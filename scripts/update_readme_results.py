@@ -190,7 +190,8 @@ def reproduce_readme(report: dict) -> list:
 
 
 def suite_readme(suite: dict) -> list:
-    policies = suite["algorithms"]
+    # The last actors (the headline's); the best evaluated actors are in docs/results.md.
+    policies = [p for p in suite["algorithms"] if "@" not in p]
     rows = ["| task | " + " | ".join(policies) + " |", "|---|" + "---|" * len(policies)]
     for task in suite["tasks"]:
         by_name = {a["name"]: a for a in task["algorithms"]}
@@ -204,7 +205,8 @@ def suite_readme(suite: dict) -> list:
     return [f"System success per task and policy (bold: the best of a row) from "
             f"{provenance(suite)}: {seeds} training seed{'s' if seeds > 1 else ''} per learner, "
             f"{suite['eval_episodes']} evaluation episodes (seed {suite['eval_seed']}); "
-            f"intervals and per-AUV success: [docs/results.md](docs/results.md#the-suite).", "",
+            f"intervals, per-AUV success and the best evaluated actors: "
+            f"[docs/results.md](docs/results.md#every-policy-on-the-distribution-tasks).", "",
             *rows]
 
 
@@ -256,8 +258,30 @@ def results_page() -> str:
                           ("fig5_success", "Fig. 5: success rates with 95% CIs")]:
         if (results / f"{name}.png").exists():
             parts += [f"![{caption}](results/{name}.png)", ""]
-    parts += ["## The suite", ""]
-    for folder, title in [(SUITE_LEARNERS, "Every policy on every task"),
+    if found := read_suite(results / SUITE_LEARNERS_RANDOM):
+        suite, suite_md = found
+        parts += ["## Every policy on the distribution tasks", "",
+                  f"{provenance(suite)}; {suite['seeds']} training seed(s) per learner, "
+                  f"{suite['eval_episodes']} held-out test instances per policy and task "
+                  f"(evaluation seed {suite['eval_seed']}); docs/suite.md and docs/control.md "
+                  f"read them. The whole report: [results/{SUITE_LEARNERS_RANDOM}/suite.md]"
+                  f"(results/{SUITE_LEARNERS_RANDOM}/suite.md). The classical and planning runs are those of "
+                  f"the planners' suite, [results/suite-planners-random/suite.md]"
+                  f"(results/suite-planners-random/suite.md) (same plan and evaluation seed).", "",
+                  demote(section_of(suite_md, "## System success", "## Collisions"), 1), ""]
+        for heading, stop in [("## System success, normalised", "## Generalization gap"),
+                              ("## Generalization gap", "## Aggregates over tasks"),
+                              ("## Aggregates over tasks", "## Tasks")]:
+            if heading in suite_md:
+                parts += [demote(section_of(suite_md, heading, stop), 1), ""]
+        for figure, caption in [("performance_profile", "Performance profiles of the normalised "
+                                                        "scores"),
+                                ("sample_efficiency", "Mean per-AUV success evaluated during "
+                                                      "training (training instances)")]:
+            if (results / SUITE_LEARNERS_RANDOM / f"{figure}.png").exists():
+                parts += [f"![{caption}](results/{SUITE_LEARNERS_RANDOM}/{figure}.png)", ""]
+    parts += ["## The suite on the fixed instances", ""]
+    for folder, title in [(SUITE_LEARNERS, "Every policy on the fixed instances"),
                           (SUITE_CLASSICAL, "The classical controllers")]:
         suite = read_json(results / folder / "suite.json")
         suite_md = (results / folder / "suite.md").read_text()
@@ -292,20 +316,6 @@ def results_page() -> str:
                                                       "training, mean and 95% CI over seeds")]:
             if (five / f"{figure}.png").exists():
                 parts += [f"![{caption}](results/{SUITE_FIVE_SEEDS}/{figure}.png)", ""]
-    if found := read_suite(results / SUITE_LEARNERS_RANDOM):
-        suite, suite_md = found
-        parts += ["## Every policy on the distribution tasks", "",
-                  f"{provenance(suite)}; {suite['seeds']} training seed(s) per learner, "
-                  f"{suite['eval_episodes']} held-out test instances per policy and task "
-                  f"(evaluation seed {suite['eval_seed']}); docs/suite.md and docs/control.md "
-                  f"read them. The whole report: [results/{SUITE_LEARNERS_RANDOM}/suite.md]"
-                  f"(results/{SUITE_LEARNERS_RANDOM}/suite.md).", "",
-                  demote(section_of(suite_md, "## System success", "## Collisions")), ""]
-        for heading, stop in [("## System success, normalised", "## Generalization gap"),
-                              ("## Generalization gap", "## Aggregates over tasks"),
-                              ("## Aggregates over tasks", "## Tasks")]:
-            if heading in suite_md:
-                parts += [demote(section_of(suite_md, heading, stop)), ""]
     ablation = sorted((results / ABLATION).glob("*-suite.json"),
                       key=lambda p: int(p.name.split("-")[0]))
     if ablation:
@@ -339,7 +349,8 @@ def render(check: bool) -> int:
     wanted = replace_section(readme, "reproduce-results",
                              reproduce_readme(read_json(results / "report.json")))
     wanted = replace_section(wanted, "suite-results",
-                             suite_readme(read_json(results / SUITE_LEARNERS / "suite.json")))
+                             suite_readme(read_json(results / SUITE_LEARNERS_RANDOM /
+                                                    "suite.json")))
     page = results_page()
     if check:
         stale = [p.relative_to(ROOT).as_posix() for p, new in [(readme_path, wanted),
