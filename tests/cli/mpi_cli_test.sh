@@ -114,11 +114,16 @@ grep -q "rank 2: .*(rank lost)" killed.err || fail "rank 2 not reported lost"
 same_results clean killed || fail "the run with a killed rank differs from the clean run"
 
 # 3. The whole MPI job stopped (SIGTERM to mpirun, which passes it to every rank), then the same
-# command again: it resumes and ends with the clean run's results.
-"${mpi[@]}" -n 2 "$bin" "${long[@]}" --launcher mpi --out stopped >/dev/null 2>stopped.err &
+# command again: it resumes and ends with the clean run's results. The trainings are long
+# enough (several seconds each, one per rank) that the stop reaches them in flight: with the
+# 2000 decisions above a training can end before the signal has travelled through mpirun.
+stop=("${common[@]}" --algos masac --seeds 2 --total-steps 10000)
+"$bin" "${stop[@]}" --out stop-clean >/dev/null 2>stop-clean.err ||
+  fail "clean run to stop: $(tail -3 stop-clean.err)"
+"${mpi[@]}" -n 2 "$bin" "${stop[@]}" --launcher mpi --out stopped >/dev/null 2>stopped.err &
 job=$!
 # Stopped once the first training has a checkpoint, long before the experiment ends: the
-# trainings in flight finish their episode and checkpoint, the rest have not started.
+# trainings in flight finish their episode and checkpoint.
 for _ in $(seq 600); do
   [ -f stopped/runs/masac-seed1/checkpoint.pt ] && break
   sleep 0.1
@@ -126,11 +131,11 @@ done
 kill -TERM "$(pgrep -n -x mpirun)"
 wait "$job"
 [ -f stopped/report.json ] && fail "the stopped run wrote a report"
-"${plain_mpi[@]}" -n 2 "$bin" "${long[@]}" --launcher mpi --out stopped >/dev/null 2>resumed.err ||
+"${plain_mpi[@]}" -n 2 "$bin" "${stop[@]}" --launcher mpi --out stopped >/dev/null 2>resumed.err ||
   fail "resume: $(tail -5 resumed.err)"
 grep -q '\] auvtrack train --plain-progress --resume' stopped/logs/*.log ||
   fail "no stopped training resumed: $(grep -h '^#' stopped/logs/*.log)"
-same_results clean stopped || fail "the resumed MPI run differs from the clean run"
+same_results stop-clean stopped || fail "the resumed MPI run differs from the clean run"
 
 # 4. A sweep on two ranks ranks its points as the local sweep does.
 sweep=(sweep --config "$dir/train.toml" --grid 'algorithm="mappo"' --grid 'ppo_lr=1e-3,3e-4'
