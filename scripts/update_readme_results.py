@@ -36,6 +36,7 @@ SUITE_CLASSICAL = "suite-results"  # the classical controllers on every task
 SUITE_LEARNERS = "suite-learners"  # every learner and classical controller on every task
 SUITE_FIVE_SEEDS = "suite-five-seeds"  # five training seeds, with the aggregates over tasks
 SUITE_LEARNERS_RANDOM = "suite-learners-random"  # every policy on the distribution tasks
+SUITE_PLANNERS_RANDOM = "suite-planners-random"  # its classical and planning runs' own report
 # The suite figures an import copies when the run drew them.
 SUITE_FIGURES = ("suite_success", "performance_profile", "sample_efficiency")
 ABLATION = "suite-ablation"        # the guidance ablation's suite runs
@@ -231,6 +232,19 @@ def read_suite(folder: pathlib.Path):
     return read_json(folder / "suite.json"), (folder / "suite.md").read_text()
 
 
+def figure_lines(folder: str, curves: str) -> list:
+    """The performance-profile and sample-efficiency figures a suite import copied to `folder`;
+    `curves` ends the caption of the second ("... evaluated during <curves>")."""
+    lines = []
+    for figure, caption in [("performance_profile", "Performance profiles of the normalised "
+                                                    "scores"),
+                            ("sample_efficiency",
+                             f"Mean per-AUV success evaluated during {curves}")]:
+        if (ROOT / RESULTS / folder / f"{figure}.png").exists():
+            lines += [f"![{caption}](results/{folder}/{figure}.png)", ""]
+    return lines
+
+
 def results_page() -> str:
     results = ROOT / RESULTS
     report = read_json(results / "report.json")
@@ -265,21 +279,18 @@ def results_page() -> str:
                   f"{suite['eval_episodes']} held-out test instances per policy and task "
                   f"(evaluation seed {suite['eval_seed']}); docs/suite.md and docs/control.md "
                   f"read them. The whole report: [results/{SUITE_LEARNERS_RANDOM}/suite.md]"
-                  f"(results/{SUITE_LEARNERS_RANDOM}/suite.md). The classical and planning runs are those of "
-                  f"the planners' suite, [results/suite-planners-random/suite.md]"
-                  f"(results/suite-planners-random/suite.md) (same plan and evaluation seed).", "",
+                  f"(results/{SUITE_LEARNERS_RANDOM}/suite.md). The classical and planning "
+                  f"runs are those of the planners' suite, "
+                  f"[results/{SUITE_PLANNERS_RANDOM}/suite.md]"
+                  f"(results/{SUITE_PLANNERS_RANDOM}/suite.md) (same plan and evaluation seed).",
+                  "",
                   demote(section_of(suite_md, "## System success", "## Collisions"), 1), ""]
         for heading, stop in [("## System success, normalised", "## Generalization gap"),
                               ("## Generalization gap", "## Aggregates over tasks"),
                               ("## Aggregates over tasks", "## Tasks")]:
             if heading in suite_md:
                 parts += [demote(section_of(suite_md, heading, stop), 1), ""]
-        for figure, caption in [("performance_profile", "Performance profiles of the normalised "
-                                                        "scores"),
-                                ("sample_efficiency", "Mean per-AUV success evaluated during "
-                                                      "training (training instances)")]:
-            if (results / SUITE_LEARNERS_RANDOM / f"{figure}.png").exists():
-                parts += [f"![{caption}](results/{SUITE_LEARNERS_RANDOM}/{figure}.png)", ""]
+        parts += figure_lines(SUITE_LEARNERS_RANDOM, "training (training instances)")
     parts += ["## The suite on the fixed instances", ""]
     for folder, title in [(SUITE_LEARNERS, "Every policy on the fixed instances"),
                           (SUITE_CLASSICAL, "The classical controllers")]:
@@ -310,12 +321,7 @@ def results_page() -> str:
                   f"suite.md).", "",
                   demote(section_of(suite_md, "## System success", "## Collisions")), "",
                   demote(section_of(suite_md, "## Aggregates over tasks", "## Tasks")), ""]
-        for figure, caption in [("performance_profile", "Performance profiles of the normalised "
-                                                        "scores"),
-                                ("sample_efficiency", "Mean per-AUV success evaluated during "
-                                                      "training, mean and 95% CI over seeds")]:
-            if (five / f"{figure}.png").exists():
-                parts += [f"![{caption}](results/{SUITE_FIVE_SEEDS}/{figure}.png)", ""]
+        parts += figure_lines(SUITE_FIVE_SEEDS, "training, mean and 95% CI over seeds")
     ablation = sorted((results / ABLATION).glob("*-suite.json"),
                       key=lambda p: int(p.name.split("-")[0]))
     if ablation:

@@ -104,35 +104,36 @@ const toml::table& empty_table() {
 }  // namespace
 
 void TableReader::read(std::string_view key, std::string& out) {
-  if (const toml::node* node = find(key))
-    out = value_of<std::string>(*node, found_path_, "a string");
+  if (const Found found = find(key))
+    out = value_of<std::string>(*found.node, found.path, "a string");
 }
 
 void TableReader::read(std::string_view key, bool& out) {
-  if (const toml::node* node = find(key)) out = value_of<bool>(*node, found_path_, "a boolean");
+  if (const Found found = find(key)) out = value_of<bool>(*found.node, found.path, "a boolean");
 }
 
 void TableReader::read(std::string_view key, int& out) {
-  if (const toml::node* node = find(key)) out = int_value(*node, found_path_);
+  if (const Found found = find(key)) out = int_value(*found.node, found.path);
 }
 
 void TableReader::read(std::string_view key, std::int64_t& out) {
-  if (const toml::node* node = find(key))
-    out = value_of<std::int64_t>(*node, found_path_, "an integer");
+  if (const Found found = find(key))
+    out = value_of<std::int64_t>(*found.node, found.path, "an integer");
 }
 
 void TableReader::read(std::string_view key, double& out) {
-  if (const toml::node* node = find(key)) out = number(*node, found_path_);
+  if (const Found found = find(key)) out = number(*found.node, found.path);
 }
 
 void TableReader::read(std::string_view key, Vec2& out) {
-  if (const toml::node* node = find(key)) out = vec2(*node, found_path_);
+  if (const Found found = find(key)) out = vec2(*found.node, found.path);
 }
 
 void TableReader::read(std::string_view key, std::vector<Vec2>& out) {
-  const toml::node* node = find(key);
-  if (!node) return;
-  const std::string path = found_path_;
+  const Found found = find(key);
+  if (!found) return;
+  const toml::node* node = found.node;
+  const std::string& path = found.path;
   const toml::array* array = node->as_array();
   if (!array) {
     fail(*node, path, fmt::format("expected an array of [x, y] arrays, got {}", describe(*node)));
@@ -146,9 +147,10 @@ void TableReader::read(std::string_view key, std::vector<Vec2>& out) {
 }
 
 void TableReader::read(std::string_view key, std::vector<int>& out) {
-  const toml::node* node = find(key);
-  if (!node) return;
-  const std::string path = found_path_;
+  const Found found = find(key);
+  if (!found) return;
+  const toml::node* node = found.node;
+  const std::string& path = found.path;
   const toml::array* array = node->as_array();
   if (!array) {
     fail(*node, path, fmt::format("expected an array of integers, got {}", describe(*node)));
@@ -163,11 +165,11 @@ void TableReader::read(std::string_view key, std::vector<int>& out) {
 
 void TableReader::read_one_of(std::string_view key, std::string& out,
                               std::span<const std::string_view> allowed) {
-  const toml::node* node = find(key);
-  if (!node) return;
-  const std::string& text = value_of<std::string>(*node, found_path_, "a string");
+  const Found found = find(key);
+  if (!found) return;
+  const std::string& text = value_of<std::string>(*found.node, found.path, "a string");
   if (std::find(allowed.begin(), allowed.end(), text) == allowed.end()) {
-    fail_unknown_value(*node, found_path_, text, allowed);
+    fail_unknown_value(*found.node, found.path, text, allowed);
   }
   out = text;
 }
@@ -212,32 +214,32 @@ void TableReader::reject_unknown_keys() const {
 
 std::string TableReader::path_of(std::string_view key) const { return join_path(path_, key); }
 
-const toml::node* TableReader::find(std::string_view key) {
+TableReader::Found TableReader::find(std::string_view key) {
   known_.push_back(key);
   const toml::node* node = table_.get(key);
-  if (node) {
-    found_path_ = path_of(key);
-    sources_.add(found_path_, node->source());
-  }
-  return node;
+  if (!node) return {};
+  Found found{node, path_of(key)};
+  sources_.add(found.path, node->source());
+  return found;
 }
 
 TableReader TableReader::sub_table(std::string_view key) {
-  const toml::node* node = find(key);
-  const std::string path = path_of(key);
+  Found found = find(key);
+  const toml::node* node = found.node;
+  const std::string path = found ? std::move(found.path) : path_of(key);
   const toml::table* sub = node ? node->as_table() : &empty_table();
   if (!sub) fail(*node, path, fmt::format("expected a table, got {}", describe(*node)));
   return TableReader(*sub, path, node ? node->source().begin : toml::source_position{}, sources_);
 }
 
 const toml::array* TableReader::find_table_array(std::string_view key) {
-  const toml::node* node = find(key);
-  if (!node) return nullptr;
-  const toml::array* array = node->as_array();
+  const Found found = find(key);
+  if (!found) return nullptr;
+  const toml::array* array = found.node->as_array();
   if (!array) {
-    const std::string path = path_of(key);
-    fail(*node, path,
-         fmt::format("expected an array of tables ([[{}]]), got {}", path, describe(*node)));
+    fail(*found.node, found.path,
+         fmt::format("expected an array of tables ([[{}]]), got {}", found.path,
+                     describe(*found.node)));
   }
   return array;
 }

@@ -136,9 +136,9 @@ class TableReader {
   void read(std::string_view key, std::vector<int>& out);
   template <class E, std::size_t N>
   void read(std::string_view key, E& out, const std::array<EnumName<E>, N>& names) {
-    const toml::node* node = find(key);
-    if (!node) return;
-    const std::string& text = value_of<std::string>(*node, path_of(key), "a string");
+    const Found found = find(key);
+    if (!found) return;
+    const std::string& text = value_of<std::string>(*found.node, found.path, "a string");
     std::vector<std::string_view> allowed;
     for (const EnumName<E>& entry : names) {
       if (entry.name == text) {
@@ -147,7 +147,7 @@ class TableReader {
       }
       allowed.push_back(entry.name);
     }
-    fail_unknown_value(*node, path_of(key), text, allowed);
+    fail_unknown_value(*found.node, found.path, text, allowed);
   }
   // A string that must be one of `allowed` (e.g. a preset name).
   void read_one_of(std::string_view key, std::string& out,
@@ -196,9 +196,15 @@ class TableReader {
   std::string path_of(std::string_view key) const;
 
  private:
-  // The node of `key`, or nullptr; either way `key` becomes a known key of this table. A node
-  // found leaves its full path in found_path_ (read right after: every read needs it).
-  const toml::node* find(std::string_view key);
+  // A key present in the table: its node and full path (built once, for the source map and
+  // any message). Empty (node nullptr, no path) when absent.
+  struct Found {
+    const toml::node* node = nullptr;
+    std::string path;
+    explicit operator bool() const { return node != nullptr; }
+  };
+  // `key`'s node and path; either way `key` becomes a known key of this table.
+  Found find(std::string_view key);
 
   TableReader sub_table(std::string_view key);
   const toml::array* find_table_array(std::string_view key);
@@ -227,7 +233,6 @@ class TableReader {
   toml::source_position position_;
   SourceMap& sources_;
   std::vector<std::string_view> known_;  // keys asked for (string literals of the schema)
-  std::string found_path_;               // the path of the key find() found last
 };
 
 // ---------------------------------------------------------------------------------------------
