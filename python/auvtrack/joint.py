@@ -34,8 +34,9 @@ class JointActionEnv(_EnvBase):
         high = np.concatenate([s.high for s in spaces]).astype(np.float32)
         self.observation_space = Box(low, high, dtype=np.float32)
         a0 = self._env.action_space(agents[0])
+        self._action_size = a0.shape[0]  # 1, or 2 with commanded surge (yaw rate, surge speed)
         self.action_space = Box(
-            np.repeat(a0.low, len(agents)), np.repeat(a0.high, len(agents)), dtype=np.float32
+            np.tile(a0.low, len(agents)), np.tile(a0.high, len(agents)), dtype=np.float32
         )
 
     @property
@@ -67,13 +68,15 @@ class JointActionEnv(_EnvBase):
             a = np.asarray(action, dtype=np.float64)
         except (TypeError, ValueError) as e:
             raise ValueError(f"action must be {len(self._agents)} yaw rates, got {action!r}") from e
-        if a.shape != (len(self._agents),):
+        k = self._action_size
+        if a.shape != (k * len(self._agents),):
+            per_auv = "one yaw rate per AUV, rad/s" if k == 1 else "[yaw rate, surge speed] per AUV"
             raise ValueError(
-                f"action must have shape ({len(self._agents)},) (one yaw rate per AUV, rad/s), "
+                f"action must have shape ({k * len(self._agents)},) ({per_auv}), "
                 f"got shape {a.shape}"
             )
         observations, rewards, terminations, truncations, infos = self._env.step(
-            {agent: a[i : i + 1] for i, agent in enumerate(self._agents)}
+            {agent: a[k * i : k * (i + 1)] for i, agent in enumerate(self._agents)}
         )
         first = self._agents[0]
         info = {

@@ -54,6 +54,17 @@ def float32_bounds(low, high, size):
     return np.full(size, low, dtype=np.float32), np.full(size, high, dtype=np.float32)
 
 
+def action_bounds(env):
+    """One agent's action bounds as float32 arrays: [ω_min], or [ω_min, surge_min] with
+    commanded surge (and the highs alike)."""
+    if env.action_size == 1:
+        return float32_bounds(env.action_low, env.action_high, 1)
+    return (
+        np.array([env.action_low, env.surge_low], dtype=np.float32),
+        np.array([env.action_high, env.surge_high], dtype=np.float32),
+    )
+
+
 def check_not_none(name: str, value) -> None:
     """TypeError for None or a sequence/object array holding None: numpy would turn such an
     action into NaN."""
@@ -72,24 +83,26 @@ def check_not_none(name: str, value) -> None:
                                 "rate in rad/s")
 
 
-def scalar_action(agent: str, value) -> float:
-    """One agent's yaw rate from a scalar or a shape-(1,) array, checked."""
+def agent_action(agent: str, value, size: int = 1):
+    """One agent's action, checked: its yaw rate from a scalar or a shape-(1,) array, or with
+    commanded surge (size 2) a shape-(2,) array [yaw rate, surge speed]."""
     check_not_none(f"action of agent '{agent}'", value)
+    what = "yaw rate in rad/s" if size == 1 else "[yaw rate in rad/s, surge speed in m/s]"
     try:
         a = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as e:
         raise ValueError(
-            f"action of agent '{agent}' must be a number (yaw rate in rad/s), got {value!r}"
+            f"action of agent '{agent}' must be {'a number' if size == 1 else 'two numbers'} "
+            f"({what}), got {value!r}"
         ) from e
-    if a.shape not in ((1,), ()):
+    if a.shape not in (((1,), ()) if size == 1 else ((2,),)):
         raise ValueError(
-            f"action of agent '{agent}' must have shape (1,) (the yaw rate in rad/s), "
-            f"got shape {a.shape}"
+            f"action of agent '{agent}' must have shape ({size},) ({what}), got shape {a.shape}"
         )
-    yaw = float(a.reshape(()))
-    if not np.isfinite(yaw):
-        raise ValueError(f"action of agent '{agent}' is not finite ({yaw})")
-    return yaw
+    if not np.all(np.isfinite(a)):
+        shown = float(a.reshape(())) if size == 1 else a.tolist()
+        raise ValueError(f"action of agent '{agent}' is not finite ({shown})")
+    return float(a.reshape(())) if size == 1 else a.reshape(2)
 
 
 class ParallelEnv(_ParallelBase):
@@ -122,9 +135,9 @@ class ParallelEnv(_ParallelBase):
         self.observation_spaces = {
             a: Box(low, high, dtype=np.float32) for a in self.possible_agents
         }
-        yaw_low, yaw_high = float32_bounds(self._env.action_low, self._env.action_high, 1)
+        action_low, action_high = action_bounds(self._env)
         self.action_spaces = {
-            a: Box(yaw_low, yaw_high, dtype=np.float32) for a in self.possible_agents
+            a: Box(action_low, action_high, dtype=np.float32) for a in self.possible_agents
         }
         self.state_space = Box(
             *float32_bounds(-np.inf, np.inf, self._env.state_size), dtype=np.float32
@@ -205,10 +218,13 @@ class ParallelEnv(_ParallelBase):
             )
         if self._env.decision_step == 0:
             policy.reset(self._env, self._episode_seed)
-        yaw = policy.act(self._env)
+        commanded = policy.act(self._env)
         # float64, not the action space's float32: step() then commands exactly what
         # `auvtrack simulate` commands.
-        return {a: np.array([yaw[i]], dtype=np.float64) for i, a in enumerate(self.possible_agents)}
+        return {
+            a: np.array(commanded[i], dtype=np.float64).reshape(self._env.action_size)
+            for i, a in enumerate(self.possible_agents)
+        }
 
     def step(self, actions):
         if not self.agents:
@@ -227,8 +243,9 @@ class ParallelEnv(_ParallelBase):
         missing = [a for a in self.agents if a not in actions]
         if missing:
             raise KeyError(f"actions dict lacks the live agents {missing} (every agent must act)")
-        yaw = np.array([scalar_action(a, actions[a]) for a in self.agents], dtype=np.float64)
-        self._env.step(yaw)
+        size = self._env.action_size
+        joint = np.array([agent_action(a, actions[a], size) for a in self.agents], dtype=np.float64)
+        self._env.step(joint)
         if self.render_mode == "rgb_array":
             self._trail.append(self._env.positions())
 

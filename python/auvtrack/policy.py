@@ -13,9 +13,10 @@ from . import _auvtrack
 class Policy:
     """A trained run's deterministic policy (the actor's mean action), as `auvtrack eval` runs it.
 
-    ``policy(obs)`` with obs [L, obs] → yaw rates [L]; [N, L, obs] → [N, L] (float32, rad/s).
-    ``policy(obs_dict)`` with parallel_env's observation dict → {agent: array([yaw])}, ready
-    for ``env.step``. A non-finite observation raises ValueError naming its index ([agent,
+    ``policy(obs)`` with obs [L, obs] → yaw rates [L]; [N, L, obs] → [N, L] (float32, rad/s);
+    a policy trained with commanded surge (``action_size`` 2) adds a last axis of 2: [yaw
+    rate, surge speed (m/s)]. ``policy(obs_dict)`` with parallel_env's observation dict →
+    {agent: array([yaw])} (or array([yaw, surge])), ready for ``env.step``. A non-finite observation raises ValueError naming its index ([agent,
     element] or [batch, agent, element]).
     """
 
@@ -24,6 +25,7 @@ class Policy:
         self.run_dir = run_dir
         self.num_agents = impl.num_agents
         self.observation_size = impl.observation_size
+        self.action_size = impl.action_size
         self.possible_agents = [f"auv{i}" for i in range(self.num_agents)]
 
     @property
@@ -46,8 +48,10 @@ class Policy:
                 raise KeyError(f"observations lack agents {missing} (the policy controls all of "
                                f"{self.possible_agents})")
             stacked = np.stack([np.asarray(observations[a]) for a in self.possible_agents])
-            yaw = self._impl.act(np.ascontiguousarray(stacked, dtype=np.float32))
-            return {a: yaw[i : i + 1] for i, a in enumerate(self.possible_agents)}
+            actions = self._impl.act(np.ascontiguousarray(stacked, dtype=np.float32))
+            if self.action_size == 1:
+                return {a: actions[i : i + 1] for i, a in enumerate(self.possible_agents)}
+            return {a: actions[i] for i, a in enumerate(self.possible_agents)}
         try:
             obs = np.ascontiguousarray(observations, dtype=np.float32)
         except (TypeError, ValueError) as e:

@@ -7,7 +7,13 @@ import numbers
 import numpy as np
 
 from . import _auvtrack
-from .parallel import check_not_none, check_seed, float32_bounds, observation_bounds
+from .parallel import (
+    action_bounds,
+    check_not_none,
+    check_seed,
+    float32_bounds,
+    observation_bounds,
+)
 from .spaces import Box
 
 
@@ -61,9 +67,7 @@ class VectorEnv:
         probe = _auvtrack.TrackingEnv(self._scenario)
         low, high = observation_bounds(probe.observation_labels(), probe.observation_size)
         self.observation_space = Box(low, high, dtype=np.float32)
-        self.action_space = Box(
-            *float32_bounds(probe.action_low, probe.action_high, 1), dtype=np.float32
-        )
+        self.action_space = Box(*action_bounds(probe), dtype=np.float32)  # one agent's
         self.state_space = Box(*float32_bounds(-np.inf, np.inf, probe.state_size), dtype=np.float32)
         self._reset_done = False
 
@@ -87,8 +91,9 @@ class VectorEnv:
         return self._observations
 
     def step(self, actions):
-        """actions: [num_envs, agents] yaw rates (float32 or float64, finite). Returns the shared
-        arrays (observations, rewards, terminations, truncations)."""
+        """actions: [num_envs, agents] yaw rates (float32 or float64, finite), or with commanded
+        surge [num_envs, agents, 2] rows of [yaw rate, surge speed]. Returns the shared arrays
+        (observations, rewards, terminations, truncations)."""
         if not self._reset_done:
             raise RuntimeError("VectorEnv.step() before reset(): call reset() first")
         check_not_none("actions", actions)

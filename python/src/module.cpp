@@ -379,17 +379,23 @@ void step_env(TrackingEnv& env, const py::object& actions_in) {
   const auto actions =
       py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(actions_in);
   if (!actions) throw py::error_already_set();
-  if (actions.ndim() != 1 || actions.shape(0) != env.num_agents()) {
+  // (L,) yaw rates, or (L, 2) [yaw rate, surge speed] rows with commanded surge.
+  const bool surge = env.action_size() == 2;
+  if (surge ? (actions.ndim() != 2 || actions.shape(0) != env.num_agents() || actions.shape(1) != 2)
+            : (actions.ndim() != 1 || actions.shape(0) != env.num_agents())) {
     std::string shape;
     for (py::ssize_t d = 0; d < actions.ndim(); ++d) {
       shape += (d ? ", " : "") + std::to_string(actions.shape(d));
     }
     throw std::invalid_argument(
-        fmt::format("TrackingEnv.step: expected actions of shape ({},), "
-                    "got ({}{})",
-                    env.num_agents(), shape, actions.ndim() == 1 ? "," : ""));
+        surge ? fmt::format("TrackingEnv.step: expected actions of shape ({}, 2) ([yaw rate, "
+                            "surge speed] per agent: auv.surge = \"commanded\"), got ({}{})",
+                            env.num_agents(), shape, actions.ndim() == 1 ? "," : "")
+              : fmt::format("TrackingEnv.step: expected actions of shape ({},), "
+                            "got ({}{})",
+                            env.num_agents(), shape, actions.ndim() == 1 ? "," : ""));
   }
-  env.step(std::span<const double>(actions.data(), static_cast<std::size_t>(env.num_agents())));
+  env.step(std::span<const double>(actions.data(), static_cast<std::size_t>(actions.size())));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -407,7 +413,8 @@ class PyVectorEnv {
                  int_argument(num_threads, "VectorEnv", "num_threads", 1, VectorEnv::kMaxThreads))),
         buffers_(env_.allocate_buffers()) {
     env_.bind(buffers_.view());
-    actions_.assign(static_cast<std::size_t>(env_.num_envs()) * env_.num_agents(), 0.0f);
+    actions_.assign(
+        static_cast<std::size_t>(env_.num_envs()) * env_.num_agents() * env_.action_size(), 0.0f);
   }
 
   const VectorEnv& env() const { return env_; }
@@ -430,15 +437,22 @@ class PyVectorEnv {
                       py::str(actions_object.get_type().attr("__name__")).cast<std::string>()));
     }
     const py::array actions_in = py::reinterpret_borrow<py::array>(actions_object);
-    const int n = env_.num_envs(), agents = env_.num_agents();
-    if (actions_in.ndim() != 2 || actions_in.shape(0) != n || actions_in.shape(1) != agents) {
+    const int n = env_.num_envs(), agents = env_.num_agents(), per_agent = env_.action_size();
+    // (num_envs, agents) yaw rates, or (num_envs, agents, 2) with commanded surge.
+    const bool surge = per_agent == 2;
+    if (actions_in.ndim() != (surge ? 3 : 2) || actions_in.shape(0) != n ||
+        actions_in.shape(1) != agents || (surge && actions_in.shape(2) != 2)) {
       std::string shape;
       for (py::ssize_t d = 0; d < actions_in.ndim(); ++d) {
         shape += (d ? ", " : "") + std::to_string(actions_in.shape(d));
       }
-      throw std::invalid_argument(fmt::format(
-          "VectorEnv.step: expected actions of shape ({}, {}) (num_envs, agents), got ({}{})", n,
-          agents, shape, actions_in.ndim() == 1 ? "," : ""));
+      throw std::invalid_argument(
+          surge ? fmt::format("VectorEnv.step: expected actions of shape ({}, {}, 2) (num_envs, "
+                              "agents, [yaw rate, surge speed]), got ({}{})",
+                              n, agents, shape, actions_in.ndim() == 1 ? "," : "")
+                : fmt::format("VectorEnv.step: expected actions of shape ({}, {}) (num_envs, "
+                              "agents), got ({}{})",
+                              n, agents, shape, actions_in.ndim() == 1 ? "," : ""));
     }
     const char kind = actions_in.dtype().kind();
     if (kind != 'f') {
@@ -454,7 +468,7 @@ class PyVectorEnv {
       for (py::ssize_t j = 0; j < wide.size(); ++j) {
         const double value = wide.data()[j];
         if (!std::isfinite(value) || std::abs(value) > std::numeric_limits<float>::max()) {
-          const py::ssize_t k = j / agents, i = j % agents;
+          const py::ssize_t k = j / per_agent / agents, i = (j / per_agent) % agents;
           throw std::invalid_argument(fmt::format(
               "VectorEnv.step: action [{}, {}] (env {}, agent {}) is not finite in float32 ({})", k,
               i, k, i, value));
@@ -466,12 +480,12 @@ class PyVectorEnv {
     if (!actions) throw py::error_already_set();
     const float* a = actions.data();
     for (int k = 0; k < n; ++k) {
-      for (int i = 0; i < agents; ++i) {
-        const float value = a[static_cast<std::ptrdiff_t>(k) * agents + i];
+      for (int i = 0; i < agents * per_agent; ++i) {
+        const float value = a[static_cast<std::ptrdiff_t>(k) * agents * per_agent + i];
         if (!std::isfinite(value)) {
           throw std::invalid_argument(
               fmt::format("VectorEnv.step: action [{}, {}] (env {}, agent {}) is not finite ({})",
-                          k, i, k, i, value));
+                          k, i / per_agent, k, i / per_agent, value));
         }
       }
     }
@@ -549,7 +563,12 @@ py::array_t<float> act_batch(rl::LearnedPolicy& policy, const py::array& observa
                           "not finite ({})",
                           batch, agent, element, batch, agent, element, values[j]));
   }
-  auto out = single ? new_array<float>({agents}) : new_array<float>({n, agents});
+  const int per_agent = policy.action_size();
+  std::vector<py::ssize_t> out_shape;
+  if (!single) out_shape.push_back(n);
+  out_shape.push_back(agents);
+  if (per_agent == 2) out_shape.push_back(2);
+  auto out = new_array<float>(out_shape);
   if (n == 0) return out;
   const float* in = obs.data();
   float* yaw = out.mutable_data();
@@ -642,8 +661,19 @@ PYBIND11_MODULE(_auvtrack, m) {
       .def_property_readonly("num_agents", &TrackingEnv::num_agents)
       .def_property_readonly("observation_size", &TrackingEnv::observation_size)
       .def_property_readonly("state_size", &TrackingEnv::state_size)
-      .def_property_readonly("action_low", &TrackingEnv::action_low)
-      .def_property_readonly("action_high", &TrackingEnv::action_high)
+      .def_property_readonly("action_size", &TrackingEnv::action_size,
+                             "Numbers per agent's action: 1 (yaw rate) or 2 (yaw rate, surge "
+                             "speed) with auv.surge = \"commanded\".")
+      .def_property_readonly(
+          "action_low", [](const TrackingEnv& e) { return e.action_low(0); }, "ω_min [rad/s].")
+      .def_property_readonly(
+          "action_high", [](const TrackingEnv& e) { return e.action_high(0); }, "ω_max [rad/s].")
+      .def_property_readonly(
+          "surge_low", [](const TrackingEnv& e) { return e.scenario().auv.surge_min_mps; },
+          "The slowest commanded surge speed [m/s] (commanded surge).")
+      .def_property_readonly(
+          "surge_high", [](const TrackingEnv& e) { return e.scenario().auv.surge_max_mps; },
+          "The fastest commanded surge speed [m/s] (commanded surge).")
       .def_property_readonly("scenario", [](const TrackingEnv& e) { return e.scenario(); })
       .def("observation_labels", &TrackingEnv::observation_labels)
       .def(
@@ -660,7 +690,9 @@ PYBIND11_MODULE(_auvtrack, m) {
           "is_distribution",
           [](const TrackingEnv& e) { return is_distribution(e.source_scenario()); })
       .def("step", &step_env, py::arg("yaw_rates_radps"),
-           "One decision; actions [L] in rad/s, clipped to [action_low, action_high].")
+           "One decision: actions [L] yaw rates [rad/s], clipped to [action_low, action_high]; "
+           "with commanded surge [L, 2] rows of [yaw rate, surge speed [m/s]], the speeds "
+           "clipped to [surge_low, surge_high].")
       .def("observations", &observations_of, "[L, observation_size] float32 (a new array).")
       .def("state", &state_of, "[state_size] float32 (a new array).")
       .def("rewards", [](const TrackingEnv& e) { return copy_of(e.rewards()); })
@@ -741,6 +773,8 @@ PYBIND11_MODULE(_auvtrack, m) {
                              [](const PyVectorEnv& v) { return v.env().observation_size(); })
       .def_property_readonly("state_size",
                              [](const PyVectorEnv& v) { return v.env().state_size(); })
+      .def_property_readonly("action_size",
+                             [](const PyVectorEnv& v) { return v.env().action_size(); })
       .def_property_readonly(
           "observations",
           [](const py::object& self) {
@@ -804,12 +838,18 @@ PYBIND11_MODULE(_auvtrack, m) {
       .def(
           "act",
           [](Policy& p, const TrackingEnv& env) {
-            py::array_t<double> out(env.num_agents());
-            p.act(env, std::span<double>(out.mutable_data(),
-                                         static_cast<std::size_t>(env.num_agents())));
+            PolicyActions actions;
+            const std::span<const double> a = actions(p, env);
+            py::array_t<double> out =
+                env.action_size() == 1
+                    ? py::array_t<double>(env.num_agents())
+                    : py::array_t<double>(std::vector<py::ssize_t>{env.num_agents(), 2});
+            std::copy(a.begin(), a.end(), out.mutable_data());
             return out;
           },
-          py::arg("env"), "The yaw rates [rad/s] of every AUV for the env's present state.")
+          py::arg("env"),
+          "Every AUV's action for the env's present state, as env.step takes it: [L] yaw rates "
+          "[rad/s], or [L, 2] with commanded surge.")
       .def_property_readonly(
           "diagnostics",
           [](const Policy& p) {
@@ -831,6 +871,7 @@ PYBIND11_MODULE(_auvtrack, m) {
   py::class_<rl::LearnedPolicy>(m, "LearnedPolicy", "A trained run's deterministic policy.")
       .def_property_readonly("num_agents", &rl::LearnedPolicy::num_agents)
       .def_property_readonly("observation_size", &rl::LearnedPolicy::observation_size)
+      .def_property_readonly("action_size", &rl::LearnedPolicy::action_size)
       .def_property_readonly("scenario",
                              [](const rl::LearnedPolicy& p) { return p.run().scenario; })
       .def_property_readonly("algorithm",
@@ -839,7 +880,8 @@ PYBIND11_MODULE(_auvtrack, m) {
                              })
       .def_property_readonly("seed", [](const rl::LearnedPolicy& p) { return p.run().seed; })
       .def("act", &act_batch, py::arg("observations"),
-           "[L, obs] → [L] or [n, L, obs] → [n, L] yaw rates (rad/s, float32).");
+           "[L, obs] → [L] or [n, L, obs] → [n, L] yaw rates (rad/s, float32); with commanded "
+           "surge a trailing axis of 2: [yaw rate, surge speed (m/s)].");
   m.def("load_policy", &load_learned_policy, py::arg("run_dir"));
 #else
   m.def(

@@ -4,6 +4,8 @@
 // with their ranges (generated from the field lists of scenario_loader.cpp).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <memory>
 #include <string>
 #include <vector>
@@ -109,6 +111,13 @@ enum class VehicleModel {
   kFossen3Dof,  // surge–sway–yaw rigid body with added mass, damping and thrusters (sim/fossen)
 };
 
+// What sets an AUV's surge speed through the water (docs/model.md#commanded-surge).
+enum class SurgeControl {
+  kHeld,       // held at auv.speed_mps: each agent's action is its yaw rate (the paper's)
+  kCommanded,  // commanded: each agent's action is (yaw rate, surge speed in [surge_min,
+               // surge_max])
+};
+
 // The published vehicles whose numbers [auv.dynamics] starts from (docs/model.md#vehicle-dynamics).
 enum class VehiclePreset {
   kBlueRov2,  // Blue Robotics BlueROV2 (Heavy configuration): von Benzon et al. (2022), Table A1
@@ -163,7 +172,25 @@ struct AuvConfig {
   // What each AUV's heading sensor reads is the true heading plus this: everything a policy
   // perceives of its own heading (observations, guidance inputs) carries it [rad].
   double heading_bias_rad = 0.0;
-  DynamicsConfig dynamics;  // model = kFossen3Dof
+  // Held surge: every AUV moves through the water at speed_mps. Commanded: each agent's action
+  // is (ω, u_c), u_c ∈ [surge_min_mps, surge_max_mps] the surge speed through the water the
+  // vehicle is asked for (the kinematic model obeys it at once, fossen-3dof's inner loop tracks
+  // it); speed_mps is then the speed of the start and the one the built-in controllers command.
+  SurgeControl surge = SurgeControl::kHeld;
+  double surge_min_mps = 0.0;  // [m/s], <= speed_mps
+  double surge_max_mps = 0.2;  // [m/s], >= speed_mps
+  DynamicsConfig dynamics;     // model = kFossen3Dof
+
+  // Numbers per agent in an action: 1 (ω) with held surge, 2 (ω, u_c) with commanded surge.
+  int action_size() const { return surge == SurgeControl::kCommanded ? 2 : 1; }
+  // Bounds of action element `dim` (0 = ω [rad/s], 1 = u_c [m/s]).
+  double action_low(int dim) const { return dim == 0 ? yaw_rate_min_radps : surge_min_mps; }
+  double action_high(int dim) const { return dim == 0 ? yaw_rate_max_radps : surge_max_mps; }
+  // The fastest the AUV is asked to move through the water [m/s].
+  double max_commanded_speed_mps() const {
+    return surge == SurgeControl::kCommanded ? std::max(std::abs(speed_mps), surge_max_mps)
+                                             : std::abs(speed_mps);
+  }
 };
 
 // A circular obstacle, fixed by default; a moving one keeps its velocity (it is not pushed by

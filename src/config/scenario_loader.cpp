@@ -48,6 +48,10 @@ constexpr std::array<EnumName<VehicleModel>, 2> kVehicleModels{{
     {"kinematic", VehicleModel::kKinematic},
     {"fossen-3dof", VehicleModel::kFossen3Dof},
 }};
+constexpr std::array<EnumName<SurgeControl>, 2> kSurgeControls{{
+    {"held", SurgeControl::kHeld},
+    {"commanded", SurgeControl::kCommanded},
+}};
 constexpr std::array<EnumName<VehiclePreset>, 1> kVehiclePresets{{
     {"bluerov2", VehiclePreset::kBlueRov2},
 }};
@@ -437,6 +441,16 @@ const std::array kAuvFields{
     Field<AuvConfig>{"heading_bias_rad", &AuvConfig::heading_bias_rad, "rad", closed(-kPi, kPi),
                      "heading-sensor bias: every AUV perceives its heading as the true one plus "
                      "this"},
+    Field<AuvConfig>{"surge",
+                     enum_member<&AuvConfig::surge, kSurgeControls>(),
+                     "",
+                     {},
+                     "held (every AUV at speed_mps; the action is the yaw rate) or commanded "
+                     "(the action is [yaw rate, surge speed]; docs/model.md#commanded-surge)"},
+    Field<AuvConfig>{"surge_min_mps", &AuvConfig::surge_min_mps, "m/s", closed(0, kMaxSpeedMps),
+                     "commanded surge: the slowest surge speed an action asks for, <= speed_mps"},
+    Field<AuvConfig>{"surge_max_mps", &AuvConfig::surge_max_mps, "m/s", closed(0, kMaxSpeedMps),
+                     "commanded surge: the fastest, >= speed_mps and > surge_min_mps"},
 };
 const std::array kAuvTables{
     config_detail::table_of<&AuvConfig::dynamics, kDynamicsSchema>("dynamics"),
@@ -722,15 +736,17 @@ void check_dynamics(const Scenario& s, const Checker& check) {
   }
   const double limit = std::min(d.thrust_forward_max_n, d.thrust_reverse_max_n);
   const double surge_max = 4.0 * std::cos(d.thruster_angle_rad) * limit;
-  const double u = auv.speed_mps;
+  // The fastest surge speed the autopilot is asked for: speed_mps, or surge_max_mps when commanded.
+  const double u = auv.max_commanded_speed_mps();
   const double surge_needed = (d.damping_surge_linear + d.damping_surge_quadratic * u) * u;
   if (surge_needed > surge_max) {
     check.fail_at(
-        {"auv.speed_mps", "auv.dynamics.thrust_forward_max_n", "auv.dynamics.thrust_reverse_max_n"},
-        "auv.speed_mps",
-        fmt::format("needs {:.4g} N of surge thrust against the damping, more than the "
+        {"auv.speed_mps", "auv.surge_max_mps", "auv.dynamics.thrust_forward_max_n",
+         "auv.dynamics.thrust_reverse_max_n"},
+        auv.surge == SurgeControl::kCommanded ? "auv.surge_max_mps" : "auv.speed_mps",
+        fmt::format("{:.4g} m/s needs {:.4g} N of surge thrust against the damping, more than the "
                     "thrusters give ({:.4g} N)",
-                    surge_needed, surge_max));
+                    u, surge_needed, surge_max));
   }
   const double arm = d.thruster_x_m * std::sin(d.thruster_angle_rad) +
                      d.thruster_y_m * std::cos(d.thruster_angle_rad);
@@ -756,6 +772,19 @@ void check_scenario(const Scenario& s, const Checker& check) {
     check.fail_at({"auv.yaw_rate_min_radps", "auv.yaw_rate_max_radps"}, "auv.yaw_rate_min_radps",
                   fmt::format("must be <= auv.yaw_rate_max_radps (got {} > {})",
                               auv.yaw_rate_min_radps, auv.yaw_rate_max_radps));
+  }
+  if (auv.surge == SurgeControl::kCommanded) {
+    if (!(auv.surge_min_mps < auv.surge_max_mps)) {
+      check.fail_at({"auv.surge_min_mps", "auv.surge_max_mps"}, "auv.surge_min_mps",
+                    fmt::format("must be < auv.surge_max_mps (got {} >= {})", auv.surge_min_mps,
+                                auv.surge_max_mps));
+    } else if (auv.speed_mps < auv.surge_min_mps || auv.speed_mps > auv.surge_max_mps) {
+      check.fail_at({"auv.speed_mps", "auv.surge_min_mps", "auv.surge_max_mps"}, "auv.speed_mps",
+                    fmt::format("must lie in [auv.surge_min_mps, auv.surge_max_mps] = [{}, {}] "
+                                "with auv.surge = \"commanded\" (got {}): it is the start's "
+                                "speed and the one the built-in controllers command",
+                                auv.surge_min_mps, auv.surge_max_mps, auv.speed_mps));
+    }
   }
   if (auv.heading_min_rad > auv.heading_max_rad) {
     check.fail_at({"auv.heading_min_rad", "auv.heading_max_rad"}, "auv.heading_min_rad",

@@ -147,7 +147,7 @@ struct TrainConfig {
   bool auto_alpha = true;  // tune α toward target entropy
   double alpha = 0.2;      // initial (auto) or fixed α
   double alpha_lr = 3e-4;
-  double target_entropy = -1.0;  // per agent; −|A_i| = −1 for the yaw rate
+  double target_entropy = -1.0;  // per agent and action element: −|A_i| in all
   // The same update either way (to float rounding); fused is several times faster at the
   // tuned sizes (docs/performance.md).
   UpdateKernels update_kernels = UpdateKernels::kFused;

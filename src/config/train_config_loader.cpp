@@ -282,13 +282,15 @@ const std::array kTrainFields{
     Field{"alpha", &T::alpha, "-", above_up_to(0, 100), "MASAC: initial (auto) or fixed α"},
     Field{"alpha_lr", &T::alpha_lr, "-", above_up_to(0, 1), "MASAC: learning rate of log α"},
     Field{"target_entropy", &T::target_entropy, "nats", closed(-1e3, 1e3),
-          "MASAC: target entropy per agent (−|A_i| = −1 for the yaw rate)"},
+          "MASAC: target entropy per agent and action element (−1: −|A_i| in all, SAC's "
+          "heuristic)"},
     Field{"update_kernels",
           enum_member<&T::update_kernels, kUpdateKernels>(),
           "",
           {},
           "MASAC, MATD3, MADDPG: gradients by hand-written passes on OpenBLAS (fused) or by "
-          "LibTorch autograd (libtorch); the same update to float rounding"},
+          "LibTorch autograd (libtorch); the same update to float rounding. The fused passes "
+          "take one action per agent: with commanded surge the LibTorch update runs"},
 
     Field{"noise_start", &T::noise_start, "-", closed(0, 100),
           "MADDPG, MATD3: Gaussian exploration σ at the start (1 = half the yaw-rate range), "

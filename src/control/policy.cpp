@@ -11,6 +11,25 @@
 
 namespace auvtrack {
 
+void Policy::act_surge(const TrackingEnv& env, std::span<double> surge_mps) {
+  std::fill(surge_mps.begin(), surge_mps.end(), env.scenario().auv.speed_mps);
+}
+
+std::span<const double> PolicyActions::operator()(Policy& policy, const TrackingEnv& env) {
+  const auto n = static_cast<std::size_t>(env.num_agents());
+  yaw_rates_.resize(n);
+  policy.act(env, yaw_rates_);
+  if (env.action_size() == 1) return yaw_rates_;
+  surge_.resize(n);
+  policy.act_surge(env, surge_);
+  actions_.resize(2 * n);
+  for (std::size_t i = 0; i < n; ++i) {
+    actions_[2 * i] = yaw_rates_[i];
+    actions_[2 * i + 1] = surge_[i];
+  }
+  return actions_;
+}
+
 void StraightPolicy::act(const TrackingEnv&, std::span<double> yaw_rates_radps) {
   std::fill(yaw_rates_radps.begin(), yaw_rates_radps.end(), 0.0);
 }
@@ -21,6 +40,10 @@ void RandomPolicy::reset(const TrackingEnv&, std::uint64_t seed) {
 
 void RandomPolicy::act(const TrackingEnv& env, std::span<double> yaw_rates_radps) {
   for (double& w : yaw_rates_radps) w = rng_.uniform(env.action_low(), env.action_high());
+}
+
+void RandomPolicy::act_surge(const TrackingEnv& env, std::span<double> surge_mps) {
+  for (double& u : surge_mps) u = rng_.uniform(env.action_low(1), env.action_high(1));
 }
 
 namespace {

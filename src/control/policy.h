@@ -21,6 +21,10 @@ class Policy {
   virtual void reset(const TrackingEnv& env, std::uint64_t seed) = 0;
   // Writes one yaw rate [rad/s] per AUV.
   virtual void act(const TrackingEnv& env, std::span<double> yaw_rates_radps) = 0;
+  // With auv.surge = "commanded", called after act() for the same decision: writes one surge
+  // speed [m/s] per AUV. By default every AUV is asked for auv.speed_mps, the speed the
+  // built-in controllers and planners steer for.
+  virtual void act_surge(const TrackingEnv& env, std::span<double> surge_mps);
   // Named figures of what the policy did since it was made (a planner's choices, control/mpc.h),
   // for evaluation reports; none by default.
   virtual std::vector<std::pair<std::string, double>> diagnostics() const { return {}; }
@@ -33,11 +37,23 @@ class StraightPolicy final : public Policy {
   void act(const TrackingEnv& env, std::span<double> yaw_rates_radps) override;
 };
 
-// ω uniform in [ω_min, ω_max] at every decision, from its own stream of the seed.
+// The whole action of one decision in TrackingEnv::step's layout: the policy's yaw rates and,
+// with commanded surge, its surge speeds, agent by agent.
+class PolicyActions {
+ public:
+  std::span<const double> operator()(Policy& policy, const TrackingEnv& env);
+
+ private:
+  std::vector<double> yaw_rates_, surge_, actions_;
+};
+
+// ω uniform in [ω_min, ω_max] at every decision (and with commanded surge, u uniform in
+// [surge_min, surge_max]), from its own stream of the seed.
 class RandomPolicy final : public Policy {
  public:
   void reset(const TrackingEnv& env, std::uint64_t seed) override;
   void act(const TrackingEnv& env, std::span<double> yaw_rates_radps) override;
+  void act_surge(const TrackingEnv& env, std::span<double> surge_mps) override;
 
  private:
   Rng rng_;

@@ -31,7 +31,7 @@ EvaluationResult evaluate_policy(const Scenario& scenario, Policy& policy, int e
   EvaluationResult result;
   result.split = split;
   TrackingEnv env(scenario, split);
-  std::vector<double> actions(env.num_agents());
+  PolicyActions actions;
   for (int e = 0; e < episodes; ++e) {
     const std::uint64_t episode_seed = evaluation_episode_seed(seed, first_episode + e);
     env.reset(episode_seed);
@@ -41,8 +41,7 @@ EvaluationResult evaluate_policy(const Scenario& scenario, Policy& policy, int e
     if (out) write_trajectory_rows(*out, env);
     double team_return = 0.0;
     while (!env.done()) {
-      policy.act(env, actions);
-      env.step(std::span<const double>(actions));
+      env.step(actions(policy, env));
       team_return += env.rewards()[0];
       if (out) write_trajectory_rows(*out, env);
     }
@@ -70,12 +69,11 @@ SimulatedEpisode simulate_episode(const Scenario& scenario, Policy& policy, std:
   env.reset(seed);
   policy.reset(env, seed);
   if (trajectory) write_trajectory_rows(*trajectory, env);
-  std::vector<double> actions(env.num_agents());
+  PolicyActions actions;
   SimulatedEpisode episode;
   RewardTerms& sums = episode.reward_term_sums;
   while (!env.done()) {
-    policy.act(env, actions);
-    env.step(std::span<const double>(actions));
+    env.step(actions(policy, env));
     episode.return_agent0 += env.rewards()[0];
     const RewardTerms& t = env.reward_terms();
     sums.approach += t.approach;

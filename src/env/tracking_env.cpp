@@ -28,7 +28,9 @@ TrackingEnv::TrackingEnv(Scenario scenario, InstanceSplit split)
   guidance_direction_ = initial_guidance_direction_;
   state_size_ = 4 + 4 * num_auvs_ + 1;
   formation_distance_ = s.formation_distance();
+  action_size_ = s.auv.action_size();
   yaw_rates_.assign(num_auvs_, 0.0);
+  surge_.assign(num_auvs_, s.auv.speed_mps);
   distance_.assign(num_auvs_, 0.0);
   estimated_distance_.assign(num_auvs_, 0.0);
   if (s.sensing.mode != SensingMode::kPerfect) sensing_.emplace(s);
@@ -48,6 +50,12 @@ std::vector<std::string> TrackingEnv::observation_labels() const {
 
 void TrackingEnv::load_instance(Scenario instance) {
   ObservationLayout layout(instance);
+  if (instance.auv.action_size() != action_size_) {
+    throw std::invalid_argument(fmt::format(
+        "TrackingEnv: an instance of '{}' takes {} numbers per action, the first took {} "
+        "(auv.surge must not vary between instances)",
+        source_.name, instance.auv.action_size(), action_size_));
+  }
   if (instance.num_auvs() != num_auvs_ || layout.size() != observation_layout_.size()) {
     throw std::invalid_argument(fmt::format(
         "TrackingEnv: an instance of '{}' has {} AUVs and {} observation elements, the first had "
@@ -67,6 +75,7 @@ void TrackingEnv::reset(std::uint64_t seed) {
     load_instance(std::move(draw.scenario));
   }
   reset_world(model_, seed, world_);
+  std::fill(surge_.begin(), surge_.end(), model_.scenario.auv.speed_mps);
   guidance_direction_ = initial_guidance_direction_;
   terminated_ = false;
   truncated_ = false;
@@ -93,23 +102,28 @@ void TrackingEnv::update_estimate(bool reset, std::uint64_t seed) {
   target_estimate_ = sensing_->estimate();
 }
 
-void TrackingEnv::step(std::span<const float> yaw_rates_radps) {
-  if (yaw_rates_radps.size() != static_cast<std::size_t>(num_auvs_)) {
-    throw std::invalid_argument(fmt::format("TrackingEnv::step: expected {} actions, got {}",
-                                            num_auvs_, yaw_rates_radps.size()));
+template <class T>
+void TrackingEnv::step_actions(std::span<const T> actions) {
+  const std::size_t expected = static_cast<std::size_t>(num_auvs_) * action_size_;
+  if (actions.size() != expected) {
+    throw std::invalid_argument(
+        action_size_ == 1
+            ? fmt::format("TrackingEnv::step: expected {} actions, got {}", num_auvs_,
+                          actions.size())
+            : fmt::format("TrackingEnv::step: expected {} actions ({} agents x [yaw rate, surge "
+                          "speed]), got {}",
+                          expected, num_auvs_, actions.size()));
   }
-  for (int i = 0; i < num_auvs_; ++i) yaw_rates_[i] = yaw_rates_radps[i];
+  for (int i = 0; i < num_auvs_; ++i) {
+    yaw_rates_[i] = actions[static_cast<std::size_t>(i) * action_size_];
+    if (action_size_ == 2) surge_[i] = actions[static_cast<std::size_t>(i) * 2 + 1];
+  }
   step_clipped();
 }
 
-void TrackingEnv::step(std::span<const double> yaw_rates_radps) {
-  if (yaw_rates_radps.size() != static_cast<std::size_t>(num_auvs_)) {
-    throw std::invalid_argument(fmt::format("TrackingEnv::step: expected {} actions, got {}",
-                                            num_auvs_, yaw_rates_radps.size()));
-  }
-  std::copy(yaw_rates_radps.begin(), yaw_rates_radps.end(), yaw_rates_.begin());
-  step_clipped();
-}
+void TrackingEnv::step(std::span<const float> actions) { step_actions(actions); }
+
+void TrackingEnv::step(std::span<const double> actions) { step_actions(actions); }
 
 void TrackingEnv::step_clipped() {
   if (done()) {
@@ -122,8 +136,16 @@ void TrackingEnv::step_clipped() {
           "TrackingEnv::step: action of agent {} is not finite ({})", i, yaw_rates_[i]));
     }
     yaw_rates_[i] = std::clamp(yaw_rates_[i], auv.yaw_rate_min_radps, auv.yaw_rate_max_radps);
+    if (action_size_ == 2) {
+      if (!std::isfinite(surge_[i])) {
+        throw std::invalid_argument(fmt::format(
+            "TrackingEnv::step: surge speed of agent {} is not finite ({})", i, surge_[i]));
+      }
+      surge_[i] = std::clamp(surge_[i], auv.surge_min_mps, auv.surge_max_mps);
+    }
   }
-  step_world(model_, world_, yaw_rates_);
+  step_world(model_, world_, yaw_rates_,
+             action_size_ == 2 ? std::span<const double>(surge_) : std::span<const double>());
   update_estimate(false, 0);
   if (guidance_reverses_) {
     guidance_direction_ = orbit_direction_at_edge(

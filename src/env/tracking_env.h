@@ -1,7 +1,8 @@
 // The multi-AUV tracking MDP on top of the world: observations
 // (docs/model.md#observed-quantities), rewards (Eq. 11–15, docs/model.md#reward-signs),
 // terminations (docs/model.md#arena-exit) and metrics (docs/model.md#success-metrics).
-// One agent per AUV; the action of agent i is its yaw rate ω_i [rad/s].
+// One agent per AUV; the action of agent i is its yaw rate ω_i [rad/s], and with
+// auv.surge = "commanded" also its surge speed through the water u_i [m/s]: (ω_i, u_i).
 #pragma once
 
 #include <array>
@@ -38,9 +39,11 @@ class TrackingEnv {
   int num_agents() const { return num_auvs_; }
   int observation_size() const { return observation_layout_.size(); }  // per agent
   int state_size() const { return state_size_; }                       // global state
-  static constexpr int kActionSize = 1;
-  double action_low() const { return model_.scenario.auv.yaw_rate_min_radps; }
-  double action_high() const { return model_.scenario.auv.yaw_rate_max_radps; }
+  // Numbers per agent in an action: 1 (ω), or 2 (ω, u) with commanded surge.
+  int action_size() const { return action_size_; }
+  // Bounds of action element `dim` (0 = ω [rad/s], 1 = u [m/s]).
+  double action_low(int dim = 0) const { return model_.scenario.auv.action_low(dim); }
+  double action_high(int dim = 0) const { return model_.scenario.auv.action_high(dim); }
   // The instance of the current episode (the scenario itself when it is fixed).
   const Scenario& scenario() const { return model_.scenario; }
   // What the env was made with: the fixed scenario or the distribution.
@@ -64,10 +67,14 @@ class TrackingEnv {
   const ObservationLayout& observation_layout() const { return observation_layout_; }
 
   void reset(std::uint64_t seed);
-  // One decision for all agents. Throws std::invalid_argument on a wrong count or a
-  // non-finite action; finite actions are clipped to [ω_min, ω_max] (the AUV's limit).
-  void step(std::span<const float> yaw_rates_radps);
-  void step(std::span<const double> yaw_rates_radps);
+  // One decision for all agents: num_agents × action_size numbers, agent by agent (ω_0, [u_0,]
+  // ω_1, ...). Throws std::invalid_argument on a wrong count or a non-finite action; finite
+  // actions are clipped to their bounds (the AUV's limits).
+  void step(std::span<const float> actions);
+  void step(std::span<const double> actions);
+  // The surge speeds [m/s] the AUVs were commanded in the last step (auv.speed_mps each with
+  // held surge).
+  std::span<const double> surge_commands() const { return surge_; }
 
   // Outputs of the last reset/step.
   void write_observations(float* out) const;                    // [num_agents × observation_size]
@@ -99,6 +106,8 @@ class TrackingEnv {
 
  private:
   void load_instance(Scenario instance);
+  template <class T>
+  void step_actions(std::span<const T> actions);
   void step_clipped();
   void compute_geometry();
   void update_estimate(bool reset, std::uint64_t seed);
@@ -118,8 +127,10 @@ class TrackingEnv {
   bool guidance_avoids_ = false;             // kReversingAvoiding
   int state_size_ = 0;
   double formation_distance_ = 0.0;
+  int action_size_ = 1;
   std::vector<double> yaw_rates_;
-  std::vector<double> distance_;            // d_i
+  std::vector<double> surge_;     // commanded surge speeds (auv.speed_mps with held surge)
+  std::vector<double> distance_;  // d_i
   std::vector<double> estimated_distance_;  // |p̂_T − q_i|, the observations' d_i
   std::optional<TargetSensing> sensing_;    // absent with perfect sensing
   TargetEstimate target_estimate_;

@@ -115,10 +115,11 @@ void VectorEnv::restore(const SeedState& state) {
 void VectorEnv::step(const float* actions) {
   if (!bound_) throw std::logic_error("VectorEnv::step: bind() buffers first");
   const int agents = num_agents();
+  const int per_env = agents * action_size();
   pool_->parallel_for(num_envs(), [&](int begin, int end) {
     for (int k = begin; k < end; ++k) {
       TrackingEnv& env = envs_[k];
-      env.step(std::span<const float>(actions + static_cast<std::ptrdiff_t>(k) * agents, agents));
+      env.step(std::span<const float>(actions + static_cast<std::ptrdiff_t>(k) * per_env, per_env));
       const std::span<const double> r = env.rewards();
       for (int i = 0; i < agents; ++i) buffers_.rewards[k * agents + i] = static_cast<float>(r[i]);
       if (buffers_.reward_shares) {

@@ -55,14 +55,16 @@ class VectorEnv {
   int num_agents() const { return envs_.front().num_agents(); }
   int observation_size() const { return envs_.front().observation_size(); }
   int state_size() const { return envs_.front().state_size(); }
+  int action_size() const { return envs_.front().action_size(); }  // per agent
   const TrackingEnv& env(int k) const { return envs_[k]; }
   OwnedVectorEnvBuffers allocate_buffers() const;
 
   void bind(const VectorEnvBuffers& buffers);  // required before reset()/step()
   void reset();                                // new episodes in every copy
-  // actions: [N, L] yaw rates [rad/s]. Copies whose episode ended are reset afterwards:
-  // `observations` then holds the new episode's first observation, `final_observations`
-  // the ended episode's last one, and finished_episode(k) its metrics.
+  // actions: [N, L, action_size]: yaw rates [rad/s] (and surge speeds [m/s], commanded surge).
+  // Copies whose episode ended are reset afterwards: `observations` then holds the new episode's
+  // first observation, `final_observations` the ended episode's last one, and finished_episode(k)
+  // its metrics.
   void step(const float* actions);
 
   // Metrics of the episode copy k finished in the last step(), if it finished one.

@@ -148,6 +148,7 @@ void write_header(torch::serialize::OutputArchive& archive, const CheckpointHead
   archive.write("header/scenario_toml", c10::IValue(h.scenario_toml));
   archive.write("header/num_agents", c10::IValue(h.num_agents));
   archive.write("header/observation_size", c10::IValue(h.observation_size));
+  archive.write("header/action_size", c10::IValue(h.action_size));
   archive.write("header/hidden_sizes", c10::IValue(h.hidden_sizes));
   archive.write("header/shared_actor", c10::IValue(h.shared_actor));
   archive.write("header/actor_agent_index", c10::IValue(h.actor_agent_index));
@@ -170,6 +171,8 @@ CheckpointHeader read_header(torch::serialize::InputArchive& archive,
     h.scenario_toml = read_value(archive, "header/scenario_toml", where, is_string).toStringRef();
     h.num_agents = read_value(archive, "header/num_agents", where, is_int).toInt();
     h.observation_size = read_value(archive, "header/observation_size", where, is_int).toInt();
+    const c10::IValue one_action(std::int64_t{1});
+    h.action_size = read_value(archive, "header/action_size", where, is_int, &one_action).toInt();
     h.hidden_sizes = read_value(archive, "header/hidden_sizes", where, is_int_list).toIntVector();
     h.shared_actor = read_value(archive, "header/shared_actor", where, is_bool).toBool();
     const c10::IValue with_index(true), joint(std::string("joint"));
@@ -202,15 +205,17 @@ void check_header(torch::serialize::InputArchive& archive, const CheckpointHeade
         "checkpoint '{}' was written for another scenario than the run's config.toml", where));
   }
   if (h.num_agents != expected.num_agents || h.observation_size != expected.observation_size ||
-      h.hidden_sizes != expected.hidden_sizes || h.shared_actor != expected.shared_actor ||
+      h.action_size != expected.action_size || h.hidden_sizes != expected.hidden_sizes ||
+      h.shared_actor != expected.shared_actor ||
       (h.shared_actor && h.actor_agent_index != expected.actor_agent_index)) {
     throw std::runtime_error(fmt::format(
-        "checkpoint '{}' holds networks of another shape: {} agents, {} observations, hidden [{}], "
-        "shared actor {}, agent index {}; expected {} agents, {} observations, hidden [{}], shared "
-        "actor {}, agent index {}",
-        where, h.num_agents, h.observation_size, fmt::join(h.hidden_sizes, ", "), h.shared_actor,
-        h.actor_agent_index, expected.num_agents, expected.observation_size,
-        fmt::join(expected.hidden_sizes, ", "), expected.shared_actor, expected.actor_agent_index));
+        "checkpoint '{}' holds networks of another shape: {} agents, {} observations, {} "
+        "actions, hidden [{}], shared actor {}, agent index {}; expected {} agents, {} "
+        "observations, {} actions, hidden [{}], shared actor {}, agent index {}",
+        where, h.num_agents, h.observation_size, h.action_size, fmt::join(h.hidden_sizes, ", "),
+        h.shared_actor, h.actor_agent_index, expected.num_agents, expected.observation_size,
+        expected.action_size, fmt::join(expected.hidden_sizes, ", "), expected.shared_actor,
+        expected.actor_agent_index));
   }
   if (expected.kind == "training" && h.critic_view != expected.critic_view) {
     throw std::runtime_error(

@@ -37,6 +37,7 @@ struct CheckpointHeader {
   std::string scenario_toml;  // the full resolved scenario
   std::int64_t num_agents = 0;
   std::int64_t observation_size = 0;
+  std::int64_t action_size = 1;  // per agent (2 with commanded surge); older files: 1
   std::vector<std::int64_t> hidden_sizes;
   bool shared_actor = false;
   bool actor_agent_index = true;      // files written before this key existed had the index

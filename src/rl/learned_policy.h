@@ -17,6 +17,11 @@ namespace auvtrack::rl {
 inline double denormalise_action(double u, double lo, double hi) {
   return 0.5 * (lo + hi) + 0.5 * (hi - lo) * u;
 }
+// Maps `count` normalised action elements, agent by agent (auv.action_size() per agent), onto
+// their bounds: element 0 of each agent onto [ω_min, ω_max], element 1 onto [surge_min,
+// surge_max].
+void denormalise_actions(const AuvConfig& auv, const float* normalised, std::size_t count,
+                         float* out);
 
 class LearnedPolicy final : public Policy {
  public:
@@ -34,12 +39,17 @@ class LearnedPolicy final : public Policy {
   // observation elements: evaluate on run().scenario).
   void reset(const TrackingEnv& env, std::uint64_t seed) override;
   void act(const TrackingEnv& env, std::span<double> yaw_rates_radps) override;
-  // observations [n, L, obs] (row-major) → yaw rates [n, L] in rad/s.
-  void act_batch(const float* observations, int n, float* yaw_rates_radps);
+  // The surge speeds of the last act() when the policy commands surge (trained with
+  // auv.surge = "commanded"); else every AUV holds the env's auv.speed_mps.
+  void act_surge(const TrackingEnv& env, std::span<double> surge_mps) override;
+  // observations [n, L, obs] (row-major) → actions [n, L, action_size]: yaw rates [rad/s] (and
+  // surge speeds [m/s]).
+  void act_batch(const float* observations, int n, float* actions);
 
   const RunConfig& run() const { return run_; }
   int num_agents() const { return num_agents_; }
   int observation_size() const { return observation_size_; }
+  int action_size() const { return action_size_; }
 
  private:
   LearnedPolicy(RunConfig run, MultiAgentActor actor, int num_agents, int observation_size);
@@ -48,7 +58,9 @@ class LearnedPolicy final : public Policy {
   MultiAgentActor actor_;
   int num_agents_;
   int observation_size_;
+  int action_size_;
   std::vector<float> observation_scratch_;
+  std::vector<float> action_scratch_;  // the last act()'s actions [L, action_size]
 };
 
 }  // namespace auvtrack::rl

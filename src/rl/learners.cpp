@@ -14,13 +14,14 @@ namespace {
 
 template <class A>
 std::unique_ptr<OffPolicyAgent> off_policy(const TrainConfig& c, const AgentShape& s) {
-  return std::make_unique<A>(c, s.num_agents, s.observation_size, s.reward_heads, s.seed);
+  return std::make_unique<A>(c, s.num_agents, s.observation_size, s.reward_heads, s.seed,
+                             s.action_size);
 }
 
 template <class A>
 std::unique_ptr<OnPolicyAgent> on_policy(const TrainConfig& c, const AgentShape& s) {
   return std::make_unique<A>(c, s.num_agents, s.observation_size, s.state_size, s.reward_heads,
-                             s.seed);
+                             s.seed, s.action_size);
 }
 
 struct LearnerFactory {

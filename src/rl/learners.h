@@ -17,6 +17,7 @@ struct AgentShape {
   int state_size = 0;  // the centralised value's input (on-policy learners)
   int reward_heads = 1;
   std::uint64_t seed = 0;
+  int action_size = 1;  // per agent: 1 (the yaw rate), 2 with commanded surge
 };
 
 // The agent of config.algorithm; std::invalid_argument when it is of the other family.

@@ -9,16 +9,18 @@
 namespace auvtrack::rl {
 
 Maddpg::Maddpg(const TrainConfig& config, int num_agents, int observation_size, int reward_heads,
-               std::uint64_t seed)
+               std::uint64_t seed, int action_size)
     : config_(config),
       num_agents_(num_agents),
       reward_heads_(reward_heads),
       generator_(at::detail::createCPUGenerator(seed)),
       noise_std_(config.noise_start),
-      actor_(make_actor(config, num_agents, observation_size, ActorHead::kDeterministic)),
-      actor_target_(make_actor(config, num_agents, observation_size, ActorHead::kDeterministic)),
-      critic_(make_critic(config, num_agents, observation_size, reward_heads)),
-      critic_target_(make_critic(config, num_agents, observation_size, reward_heads)) {
+      actor_(
+          make_actor(config, num_agents, observation_size, ActorHead::kDeterministic, action_size)),
+      actor_target_(
+          make_actor(config, num_agents, observation_size, ActorHead::kDeterministic, action_size)),
+      critic_(make_critic(config, num_agents, observation_size, reward_heads, action_size)),
+      critic_target_(make_critic(config, num_agents, observation_size, reward_heads, action_size)) {
   // One packed buffer per network (networks.h): optimiser and Polyak steps are one op each.
   using Modules = std::vector<torch::nn::Module*>;
   using enum PackedParameters::Gradients;
@@ -35,7 +37,9 @@ Maddpg::Maddpg(const TrainConfig& config, int num_agents, int observation_size, 
 }
 
 void Maddpg::make_fused_update(int observation_size) {
-  if (config_.update_kernels != UpdateKernels::kFused) return;
+  // The fused passes are written for one action per agent; with more (commanded surge) the
+  // LibTorch update runs, the same update to float rounding.
+  if (config_.update_kernels != UpdateKernels::kFused || actor_->action_size() != 1) return;
   fused_ = std::make_unique<FusedDeterministicGradients>(
       config_, num_agents_, observation_size, reward_heads_,
       FusedDeterministicGradients::Networks{*actor_,

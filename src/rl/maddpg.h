@@ -15,7 +15,7 @@ namespace auvtrack::rl {
 class Maddpg final : public OffPolicyAgent {
  public:
   Maddpg(const TrainConfig& config, int num_agents, int observation_size, int reward_heads,
-         std::uint64_t seed);
+         std::uint64_t seed, int action_size = 1);
 
   torch::Tensor act(const torch::Tensor& observations, Acting mode) override;
   UpdateStats update(const ReplayBatch& batch) override;

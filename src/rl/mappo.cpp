@@ -66,12 +66,13 @@ void ValueNormalizer::load(torch::serialize::InputArchive& archive) {
 // The agent
 
 Mappo::Mappo(const TrainConfig& config, int num_agents, int observation_size, int state_size,
-             int reward_heads, std::uint64_t seed)
+             int reward_heads, std::uint64_t seed, int action_size)
     : config_(config),
       num_agents_(num_agents),
       reward_heads_(reward_heads),
       generator_(at::detail::createCPUGenerator(seed)),
-      actor_(make_actor(config, num_agents, observation_size, ActorHead::kSquashedGaussian)),
+      actor_(make_actor(config, num_agents, observation_size, ActorHead::kSquashedGaussian,
+                        action_size)),
       critic_(state_size, config.hidden_sizes, reward_heads),
       value_norm_(reward_heads) {
   std::vector<torch::Tensor> parameters = actor_->parameters();

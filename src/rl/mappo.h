@@ -65,7 +65,7 @@ class Mappo final : public OnPolicyAgent {
  public:
   // reward_heads: 1 for a team reward (Eq. 15), L for per-agent rewards.
   Mappo(const TrainConfig& config, int num_agents, int observation_size, int state_size,
-        int reward_heads, std::uint64_t seed);
+        int reward_heads, std::uint64_t seed, int action_size = 1);
 
   // Samples with the agent's generator; raw_value is in normalised units.
   Decision act(const torch::Tensor& observations, const torch::Tensor& states) override;

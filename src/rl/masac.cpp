@@ -8,19 +8,22 @@
 namespace auvtrack::rl {
 
 Masac::Masac(const TrainConfig& config, int num_agents, int observation_size, int reward_heads,
-             std::uint64_t seed)
+             std::uint64_t seed, int action_size)
     : config_(config),
       num_agents_(num_agents),
       reward_heads_(reward_heads),
+      action_size_(action_size),
       generator_(at::detail::createCPUGenerator(seed)),
-      actor_(make_actor(config, num_agents, observation_size, ActorHead::kSquashedGaussian)),
-      q1_(make_critic(config, num_agents, observation_size, reward_heads)),
-      q2_(make_critic(config, num_agents, observation_size, reward_heads)),
-      q1_target_(make_critic(config, num_agents, observation_size, reward_heads)),
-      q2_target_(make_critic(config, num_agents, observation_size, reward_heads)),
-      actor_mirror_(make_actor(config, num_agents, observation_size, ActorHead::kSquashedGaussian)),
-      q1_mirror_(make_critic(config, num_agents, observation_size, reward_heads)),
-      q2_mirror_(make_critic(config, num_agents, observation_size, reward_heads)) {
+      actor_(make_actor(config, num_agents, observation_size, ActorHead::kSquashedGaussian,
+                        action_size)),
+      q1_(make_critic(config, num_agents, observation_size, reward_heads, action_size)),
+      q2_(make_critic(config, num_agents, observation_size, reward_heads, action_size)),
+      q1_target_(make_critic(config, num_agents, observation_size, reward_heads, action_size)),
+      q2_target_(make_critic(config, num_agents, observation_size, reward_heads, action_size)),
+      actor_mirror_(make_actor(config, num_agents, observation_size, ActorHead::kSquashedGaussian,
+                               action_size)),
+      q1_mirror_(make_critic(config, num_agents, observation_size, reward_heads, action_size)),
+      q2_mirror_(make_critic(config, num_agents, observation_size, reward_heads, action_size)) {
   // Every network's parameters packed into one buffer per role (networks.h): the optimiser
   // steps, the Polyak update and the mirror refreshes are one tensor operation each.
   using Modules = std::vector<torch::nn::Module*>;
@@ -41,7 +44,9 @@ Masac::Masac(const TrainConfig& config, int num_agents, int observation_size, in
   critic_optimizer_ = make_adam(*critic_params_, config.critic_lr);
   alpha_optimizer_ = std::make_unique<torch::optim::Adam>(
       std::vector<torch::Tensor>{log_alpha_}, torch::optim::AdamOptions(config.alpha_lr));
-  if (config.update_kernels == UpdateKernels::kFused) {
+  // The fused passes are written for one action per agent; with more (commanded surge) the
+  // LibTorch update runs, the same update to float rounding.
+  if (config.update_kernels == UpdateKernels::kFused && action_size == 1) {
     fused_ = std::make_unique<FusedMasacGradients>(
         config, num_agents, observation_size, reward_heads,
         FusedMasacGradients::Networks{*actor_, *q1_, *q2_, *q1_target_, *q2_target_, *actor_params_,
@@ -58,15 +63,16 @@ Masac::Masac(const TrainConfig& config, int num_agents, int observation_size, in
 torch::Tensor Masac::act(const torch::Tensor& observations, Acting mode) {
   torch::NoGradGuard no_grad;
   if (mode == Acting::kDeterministic) return actor_->mean_action(observations);
-  const torch::Tensor noise = torch::randn({observations.size(0), num_agents_, 1}, generator_);
+  const torch::Tensor noise =
+      torch::randn({observations.size(0), num_agents_, action_size_}, generator_);
   return actor_->sample(observations, noise).action;
 }
 
 UpdateStats Masac::update(const ReplayBatch& batch) {
   const auto b = batch.observations.size(0);
   // All randomness is drawn here, so the two halves below are deterministic functions.
-  const torch::Tensor next_noise = torch::randn({b, num_agents_, 1}, generator_);
-  const torch::Tensor noise = torch::randn({b, num_agents_, 1}, generator_);
+  const torch::Tensor next_noise = torch::randn({b, num_agents_, action_size_}, generator_);
+  const torch::Tensor noise = torch::randn({b, num_agents_, action_size_}, generator_);
   const torch::Tensor alpha = log_alpha_.exp().detach();
   if (fused_) return fused_update(batch, next_noise, noise, alpha);
 
@@ -137,9 +143,11 @@ UpdateStats Masac::update_actor_and_alpha(const ReplayBatch& batch, const torch:
   UpdateStats stats = {{"actor_loss", actor_loss.item<double>()},
                        {"entropy", -current.log_prob.mean().item<double>()}};
   if (config_.auto_alpha) {
-    // α_i ← argmin −α_i·(log π_i + H_target), per agent.
+    // α_i ← argmin −α_i·(log π_i + H_target), per agent; H_target = target_entropy per action
+    // element.
+    const double target_entropy = config_.target_entropy * action_size_;
     const torch::Tensor alpha_loss =
-        -(log_alpha_ * (current.log_prob.detach() + config_.target_entropy)).mean(0).sum();
+        -(log_alpha_ * (current.log_prob.detach() + target_entropy)).mean(0).sum();
     alpha_optimizer_->zero_grad();
     alpha_loss.backward();
     alpha_optimizer_->step();

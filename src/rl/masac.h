@@ -16,7 +16,7 @@ class Masac final : public OffPolicyAgent {
  public:
   // reward_heads: 1 for a team reward (Eq. 15), L for per-agent rewards.
   Masac(const TrainConfig& config, int num_agents, int observation_size, int reward_heads,
-        std::uint64_t seed);
+        std::uint64_t seed, int action_size = 1);
 
   torch::Tensor act(const torch::Tensor& observations, Acting mode) override;
   UpdateStats update(const ReplayBatch& batch) override;
@@ -45,6 +45,7 @@ class Masac final : public OffPolicyAgent {
   TrainConfig config_;
   int num_agents_;
   int reward_heads_;
+  int action_size_;          // per agent
   at::Generator generator_;  // all policy noise; drawn on the calling thread only
 
   MultiAgentActor actor_;

@@ -17,16 +17,18 @@ torch::Tensor smoothed_target_action(const torch::Tensor& target_action,
 }
 
 Matd3::Matd3(const TrainConfig& config, int num_agents, int observation_size, int reward_heads,
-             std::uint64_t seed)
+             std::uint64_t seed, int action_size)
     : config_(config),
       generator_(at::detail::createCPUGenerator(seed)),
       noise_std_(config.noise_start),
-      actor_(make_actor(config, num_agents, observation_size, ActorHead::kDeterministic)),
-      actor_target_(make_actor(config, num_agents, observation_size, ActorHead::kDeterministic)),
-      q1_(make_critic(config, num_agents, observation_size, reward_heads)),
-      q2_(make_critic(config, num_agents, observation_size, reward_heads)),
-      q1_target_(make_critic(config, num_agents, observation_size, reward_heads)),
-      q2_target_(make_critic(config, num_agents, observation_size, reward_heads)) {
+      actor_(
+          make_actor(config, num_agents, observation_size, ActorHead::kDeterministic, action_size)),
+      actor_target_(
+          make_actor(config, num_agents, observation_size, ActorHead::kDeterministic, action_size)),
+      q1_(make_critic(config, num_agents, observation_size, reward_heads, action_size)),
+      q2_(make_critic(config, num_agents, observation_size, reward_heads, action_size)),
+      q1_target_(make_critic(config, num_agents, observation_size, reward_heads, action_size)),
+      q2_target_(make_critic(config, num_agents, observation_size, reward_heads, action_size)) {
   using Modules = std::vector<torch::nn::Module*>;
   using enum PackedParameters::Gradients;
   actor_params_ = std::make_unique<PackedParameters>(Modules{actor_.get()}, kTrainable);
@@ -42,7 +44,9 @@ Matd3::Matd3(const TrainConfig& config, int num_agents, int observation_size, in
 }
 
 void Matd3::make_fused_update(int num_agents, int observation_size, int reward_heads) {
-  if (config_.update_kernels != UpdateKernels::kFused) return;
+  // The fused passes are written for one action per agent; with more (commanded surge) the
+  // LibTorch update runs, the same update to float rounding.
+  if (config_.update_kernels != UpdateKernels::kFused || actor_->action_size() != 1) return;
   fused_ = std::make_unique<FusedDeterministicGradients>(
       config_, num_agents, observation_size, reward_heads,
       FusedDeterministicGradients::Networks{*actor_,
@@ -87,7 +91,7 @@ torch::Tensor Matd3::critic_target(const ReplayBatch& batch, const torch::Tensor
 UpdateStats Matd3::update(const ReplayBatch& batch) {
   const torch::Tensor& next_obs = batch.next_observations;
   const torch::Tensor next_noise =
-      torch::randn({next_obs.size(0), next_obs.size(1), 1}, generator_);
+      torch::randn({next_obs.size(0), next_obs.size(1), actor_->action_size()}, generator_);
   UpdateStats stats;
   if (fused_) {
     const auto r = fused_->critic_gradient(batch, next_noise.data_ptr<float>(), pool_.get());

@@ -26,7 +26,7 @@ torch::Tensor smoothed_target_action(const torch::Tensor& target_action,
 class Matd3 final : public OffPolicyAgent {
  public:
   Matd3(const TrainConfig& config, int num_agents, int observation_size, int reward_heads,
-        std::uint64_t seed);
+        std::uint64_t seed, int action_size = 1);
 
   torch::Tensor act(const torch::Tensor& observations, Acting mode) override;
   // One critic update; the actor and the targets move on every policy_delay-th.

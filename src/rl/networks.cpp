@@ -136,10 +136,10 @@ torch::Tensor CentralCriticImpl::evaluate(const torch::Tensor& joint_input) {
 }
 
 MultiAgentActor make_actor(const TrainConfig& config, int num_agents, int observation_size,
-                           ActorHead head) {
+                           ActorHead head, int action_size) {
   return MultiAgentActor(ActorShape{.num_agents = num_agents,
                                     .observation_size = observation_size,
-                                    .action_size = 1,
+                                    .action_size = action_size,
                                     .hidden_sizes = config.hidden_sizes,
                                     .head = head,
                                     .shared = config.shared_actor,
@@ -147,8 +147,8 @@ MultiAgentActor make_actor(const TrainConfig& config, int num_agents, int observ
 }
 
 CentralCritic make_critic(const TrainConfig& config, int num_agents, int observation_size,
-                          int reward_heads) {
-  return CentralCritic(num_agents, observation_size, 1, config.hidden_sizes, reward_heads,
+                          int reward_heads, int action_size) {
+  return CentralCritic(num_agents, observation_size, action_size, config.hidden_sizes, reward_heads,
                        config.critic_view);
 }
 

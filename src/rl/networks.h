@@ -120,10 +120,11 @@ class CentralCriticImpl : public torch::nn::Module {
 TORCH_MODULE(CentralCritic);
 
 // The networks of a training config, for agents with one action each (the yaw rate).
+// action_size: numbers per agent's action (1 = the yaw rate; 2 with commanded surge).
 MultiAgentActor make_actor(const TrainConfig& config, int num_agents, int observation_size,
-                           ActorHead head);
+                           ActorHead head, int action_size = 1);
 CentralCritic make_critic(const TrainConfig& config, int num_agents, int observation_size,
-                          int reward_heads);
+                          int reward_heads, int action_size = 1);
 
 // The parameters of some modules packed into one contiguous float buffer, and (when
 // trainable) their gradients into another: the modules' parameters become views of values(),

@@ -49,13 +49,13 @@ GaeResult compute_gae(const torch::Tensor& rewards, const torch::Tensor& values,
 }
 
 RolloutBuffer::RolloutBuffer(int steps, int num_envs, int num_agents, int observation_size,
-                             int state_size, int heads)
+                             int state_size, int heads, int action_size)
     : steps_(steps) {
   if (steps < 1 || num_envs < 1) throw std::invalid_argument("RolloutBuffer: empty shape");
   // Every row is written (add_decision, set_outcome) before it is read.
   observations_ = torch::empty({steps, num_envs, num_agents, observation_size});
   states_ = torch::empty({steps, num_envs, state_size});
-  pre_squash_ = torch::empty({steps, num_envs, num_agents, 1});
+  pre_squash_ = torch::empty({steps, num_envs, num_agents, action_size});
   log_probs_ = torch::empty({steps, num_envs, num_agents});
   raw_values_ = torch::empty({steps, num_envs, heads});
   rewards_ = torch::empty({steps, num_envs, heads});

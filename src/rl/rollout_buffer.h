@@ -28,7 +28,7 @@ GaeResult compute_gae(const torch::Tensor& rewards, const torch::Tensor& values,
 class RolloutBuffer {
  public:
   RolloutBuffer(int steps, int num_envs, int num_agents, int observation_size, int state_size,
-                int heads);
+                int heads, int action_size = 1);
 
   int capacity() const { return steps_; }
   int size() const { return size_; }

@@ -47,6 +47,7 @@ CheckpointHeader policy_header(const RunConfig& run, const TrackingEnv& env) {
   h.scenario_toml = scenario_to_toml(run.scenario);
   h.num_agents = env.num_agents();
   h.observation_size = env.observation_size();
+  h.action_size = env.action_size();
   h.hidden_sizes.assign(run.train.hidden_sizes.begin(), run.train.hidden_sizes.end());
   h.shared_actor = run.train.shared_actor;
   h.actor_agent_index = run.train.actor_agent_index;

@@ -175,16 +175,20 @@ class Learning {
 // Off-policy: replay, updates at the update-to-data ratio
 
 AgentShape agent_shape(const State& s) {
-  return {s.venv.num_agents(), s.venv.observation_size(), s.venv.state_size(), s.reward_heads,
-          stream_seed(s.run.seed, SeedStream::kAgent)};
+  return {s.venv.num_agents(),
+          s.venv.observation_size(),
+          s.venv.state_size(),
+          s.reward_heads,
+          stream_seed(s.run.seed, SeedStream::kAgent),
+          s.venv.action_size()};
 }
 
 class OffPolicyLearning final : public Learning {
  public:
   explicit OffPolicyLearning(const State& s)
       : agent_(make_off_policy_agent(s.run.train, agent_shape(s))),
-        replay_(s.run.train.buffer_size, s.venv.num_agents(), s.venv.observation_size(), 1,
-                s.reward_heads),
+        replay_(s.run.train.buffer_size, s.venv.num_agents(), s.venv.observation_size(),
+                s.venv.action_size(), s.reward_heads),
         rng_(stream_seed(s.run.seed, SeedStream::kReplay)) {}
 
   void act(State& s, std::vector<float>& normalised) override {
@@ -282,7 +286,8 @@ class OnPolicyLearning final : public Learning {
   explicit OnPolicyLearning(const State& s)
       : agent_(make_on_policy_agent(s.run.train, agent_shape(s))),
         rollout_(s.run.train.rollout_steps, s.venv.num_envs(), s.venv.num_agents(),
-                 s.venv.observation_size(), s.venv.state_size(), s.reward_heads) {}
+                 s.venv.observation_size(), s.venv.state_size(), s.reward_heads,
+                 s.venv.action_size()) {}
 
   void act(State& s, std::vector<float>& normalised) override {
     const OnPolicyAgent::Decision d =
@@ -450,17 +455,13 @@ bool TrainingRun::State::play_episode_start() {
                                          static_cast<std::uint64_t>(episodes));
   const auto count = static_cast<std::int64_t>(
       draw % static_cast<std::uint64_t>(c.fast_forward_max_decisions + 1));
-  const double lo = run.scenario.auv.yaw_rate_min_radps, hi = run.scenario.auv.yaw_rate_max_radps;
   MultiAgentActor actor = learning->actor();
-  std::vector<float> yaw_rates(venv.num_agents());
+  std::vector<float> actions(static_cast<std::size_t>(venv.num_agents()) * venv.action_size());
   torch::NoGradGuard no_grad;
   for (std::int64_t step = 0; step < count; ++step) {
     const torch::Tensor u = actor->mean_action(observations_tensor()).contiguous();
-    const float* normalised = u.data_ptr<float>();
-    for (std::size_t i = 0; i < yaw_rates.size(); ++i) {
-      yaw_rates[i] = static_cast<float>(denormalise_action(normalised[i], lo, hi));
-    }
-    venv.step(yaw_rates.data());
+    denormalise_actions(run.scenario.auv, u.data_ptr<float>(), actions.size(), actions.data());
+    venv.step(actions.data());
     ++curriculum_steps;
     log.add_step(buffers);
     if (venv.finished_episode(0)) {
@@ -476,9 +477,9 @@ bool TrainingRun::State::play_episode_start() {
 TrainSummary TrainingRun::State::train() {
   const TrainConfig& c = run.train;
   log.open(env_steps, wall_offset_s);
-  const int n = venv.num_envs() * venv.num_agents();
-  std::vector<float> normalised(n), yaw_rates(n);
-  const double lo = run.scenario.auv.yaw_rate_min_radps, hi = run.scenario.auv.yaw_rate_max_radps;
+  const std::size_t n =
+      static_cast<std::size_t>(venv.num_envs()) * venv.num_agents() * venv.action_size();
+  std::vector<float> normalised(n), actions(n);
   // The bar counts what the run's limit counts: decisions when total_steps is set (the suite,
   // --total-steps), else episodes.
   const bool by_decisions = c.total_steps > 0;
@@ -514,10 +515,8 @@ TrainSummary TrainingRun::State::train() {
       }
     }
     learning->act(*this, normalised);
-    for (int k = 0; k < n; ++k) {
-      yaw_rates[k] = static_cast<float>(denormalise_action(normalised[k], lo, hi));
-    }
-    venv.step(yaw_rates.data());
+    denormalise_actions(run.scenario.auv, normalised.data(), n, actions.data());
+    venv.step(actions.data());
     env_steps += venv.num_envs();
     learning->learn(*this, normalised, step_outcome());
     log.add_step(buffers);

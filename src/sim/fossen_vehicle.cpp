@@ -125,14 +125,15 @@ std::array<double, 3> FossenVehicle::acceleration(const Params& p, double u, dou
   return hull_acceleration(p, u, v, r, tau);
 }
 
-void FossenVehicle::start(const Scenario& s, int auv, double yaw_rate_radps, double dt_s,
-                          double heading_rad, State& state) {
+void FossenVehicle::start(const Scenario& s, int auv, double yaw_rate_radps, double surge_mps,
+                          double dt_s, double heading_rad, State& state) {
   // Everything but the command depends on the scenario and the physics step alone: derived once
   // per reset (the world empties the states) and again when a planner steps another clock.
   if (!state.initialized || state.params.dt_s != dt_s) {
     state.params = params(s, auv, yaw_rate_radps, dt_s);
   }
   state.params.yaw_rate_command_radps = yaw_rate_radps;
+  state.params.surge_command_mps = surge_mps;
   Motion& m = state.motion;
   m.heading_rad = heading_rad;  // the world keeps the heading (and wraps it)
   m.heading_unit = {std::cos(heading_rad), std::sin(heading_rad)};

@@ -10,14 +10,14 @@
 // its command with a first-order lag and is bounded by its forward/reverse limit. The inner loop
 // (a digital autopilot: sampled once per autopilot_period_s, its commands held in between) asks
 // for τ_d = M a_d + C(ν)ν + D(ν)ν with reference accelerations that bring the surge speed to
-// auv.speed_mps and the yaw rate to the policy's command with first-order responses (and, with
-// hold_sway, the sway speed to 0; else τ_Y = 0); τ_d is allocated by the pseudo-inverse of T, and
-// the whole force vector is scaled down where one force would exceed its limit (the direction of
-// τ_d is kept). A failed thruster gives no force; the allocation does not know. Within a period
-// the forces' lag toward the held commands is exact (exponential) and the hull's equations are
-// integrated by classical Runge–Kutta, integration_steps per period; a physics step is cut into
-// ⌈Δt / autopilot_period_s⌉ equal periods, so a planner's coarser physics step steps the same
-// vehicle (docs/model.md#vehicle-dynamics).
+// auv.speed_mps (or the commanded surge speed, auv.surge = "commanded") and the yaw rate to the
+// policy's command with first-order responses (and, with hold_sway, the sway speed to 0; else τ_Y =
+// 0); τ_d is allocated by the pseudo-inverse of T, and the whole force vector is scaled down where
+// one force would exceed its limit (the direction of τ_d is kept). A failed thruster gives no
+// force; the allocation does not know. Within a period the forces' lag toward the held commands is
+// exact (exponential) and the hull's equations are integrated by classical Runge–Kutta,
+// integration_steps per period; a physics step is cut into ⌈Δt / autopilot_period_s⌉ equal periods,
+// so a planner's coarser physics step steps the same vehicle (docs/model.md#vehicle-dynamics).
 #pragma once
 
 #include <array>
@@ -65,9 +65,9 @@ struct FossenVehicle {
   };
 
   template <class Vehicle>
-  static void start_decision(const Scenario& s, int auv, double yaw_rate_radps, double dt_s,
-                             bool /*continued*/, const Vehicle& v, State& state) {
-    start(s, auv, yaw_rate_radps, dt_s, v.heading_rad, state);
+  static void start_decision(const Scenario& s, int auv, double yaw_rate_radps, double surge_mps,
+                             double dt_s, bool /*continued*/, const Vehicle& v, State& state) {
+    start(s, auv, yaw_rate_radps, surge_mps, dt_s, v.heading_rad, state);
   }
   // Integrates the next physics step; returns the displacement through the water.
   static Vec2 own_displacement(State& state);
@@ -76,10 +76,11 @@ struct FossenVehicle {
     v.heading_rad = state.motion.heading_rad;
   }
 
-  // The decision's parameters and command; on the first decision after a reset the vehicle is put
-  // in steady straight motion at auv.speed_mps with the thrusters' forces for it.
-  static void start(const Scenario& s, int auv, double yaw_rate_radps, double dt_s,
-                    double heading_rad, State& state);
+  // The decision's parameters and command (the yaw rate and the surge speed the inner loop
+  // tracks); on the first decision after a reset the vehicle is put in steady straight motion at
+  // auv.speed_mps with the thrusters' forces for it.
+  static void start(const Scenario& s, int auv, double yaw_rate_radps, double surge_mps,
+                    double dt_s, double heading_rad, State& state);
   static Params params(const Scenario& s, int auv, double yaw_rate_radps, double dt_s);
   // The thrusters' held commands for the motion m (the autopilot's sample), the failed one's 0.
   static std::array<double, 4> command(const Params& p, const Motion& m);

@@ -5,12 +5,12 @@
 
 namespace auvtrack {
 
-ArcStepper::ArcStepper(double heading_rad, double speed_mps, double yaw, double dt_s)
-    : yaw_rate_radps(yaw) {
+ArcStepper::ArcStepper(double heading_rad, double speed, double yaw, double dt_s)
+    : yaw_rate_radps(yaw), speed_mps(speed) {
   const double half_turn = 0.5 * yaw * dt_s;
   const double sinc = std::abs(half_turn) > 1e-6 ? std::sin(half_turn) / half_turn
                                                  : 1.0 - half_turn * half_turn / 6.0;
-  chord_m = speed_mps * dt_s * sinc;
+  chord_m = speed * dt_s * sinc;
   turn_rad = 2.0 * half_turn;
   turn = {std::cos(turn_rad), std::sin(turn_rad)};
   restart(heading_rad, dt_s);
@@ -31,10 +31,9 @@ bool same_bits(double a, double b) {
 
 }  // namespace
 
-void ArcStepper::start(double heading_rad, double speed_mps, double yaw, double dt_s,
-                       bool started) {
-  if (!started || !same_bits(yaw_rate_radps, yaw)) {
-    *this = ArcStepper(heading_rad, speed_mps, yaw, dt_s);
+void ArcStepper::start(double heading_rad, double speed, double yaw, double dt_s, bool started) {
+  if (!started || !same_bits(yaw_rate_radps, yaw) || !same_bits(speed_mps, speed)) {
+    *this = ArcStepper(heading_rad, speed, yaw, dt_s);
   } else if (!same_bits(start_heading_rad, heading_rad)) {
     restart(heading_rad, dt_s);
   } else {

@@ -1,6 +1,7 @@
 // The paper's vehicle (Eq. 1): a unicycle at constant water speed v that obeys the commanded
-// yaw rate at once. Over a physics step of dt at constant ω the own displacement is the exact
-// circular-arc chord 2·(v/ω)·sin(ωΔt/2) along the mid-step heading (docs/model.md).
+// yaw rate (and, with commanded surge, the commanded water speed) at once. Over a physics step of
+// dt at constant ω the own displacement is the exact circular-arc chord 2·(v/ω)·sin(ωΔt/2) along
+// the mid-step heading (docs/model.md).
 #pragma once
 
 #include <cmath>
@@ -21,9 +22,9 @@ struct ArcStepper {
   void restart(double heading_rad, double dt_s);
   // Puts the arc at the start of a decision exactly as ArcStepper(heading, speed, yaw, Δt)
   // would. What depends only on arguments equal, bit for bit, to those of the arc's last start
-  // is kept (speed and Δt are the scenario's): the turn when the yaw rate repeats (a saturated
-  // command), and the mid-step direction too when the heading also repeats (a target moving
-  // straight). `started` is false when the arc holds no earlier decision.
+  // is kept (Δt is the scenario's): the turn when the speed and yaw rate repeat (a held surge
+  // and a saturated command), and the mid-step direction too when the heading also repeats (a
+  // target moving straight). `started` is false when the arc holds no earlier decision.
   void start(double heading_rad, double speed_mps, double yaw_rate_radps, double dt_s,
              bool started);
   Vec2 displacement() const { return chord_m * mid_direction; }
@@ -33,6 +34,7 @@ struct ArcStepper {
     mid_direction = rotate(mid_direction, turn.x, turn.y);
   }
   double yaw_rate_radps = 0.0;
+  double speed_mps = 0.0;
   double chord_m = 0.0;                // length of one step's own displacement
   double turn_rad = 0.0;               // ωΔt
   Vec2 turn{1.0, 0.0};                 // (cos ωΔt, sin ωΔt)
@@ -45,9 +47,10 @@ struct ArcStepper {
 struct KinematicVehicle {
   using State = ArcStepper;
   template <class Vehicle>
-  static void start_decision(const Scenario& s, int /*auv*/, double yaw_rate_radps, double dt_s,
-                             bool continued, const Vehicle& v, State& arc) {
-    arc.start(v.heading_rad, s.auv.speed_mps, yaw_rate_radps, dt_s, continued);
+  static void start_decision(const Scenario& /*s*/, int /*auv*/, double yaw_rate_radps,
+                             double surge_mps, double dt_s, bool continued, const Vehicle& v,
+                             State& arc) {
+    arc.start(v.heading_rad, surge_mps, yaw_rate_radps, dt_s, continued);
   }
   static Vec2 own_displacement(const State& arc) { return arc.displacement(); }
   template <class Vehicle>

@@ -25,10 +25,11 @@ namespace auvtrack {
 struct VehicleState;  // sim/world.h
 
 // A vehicle model M: per-AUV state kept by the world across decisions (M::State), and
-// - M::start_decision(scenario, auv, command, dt, continued, vehicle, state): AUV `auv`'s
-//   (0-based) command for the decision (a yaw rate [rad/s] in [ω_min, ω_max]) is held for its
-//   physics steps of dt [s]; `continued` is false on the first decision after a reset or when
-//   the caller restarts the state's arcs (a planner's copy), and reset_world() empties the
+// - M::start_decision(scenario, auv, yaw_rate, surge, dt, continued, vehicle, state): AUV
+//   `auv`'s (0-based) command for the decision — a yaw rate [rad/s] in [ω_min, ω_max] and a
+//   surge speed through the water [m/s] (auv.speed_mps unless auv.surge = "commanded") — is
+//   held for its physics steps of dt [s]; `continued` is false on the first decision after a reset
+//   or when the caller restarts the state's arcs (a planner's copy), and reset_world() empties the
 //   states, so a model with memory (velocities, thrusters) starts over only after a reset;
 // - M::own_displacement(state): the vehicle's displacement through the water over the next
 //   physics step [m], world axes (a dynamic model integrates the step here);
@@ -36,8 +37,9 @@ struct VehicleState;  // sim/world.h
 //   the current's drift, advance the model's own state and the vehicle's heading.
 template <class M>
 concept VehicleModelType = requires(const Scenario& s, typename M::State& state, VehicleState& v,
-                                    int auv, double command, double dt, bool continued) {
-  M::start_decision(s, auv, command, dt, continued, v, state);
+                                    int auv, double command, double surge, double dt,
+                                    bool continued) {
+  M::start_decision(s, auv, command, surge, dt, continued, v, state);
   { M::own_displacement(state) } -> std::convertible_to<Vec2>;
   M::finish_step(state, v);
 };

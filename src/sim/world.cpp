@@ -1,5 +1,7 @@
 #include "sim/world.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -132,10 +134,11 @@ void plan_contact_checks(const WorldModel& model, WorldState& state) {
   const int steps = s.time.substeps_per_decision;
   const double duration = steps * s.time.physics_dt_s;
   const double drift = model.current.max_drift_mps();
-  // Only the kinematic model's water speed is known in advance; a dynamic model's varies (a
-  // turning BlueROV2 slips sideways), so its AUVs keep every test (a handful per physics step).
+  // Only the kinematic model's water speed is bounded in advance (by the fastest it is asked
+  // for); a dynamic model's varies (a turning BlueROV2 slips sideways), so its AUVs keep every
+  // test (a handful per physics step).
   const double auv_speed = s.auv.model == VehicleModel::kKinematic
-                               ? std::abs(s.auv.speed_mps)
+                               ? s.auv.max_commanded_speed_mps()
                                : std::numeric_limits<double>::infinity();
   const double auv_reach = duration * (auv_speed + drift);
   const double target_reach = duration * (std::abs(s.target.speed_mps) + drift);
@@ -261,7 +264,7 @@ namespace {
 // always kinematic.
 template <VehicleModelType M>
 void step_world_with(const WorldModel& model, WorldState& state,
-                     std::span<const double> yaw_rates_radps) {
+                     std::span<const double> yaw_rates_radps, std::span<const double> surge_mps) {
   const Scenario& s = model.scenario;
   const CurrentField& field = model.current;
   const double dt = s.time.physics_dt_s;
@@ -276,7 +279,8 @@ void step_world_with(const WorldModel& model, WorldState& state,
   States& auv_states = std::get<States>(state.auv_models);
   auv_states.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    M::start_decision(s, static_cast<int>(i), yaw_rates_radps[i], dt, state.arcs_started,
+    const double surge = surge_mps.empty() ? s.auv.speed_mps : surge_mps[i];
+    M::start_decision(s, static_cast<int>(i), yaw_rates_radps[i], surge, dt, state.arcs_started,
                       state.auvs[i], auv_states[i]);
   }
   state.target_arc.start(state.target.heading_rad, s.target.speed_mps, target_yaw_rate(s, state),
@@ -331,13 +335,19 @@ void step_world_with(const WorldModel& model, WorldState& state,
 
 }  // namespace
 
-void step_world(const WorldModel& model, WorldState& state,
-                std::span<const double> yaw_rates_radps) {
+void step_world(const WorldModel& model, WorldState& state, std::span<const double> yaw_rates_radps,
+                std::span<const double> surge_mps) {
+  if (yaw_rates_radps.size() != state.auvs.size() ||
+      (!surge_mps.empty() && surge_mps.size() != state.auvs.size())) {
+    throw std::invalid_argument(
+        fmt::format("step_world: {} yaw rates and {} surge speeds for {} AUVs",
+                    yaw_rates_radps.size(), surge_mps.size(), state.auvs.size()));
+  }
   switch (model.scenario.auv.model) {
     case VehicleModel::kKinematic:
-      return step_world_with<KinematicVehicle>(model, state, yaw_rates_radps);
+      return step_world_with<KinematicVehicle>(model, state, yaw_rates_radps, surge_mps);
     case VehicleModel::kFossen3Dof:
-      return step_world_with<FossenVehicle>(model, state, yaw_rates_radps);
+      return step_world_with<FossenVehicle>(model, state, yaw_rates_radps, surge_mps);
   }
   throw std::invalid_argument("step_world: unknown vehicle model");
 }

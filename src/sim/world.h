@@ -72,10 +72,12 @@ struct WorldState {
 // [heading_min, heading_max] from an RNG seeded with `seed`.
 void reset_world(const WorldModel& model, std::uint64_t seed, WorldState& state);
 
-// Advances one decision: substeps_per_decision physics steps holding each AUV's yaw rate.
-// yaw_rates_radps has one entry per AUV and must already lie in [ω_min, ω_max].
-void step_world(const WorldModel& model, WorldState& state,
-                std::span<const double> yaw_rates_radps);
+// Advances one decision: substeps_per_decision physics steps holding each AUV's yaw rate and
+// surge speed. yaw_rates_radps has one entry per AUV and must already lie in [ω_min, ω_max];
+// surge_mps is empty (every AUV at auv.speed_mps) or has one entry per AUV, already in
+// [surge_min, surge_max] (auv.surge = "commanded").
+void step_world(const WorldModel& model, WorldState& state, std::span<const double> yaw_rates_radps,
+                std::span<const double> surge_mps = {});
 
 // Moves a kinematic vehicle one physics step: its own arc plus the current drift sampled at the
 // step's midpoint (predicted with the previous step's current), then advances the arc.

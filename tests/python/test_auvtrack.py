@@ -806,6 +806,90 @@ class LoadPolicyTest(unittest.TestCase):
                 self.assertIn(str(path), str(ctx.exception))
 
 
+COMMANDED = {"auv__surge": "commanded", "auv__surge_min_mps": 0.02, "auv__surge_max_mps": 0.3}
+
+
+class CommandedSurgeTest(unittest.TestCase):
+    """auv.surge = "commanded": every env takes [yaw rate, surge speed] per agent."""
+
+    def test_envs_take_two_numbers_per_agent(self):
+        env = auvtrack.parallel_env("paper", **SHORT, **COMMANDED)
+        space = env.action_space("auv0")
+        self.assertEqual(space.shape, (2,))
+        np.testing.assert_allclose(space.low, [-math.pi / 3, 0.02], rtol=1e-6)
+        np.testing.assert_allclose(space.high, [math.pi / 3, 0.3], rtol=1e-6)
+        env.reset(seed=2)
+        env.step({a: np.array([0.0, 0.3]) for a in env.agents})
+        with self.assertRaises(ValueError) as ctx:
+            env.step({a: np.array([0.0]) for a in env.agents})
+        self.assertIn("surge speed", str(ctx.exception))
+        with self.assertRaises(ValueError):
+            env.step({a: np.array([0.0, np.nan]) for a in env.agents})
+        # The built-in controllers ask for speed_mps.
+        policy = auvtrack.builtin_policy("lgvf", env.scenario)
+        actions = env.builtin_actions(policy)
+        self.assertEqual(actions["auv0"].shape, (2,))
+        self.assertEqual(actions["auv0"][1], 0.1)
+        env.step(actions)
+
+        joint = auvtrack.JointActionEnv("paper", **SHORT, **COMMANDED)
+        self.assertEqual(joint.action_space.shape, (6,))
+        joint.reset(seed=1)
+        joint.step(np.array([0.0, 0.2] * 3))
+        with self.assertRaises(ValueError):
+            joint.step(np.zeros(3))
+
+        venv = auvtrack.VectorEnv(2, "paper", seed=0, time__max_decisions=5, **COMMANDED)
+        self.assertEqual(venv.action_space.shape, (2,))
+        venv.reset()
+        venv.step(np.tile(np.array([0.1, 0.25], dtype=np.float32), (2, 3, 1)))
+        with self.assertRaises(ValueError) as ctx:
+            venv.step(np.zeros((2, 3), dtype=np.float32))
+        self.assertIn("(2, 3, 2)", str(ctx.exception))
+
+    def test_commanding_the_held_speed_is_the_held_episode(self):
+        held = auvtrack.parallel_env("paper", **SHORT)
+        commanded = auvtrack.parallel_env("paper", **SHORT, **COMMANDED)
+        a, _ = held.reset(seed=5)
+        b, _ = commanded.reset(seed=5)
+        for step in range(20):
+            yaw = 0.3 * math.sin(0.1 * step)
+            a, ra, *_ = held.step({x: np.array([yaw]) for x in held.agents})
+            b, rb, *_ = commanded.step({x: np.array([yaw, 0.1]) for x in commanded.agents})
+            for x in held.agents:
+                np.testing.assert_array_equal(a[x], b[x])
+                self.assertEqual(ra[x], rb[x])
+
+    @unittest.skipUnless(auvtrack.has_torch, "auvtrack was built without torch")
+    @unittest.skipUnless(AUVTRACK_BIN, "AUVTRACK_BIN (the auvtrack executable) is not set")
+    def test_a_trained_policy_commands_surge(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            root = Path(tmp)
+            (root / "tiny.toml").write_text(
+                TINY_SCENARIO.replace(
+                    "[auv]\n", '[auv]\nsurge = "commanded"\nsurge_min_mps = 0.02\n'
+                    "surge_max_mps = 0.3\n"
+                )
+            )
+            (root / "train.toml").write_text(TINY_TRAIN)
+            run_cli(
+                "train", "--algo", "masac", "--scenario", root / "tiny.toml", "--config",
+                root / "train.toml", "--seed", 1, "--out", root / "run", "--plain-progress",
+            )
+            policy = auvtrack.load_policy(root / "run")
+            self.assertEqual(policy.action_size, 2)
+            venv = auvtrack.VectorEnv(2, policy.scenario, seed=3)
+            batch = policy(venv.reset())
+            self.assertEqual(batch.shape, (2, 3, 2))
+            self.assertTrue(np.all((batch[..., 1] >= 0.02) & (batch[..., 1] <= 0.3)))
+            venv.step(batch)
+            env = auvtrack.parallel_env(policy.scenario)
+            obs, _ = env.reset(seed=0)
+            actions = policy(obs)
+            self.assertEqual(actions["auv0"].shape, (2,))
+            env.step(actions)
+
+
 @unittest.skipIf(auvtrack.has_torch, "auvtrack was built with torch")
 class NoTorchTest(unittest.TestCase):
     def test_load_policy_raises(self):

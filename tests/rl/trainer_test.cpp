@@ -304,7 +304,8 @@ TEST(TrainerTest, HeaderWithoutTheNewerKeysMeansTheirOldDefaults) {
   fs::create_directories(dir);
   const fs::path file = dir / "old.pt";
   write_old_header(file);
-  CheckpointHeader expected{"training", "masac", scenario_to_toml(scenario), 2, 24, {16, 16}, true};
+  CheckpointHeader expected{"training", "masac", scenario_to_toml(scenario), 2, 24, 1,
+                            {16, 16},   true};
   const auto check = [&](const CheckpointHeader& h) {
     torch::serialize::InputArchive in;
     load_archive(in, file);
@@ -324,7 +325,8 @@ TEST(TrainerTest, HeaderWithoutTheNewerKeysMeansTheirOldDefaults) {
 // difference is still refused.
 TEST(TrainerTest, HeaderScenarioIsComparedAsAScenarioNotAsText) {
   const Scenario scenario = tiny_run().scenario;
-  CheckpointHeader expected{"policy", "masac", scenario_to_toml(scenario), 2, 24, {16, 16}, true};
+  CheckpointHeader expected{"policy", "masac", scenario_to_toml(scenario), 2, 24, 1,
+                            {16, 16}, true};
   const auto round_trip = [&](const std::string& stored_toml) {
     CheckpointHeader stored = expected;
     stored.scenario_toml = stored_toml;

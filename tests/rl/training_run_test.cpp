@@ -195,7 +195,7 @@ TEST(TrainingRunTest, FilesOfLibTorchsOwnWriterAreVerifiedToo) {
   const fs::path dir = fresh_dir("plain_writer");
   fs::create_directories(dir);
   const fs::path file = dir / "plain.pt";
-  CheckpointHeader header{"policy", "masac", "name = \"x\"\n", 2, 24, {16, 16}, true};
+  CheckpointHeader header{"policy", "masac", "name = \"x\"\n", 2, 24, 1, {16, 16}, true};
   torch::serialize::OutputArchive out;
   write_header(out, header);
   out.write("actor/weight", torch::randn({64, 64}));

@@ -205,7 +205,7 @@ TEST(FossenVehicle, YawRateStepShowsTheInnerLoopsLag) {
   s.auv.dynamics.autopilot_period_s = 1e-4;
   const double omega = 0.5, tau = s.auv.dynamics.yaw_rate_time_constant_s;
   FossenVehicle::State state;
-  FossenVehicle::start(s, 0, omega, s.time.physics_dt_s, 0.0, state);
+  FossenVehicle::start(s, 0, omega, s.auv.speed_mps, s.time.physics_dt_s, 0.0, state);
   for (int k = 1; k <= 20; ++k) {
     FossenVehicle::own_displacement(state);
     const double t = k * s.time.physics_dt_s;
@@ -214,7 +214,7 @@ TEST(FossenVehicle, YawRateStepShowsTheInnerLoopsLag) {
   // With the BlueROV2's thruster lag the response is slower still, and it settles.
   Scenario real = fossen_scenario();
   FossenVehicle::State lagged;
-  FossenVehicle::start(real, 0, omega, real.time.physics_dt_s, 0.0, lagged);
+  FossenVehicle::start(real, 0, omega, real.auv.speed_mps, real.time.physics_dt_s, 0.0, lagged);
   for (int k = 0; k < 5; ++k) FossenVehicle::own_displacement(lagged);  // 0.5 s = τ
   EXPECT_LT(lagged.motion.r, omega * (1.0 - std::exp(-1.0)));
   EXPECT_GT(lagged.motion.r, 0.3 * omega);
@@ -232,7 +232,7 @@ TEST(FossenVehicle, ThrustStaysWithinItsLimits) {
   Rng rng(3);
   bool saturated = false;
   for (int k = 0; k < 300; ++k) {
-    FossenVehicle::start(s, 0, rng.uniform(-1.0, 1.0), s.time.physics_dt_s,
+    FossenVehicle::start(s, 0, rng.uniform(-1.0, 1.0), s.auv.speed_mps, s.time.physics_dt_s,
                          state.motion.heading_rad, state);
     for (int step = 0; step < 10; ++step) {
       FossenVehicle::own_displacement(state);

@@ -18,6 +18,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -124,7 +125,9 @@ double distance_squared(Vec2 a, Vec2 b) {
 // One decision: substeps_per_decision physics steps with every AUV's yaw rate held, the
 // target's re-evaluated before each, then every contact and arena test; headings wrapped
 // into [−π, π] at the end.
-void reference_world_step(const Scenario& s, WorldState& w, const std::vector<double>& rates) {
+// surge: each AUV's water speed for the decision (commanded surge); empty = auv.speed_mps.
+void reference_world_step(const Scenario& s, WorldState& w, const std::vector<double>& rates,
+                          const std::vector<double>& surge = {}) {
   const double dt = s.time.physics_dt_s;
   const double r = s.auv.safety_radius_m;
   const std::size_t n = w.auvs.size();
@@ -137,7 +140,8 @@ void reference_world_step(const Scenario& s, WorldState& w, const std::vector<do
     const double target_rate = reference_target_yaw_rate(s, w);
     reference_vehicle_step(s.current, s.target.speed_mps, target_rate, dt, t_mid, last, w.target);
     for (std::size_t i = 0; i < n; ++i) {
-      reference_vehicle_step(s.current, s.auv.speed_mps, rates[i], dt, t_mid, last, w.auvs[i]);
+      const double speed = surge.empty() ? s.auv.speed_mps : surge[i];
+      reference_vehicle_step(s.current, speed, rates[i], dt, t_mid, last, w.auvs[i]);
     }
     w.time_s = start_s + dt * (sub + 1);
     for (std::size_t i = 0; i < n; ++i) {
@@ -320,6 +324,65 @@ TEST(ReferenceStepTest, StepWorldMatchesThePlainReferenceFromRandomStates) {
   EXPECT_GT(contacts, 1000);  // the cases that matter did occur
   EXPECT_GT(exits, 500);
   EXPECT_EQ(decisions, 12 * 150 * 6);
+}
+
+TEST(ReferenceStepTest, CommandedSurgeMatchesThePlainReference) {
+  // Each AUV at its own commanded water speed, changed or held from decision to decision, up to
+  // 5× the nominal one: positions as close as with held surge, and the broad phase (bounded by
+  // the fastest commanded speed) finds every contact and exit the reference finds.
+  int contacts = 0, exits = 0;
+  for (CurrentCoupling coupling : {CurrentCoupling::kAdvection, CurrentCoupling::kDrag}) {
+    Scenario s = scenario_of({coupling, false, TargetMotion::kRandomTurn});
+    s.auv.surge = SurgeControl::kCommanded;
+    s.auv.surge_min_mps = 0.0;
+    s.auv.surge_max_mps = 0.5;
+    const WorldModel model(s);
+    Rng rng(23);
+    Closeness closeness{s.auv.surge_max_mps};
+    WorldState fast;
+    for (int state = 0; state < 150; ++state) {
+      randomize(model, rng, 5000 + state, fast);
+      std::vector<double> rates(s.num_auvs(), 0.0), surge(s.num_auvs(), s.auv.speed_mps);
+      for (int decision = 0; decision < 6; ++decision) {
+        for (int i = 0; i < s.num_auvs(); ++i) {
+          if (rng.uniform() < 0.5) rates[i] = rng.uniform(-1.0, 1.0);
+          const double u = rng.uniform();
+          if (u < 0.3) continue;  // held
+          surge[i] = u < 0.4 ? s.auv.surge_max_mps : u < 0.5 ? 0.0 : rng.uniform(0.0, 0.5);
+        }
+        WorldState reference = fast;
+        step_world(model, fast, rates, surge);
+        reference_world_step(s, reference, rates, surge);
+        const std::string where =
+            "state " + std::to_string(state) + ", decision " + std::to_string(decision);
+        closeness.add(fast.target, reference.target, "target position");
+        for (int i = 0; i < s.num_auvs(); ++i) {
+          closeness.add(fast.auvs[i], reference.auvs[i], "AUV position");
+          ASSERT_TRUE(same_bits(fast.auvs[i].heading_rad, reference.auvs[i].heading_rad)) << where;
+          ASSERT_EQ(fast.contacts[i].with_auv, reference.contacts[i].with_auv) << where;
+          ASSERT_EQ(fast.contacts[i].with_obstacle, reference.contacts[i].with_obstacle) << where;
+          ASSERT_EQ(fast.contacts[i].with_target, reference.contacts[i].with_target) << where;
+          contacts += fast.contacts[i].any();
+        }
+        ASSERT_EQ(fast.left_arena, reference.left_arena) << where;
+        exits += fast.left_arena;
+      }
+    }
+    EXPECT_LE(closeness.worst, 1.0)
+        << closeness.worst_what << ", coupling " << static_cast<int>(coupling);
+  }
+  EXPECT_GT(contacts, 200);
+  EXPECT_GT(exits, 100);
+}
+
+TEST(ReferenceStepTest, StepWorldRefusesWrongCommandCounts) {
+  const Scenario s = scenario_of({CurrentCoupling::kAdvection, true, TargetMotion::kStraight});
+  const WorldModel model(s);
+  WorldState w;
+  reset_world(model, 1, w);
+  const std::vector<double> rates(s.num_auvs(), 0.0), short_rates(2, 0.0), surge(3, 0.1);
+  EXPECT_THROW(step_world(model, w, short_rates), std::invalid_argument);
+  EXPECT_THROW(step_world(model, w, rates, surge), std::invalid_argument);
 }
 
 }  // namespace
