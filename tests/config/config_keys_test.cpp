@@ -408,6 +408,9 @@ model = "kinematic"
 safety_radius_m = 0.05
 speed_mps = 0.1
 starts_m = [[16.0, 16.0], [16.0, 15.0], [16.0, 14.0]]
+surge = "held"
+surge_max_mps = 0.2
+surge_min_mps = 0.0
 yaw_rate_max_radps = 1.0471975511965976
 yaw_rate_min_radps = -1.0471975511965976
 
@@ -584,6 +587,9 @@ model = "kinematic"
 safety_radius_m = 0.05
 speed_mps = 0.1
 starts_m = [[16.0, 16.0], [16.0, 15.0], [16.0, 14.0]]
+surge = "held"
+surge_max_mps = 0.2
+surge_min_mps = 0.0
 yaw_rate_max_radps = 1.0471975511965976
 yaw_rate_min_radps = -1.0471975511965976
 
@@ -760,6 +766,9 @@ model = "kinematic"
 safety_radius_m = 0.05
 speed_mps = 0.1
 starts_m = [[16.0, 16.0], [16.0, 15.0], [16.0, 14.0]]
+surge = "held"
+surge_max_mps = 0.2
+surge_min_mps = 0.0
 yaw_rate_max_radps = 1.0471975511965976
 yaw_rate_min_radps = -1.0471975511965976
 
