@@ -60,15 +60,21 @@ void run_single_env(benchmark::State& state, const Scenario& scenario) {
 void BM_SingleEnv(benchmark::State& state) { run_single_env(state, load_scenario("paper")); }
 BENCHMARK(BM_SingleEnv)->Unit(benchmark::kMicrosecond);
 
-// The same with the BlueROV2's 3-DOF dynamics (sim/fossen_vehicle.h): Arg 1 sway held (the
-// default), Arg 0 sway free. Against BM_SingleEnv: the dynamics' cost per decision.
+// The same with the BlueROV2's 3-DOF dynamics (sim/fossen_vehicle.h): Args {hold_sway,
+// integration_steps}: {1, 2} the defaults, {0, 2} sway free, {1, 1} one Runge–Kutta step per
+// autopilot period. Against BM_SingleEnv: the dynamics' cost per decision.
 void BM_SingleEnvFossen(benchmark::State& state) {
   Scenario s = load_scenario("paper");
   s.auv.model = VehicleModel::kFossen3Dof;
   s.auv.dynamics.hold_sway = state.range(0) != 0;
+  s.auv.dynamics.integration_steps = static_cast<int>(state.range(1));
   run_single_env(state, s);
 }
-BENCHMARK(BM_SingleEnvFossen)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SingleEnvFossen)
+    ->Args({1, 2})
+    ->Args({0, 2})
+    ->Args({1, 1})
+    ->Unit(benchmark::kMicrosecond);
 
 // The single env with sonar sensing (docs/model.md#sensing): every AUV measures every decision
 // and always in range, so each decision fuses three contacts. Arg 0: perfect (the paper), 1:
