@@ -1,6 +1,7 @@
 #include "sim/fossen_vehicle.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 namespace auvtrack {
@@ -234,6 +235,259 @@ Vec2 FossenVehicle::own_displacement(State& state) {
     }
   }
   return displacement;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Four AUVs at a time: own_displacement() written over lanes of four doubles, operation for
+// operation in the same order (no fused multiply-adds: the lanes give the scalar code's numbers
+// bit for bit, which tests/sim/fossen_vehicle_test.cpp checks).
+
+// The lane helpers are always inlined into lane_step: the ABI of 32-byte vector arguments, which
+// GCC warns about (at the end of the file) when AVX is not the baseline, never applies.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wpsabi"
+#define AUVTRACK_LANE_CLONES [[gnu::target_clones("avx2", "default")]]
+#else
+#define AUVTRACK_LANE_CLONES
+#endif
+
+namespace {
+
+using V4 = double __attribute__((vector_size(32)));
+using M4 = long long __attribute__((vector_size(32)));  // lane masks (all bits set = true)
+
+constexpr int kLanes = 4;
+
+[[gnu::always_inline]] inline V4 splat(double x) { return V4{x, x, x, x}; }
+[[gnu::always_inline]] inline V4 select(M4 mask, V4 a, V4 b) {
+  return std::bit_cast<V4>((mask & std::bit_cast<M4>(a)) | (~mask & std::bit_cast<M4>(b)));
+}
+[[gnu::always_inline]] inline bool any(M4 mask) {
+  return (mask[0] | mask[1] | mask[2] | mask[3]) != 0;
+}
+[[gnu::always_inline]] inline V4 absolute(V4 x) {
+  constexpr long long kMagnitude = ~(1LL << 63);
+  return std::bit_cast<V4>(std::bit_cast<M4>(x) &
+                           M4{kMagnitude, kMagnitude, kMagnitude, kMagnitude});
+}
+
+// What differs between the lanes' Params: the commands and the failed thruster. Everything else
+// comes from one scenario and physics step for every AUV of a world (own_displacements' caller)
+// and is read from the group's first state.
+struct LaneParams {
+  const FossenVehicle::Params& shared;
+  V4 surge_command, yaw_rate_command;
+  std::array<M4, 4> failed;  // thruster i of the lane gives no force
+};
+
+struct LaneMotion {
+  V4 heading, u, v, r, hx, hy;
+  std::array<V4, 4> force;
+};
+
+struct LaneForces {
+  V4 surge, sway, yaw;
+};
+
+[[gnu::always_inline]] inline LaneForces lane_coriolis_and_damping(const LaneParams& p, V4 u, V4 v,
+                                                                   V4 r) {
+  return {-splat(p.shared.mass_sway) * v * r +
+              (splat(p.shared.du) + splat(p.shared.duu) * absolute(u)) * u,
+          splat(p.shared.mass_surge) * u * r +
+              (splat(p.shared.dv) + splat(p.shared.dvv) * absolute(v)) * v,
+          (splat(p.shared.mass_sway) - splat(p.shared.mass_surge)) * u * v +
+              (splat(p.shared.dr) + splat(p.shared.drr) * absolute(r)) * r};
+}
+
+[[gnu::always_inline]] inline std::array<V4, 3> lane_acceleration(const LaneParams& p, V4 u, V4 v,
+                                                                  V4 r,
+                                                                  const std::array<V4, 3>& tau) {
+  const LaneForces hull = lane_coriolis_and_damping(p, u, v, r);
+  return {(tau[0] - hull.surge) * splat(p.shared.inverse_mass_surge),
+          (tau[1] - hull.sway) * splat(p.shared.inverse_mass_sway),
+          (tau[2] - hull.yaw) * splat(p.shared.inverse_inertia_yaw)};
+}
+
+// The autopilot's thruster commands (FossenVehicle::command).
+[[gnu::always_inline]] inline std::array<V4, 4> lane_command(const LaneParams& p, bool hold_sway,
+                                                             const LaneMotion& m) {
+  const LaneForces hull = lane_coriolis_and_damping(p, m.u, m.v, m.r);
+  const std::array<V4, 3> tau{
+      splat(p.shared.mass_surge) * splat(p.shared.surge_rate) * (p.surge_command - m.u) +
+          hull.surge,
+      hold_sway
+          ? splat(p.shared.mass_sway) * splat(p.shared.sway_rate) * (splat(0.0) - m.v) + hull.sway
+          : splat(0.0),
+      splat(p.shared.inertia_yaw) * splat(p.shared.yaw_rate_gain) * (p.yaw_rate_command - m.r) +
+          hull.yaw};
+  std::array<V4, 4> f{};
+  const V4 forward_max = splat(p.shared.forward_max), reverse_max = splat(p.shared.reverse_max);
+  M4 saturated{};
+  for (int i = 0; i < 4; ++i) {
+    f[i] = splat(p.shared.pseudo_inverse[i][0]) * tau[0] +
+           splat(p.shared.pseudo_inverse[i][1]) * tau[1] +
+           splat(p.shared.pseudo_inverse[i][2]) * tau[2];
+    saturated |= (f[i] > forward_max) | (f[i] < -reverse_max);
+  }
+  // The scale is 1 unless a force exceeds its limit; the divisions only then.
+  if (any(saturated)) {
+    V4 scale = splat(1.0);
+    for (int i = 0; i < 4; ++i) {
+      const V4 forward = forward_max / f[i];
+      const V4 reverse = -reverse_max / f[i];
+      scale = select((f[i] > forward_max) & (forward < scale), forward, scale);
+      scale = select((f[i] < -reverse_max) & (reverse < scale), reverse, scale);
+    }
+    for (int i = 0; i < 4; ++i) f[i] = f[i] * scale;
+  }  // else f × 1, which is f
+  for (int i = 0; i < 4; ++i) f[i] = select(p.failed[i], splat(0.0), f[i]);
+  return f;
+}
+
+[[gnu::always_inline]] inline std::array<V4, 3> lane_generalised(const LaneParams& p,
+                                                                 const std::array<V4, 4>& f) {
+  std::array<V4, 3> tau{};
+  for (int k = 0; k < 3; ++k) {
+    tau[k] = splat(p.shared.allocation[k][0]) * f[0] + splat(p.shared.allocation[k][1]) * f[1] +
+             splat(p.shared.allocation[k][2]) * f[2] + splat(p.shared.allocation[k][3]) * f[3];
+  }
+  return tau;
+}
+
+// rotated_by() over lanes, for turns of at most 0.25 rad (the caller discards other lanes).
+[[gnu::always_inline]] inline void lane_rotated_by(V4 hx, V4 hy, V4 delta, V4& out_x, V4& out_y) {
+  const V4 d2 = delta * delta;
+  const V4 c_short = 1.0 + d2 * (-1.0 / 2.0 + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0)));
+  const V4 s_short = delta * (1.0 + d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0))));
+  const V4 c_long =
+      1.0 + d2 * (-1.0 / 2.0 + d2 * (1.0 / 24.0 + d2 * (-1.0 / 720.0 + d2 * (1.0 / 40320.0))));
+  const V4 s_long =
+      delta *
+      (1.0 + d2 * (-1.0 / 6.0 + d2 * (1.0 / 120.0 + d2 * (-1.0 / 5040.0 + d2 * (1.0 / 362880.0)))));
+  const M4 short_turn = absolute(delta) <= 0.06;
+  const V4 c = select(short_turn, c_short, c_long);
+  const V4 s = select(short_turn, s_short, s_long);
+  out_x = c * hx - s * hy;
+  out_y = s * hx + c * hy;
+}
+
+[[gnu::always_inline]] inline M4 long_turn(V4 delta) { return absolute(delta) > 0.25; }
+
+// One physics step of four lanes; false (and nothing changed) when a stage turns more than
+// 0.25 rad in some lane, which the caller then steps one at a time.
+AUVTRACK_LANE_CLONES bool lane_step(const LaneParams& p, bool hold_sway, int periods, int steps,
+                                    double h, LaneMotion& m_out, V4& dx, V4& dy) {
+  LaneMotion m = m_out;
+  dx = splat(0.0);
+  dy = splat(0.0);
+  for (int period = 0; period < periods; ++period) {
+    const std::array<V4, 4> target = lane_command(p, hold_sway, m);
+    const std::array<V4, 3> tau_target = lane_generalised(p, target);
+    const std::array<V4, 3> tau_now = lane_generalised(p, m.force);
+    std::array<V4, 3> gap{};
+    for (int k = 0; k < 3; ++k) gap[k] = tau_now[k] - tau_target[k];
+    auto tau_at = [&](V4 decay) {
+      return std::array<V4, 3>{tau_target[0] + decay * gap[0], tau_target[1] + decay * gap[1],
+                               tau_target[2] + decay * gap[2]};
+    };
+    for (int step = 0; step < steps; ++step) {
+      const V4 h0x = m.hx, h0y = m.hy;
+      const std::array<V4, 3> tau_mid = tau_at(splat(p.shared.half_step_decay));
+      const std::array<V4, 3> tau_end = tau_at(splat(p.shared.step_decay));
+      const std::array<V4, 3> a1 = lane_acceleration(p, m.u, m.v, m.r, tau_at(splat(1.0)));
+      const V4 w1x = m.u * h0x - m.v * h0y, w1y = m.u * h0y + m.v * h0x;
+      const V4 u2 = m.u + 0.5 * h * a1[0], v2 = m.v + 0.5 * h * a1[1], r2 = m.r + 0.5 * h * a1[2];
+      const V4 delta2 = 0.5 * h * m.r;
+      V4 g2x, g2y;
+      lane_rotated_by(h0x, h0y, delta2, g2x, g2y);
+      const V4 w2x = u2 * g2x - v2 * g2y, w2y = u2 * g2y + v2 * g2x;
+      const std::array<V4, 3> a2 = lane_acceleration(p, u2, v2, r2, tau_mid);
+      const V4 u3 = m.u + 0.5 * h * a2[0], v3 = m.v + 0.5 * h * a2[1], r3 = m.r + 0.5 * h * a2[2];
+      const V4 delta3 = 0.5 * h * r2;
+      V4 g3x, g3y;
+      lane_rotated_by(h0x, h0y, delta3, g3x, g3y);
+      const V4 w3x = u3 * g3x - v3 * g3y, w3y = u3 * g3y + v3 * g3x;
+      const std::array<V4, 3> a3 = lane_acceleration(p, u3, v3, r3, tau_mid);
+      const V4 u4 = m.u + h * a3[0], v4 = m.v + h * a3[1], r4 = m.r + h * a3[2];
+      const V4 delta4 = h * r3;
+      V4 g4x, g4y;
+      lane_rotated_by(h0x, h0y, delta4, g4x, g4y);
+      const V4 w4x = u4 * g4x - v4 * g4y, w4y = u4 * g4y + v4 * g4x;
+      const std::array<V4, 3> a4 = lane_acceleration(p, u4, v4, r4, tau_end);
+      const V4 turn = h / 6.0 * (m.r + 2.0 * r2 + 2.0 * r3 + r4);
+      // A stage that turned more than 0.25 rad needed the library's sin/cos: the lanes' numbers
+      // are discarded and the group is stepped one at a time.
+      if (any(long_turn(delta2) | long_turn(delta3) | long_turn(delta4) | long_turn(turn))) {
+        return false;
+      }
+      m.heading = m.heading + turn;
+      lane_rotated_by(h0x, h0y, turn, m.hx, m.hy);
+      m.u = m.u + h / 6.0 * (a1[0] + 2.0 * a2[0] + 2.0 * a3[0] + a4[0]);
+      m.v = m.v + h / 6.0 * (a1[1] + 2.0 * a2[1] + 2.0 * a3[1] + a4[1]);
+      m.r = m.r + h / 6.0 * (a1[2] + 2.0 * a2[2] + 2.0 * a3[2] + a4[2]);
+      const double sixth = h / 6.0;
+      dx = dx + sixth * (w1x + 2.0 * w2x + 2.0 * w3x + w4x);
+      dy = dy + sixth * (w1y + 2.0 * w2y + 2.0 * w3y + w4y);
+      for (int k = 0; k < 3; ++k) gap[k] = gap[k] * splat(p.shared.step_decay);
+    }
+    for (int i = 0; i < 4; ++i)
+      m.force[i] = target[i] + splat(p.shared.period_decay) * (m.force[i] - target[i]);
+  }
+  m_out = m;
+  return true;
+}
+
+}  // namespace
+
+void FossenVehicle::own_displacements(std::span<State> states, std::span<Vec2> out) {
+  const std::size_t n = states.size();
+  for (std::size_t first = 0; first < n; first += kLanes) {
+    const std::size_t count = std::min<std::size_t>(kLanes, n - first);
+    const Params& p0 = states[first].params;
+    bool same_clock = true;
+    for (std::size_t k = 1; k < count; ++k) {
+      const Params& pk = states[first + k].params;
+      same_clock = same_clock && pk.dt_s == p0.dt_s && pk.periods == p0.periods &&
+                   pk.steps == p0.steps && pk.period_s == p0.period_s &&
+                   pk.hold_sway == p0.hold_sway;
+    }
+    if (count == 1 || !same_clock) {
+      for (std::size_t k = 0; k < count; ++k) out[first + k] = own_displacement(states[first + k]);
+      continue;
+    }
+    LaneParams lp{p0, {}, {}, {}};
+    LaneMotion lm;
+    for (int k = 0; k < kLanes; ++k) {
+      const State& st = states[first + (static_cast<std::size_t>(k) < count ? k : 0)];
+      const Params& p = st.params;
+      const Motion& m = st.motion;
+      lp.surge_command[k] = p.surge_command_mps;
+      lp.yaw_rate_command[k] = p.yaw_rate_command_radps;
+      for (int i = 0; i < 4; ++i) lp.failed[i][k] = p.failed_thruster == i ? -1 : 0;
+      lm.heading[k] = m.heading_rad;
+      lm.u[k] = m.u;
+      lm.v[k] = m.v;
+      lm.r[k] = m.r;
+      lm.hx[k] = m.heading_unit.x;
+      lm.hy[k] = m.heading_unit.y;
+      for (int i = 0; i < 4; ++i) lm.force[i][k] = m.force_n[i];
+    }
+    V4 dx, dy;
+    if (!lane_step(lp, p0.hold_sway, p0.periods, p0.steps, p0.period_s / p0.steps, lm, dx, dy)) {
+      for (std::size_t k = 0; k < count; ++k) out[first + k] = own_displacement(states[first + k]);
+      continue;
+    }
+    for (std::size_t k = 0; k < count; ++k) {
+      Motion& m = states[first + k].motion;
+      m.heading_rad = lm.heading[k];
+      m.u = lm.u[k];
+      m.v = lm.v[k];
+      m.r = lm.r[k];
+      m.heading_unit = {lm.hx[k], lm.hy[k]};
+      for (int i = 0; i < 4; ++i) m.force_n[i] = lm.force[i][k];
+      out[first + k] = {dx[k], dy[k]};
+    }
+  }
 }
 
 }  // namespace auvtrack

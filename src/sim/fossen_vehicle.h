@@ -21,6 +21,7 @@
 #pragma once
 
 #include <array>
+#include <span>
 
 #include "config/scenario.h"
 #include "core/vec2.h"
@@ -71,6 +72,12 @@ struct FossenVehicle {
   }
   // Integrates the next physics step; returns the displacement through the water.
   static Vec2 own_displacement(State& state);
+  // own_displacement() of every state at once, bit for bit the same numbers: the AUVs in four
+  // SIMD lanes (AVX2 where the CPU has it, else SSE2 pairs), falling back to one at a time for
+  // lanes that need the library's sin/cos (a Runge–Kutta stage turning more than 0.25 rad).
+  // Every state must have been started from the same scenario and physics step (the AUVs of one
+  // world at one decision: step_world()); out has one entry per state.
+  static void own_displacements(std::span<State> states, std::span<Vec2> out);
   template <class Vehicle>
   static void finish_step(State& state, Vehicle& v) {
     v.heading_rad = state.motion.heading_rad;

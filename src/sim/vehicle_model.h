@@ -35,6 +35,10 @@ struct VehicleState;  // sim/world.h
 //   physics step [m], world axes (a dynamic model integrates the step here);
 // - M::finish_step(state, vehicle): after the world moved the vehicle by that displacement plus
 //   the current's drift, advance the model's own state and the vehicle's heading.
+// Optionally M::own_displacements(states, out): own_displacement() of every AUV's state at once
+// (the same numbers; a model that steps its vehicles in SIMD lanes). The world then asks for it
+// at the start of each physics step instead: an own displacement never depends on where the
+// vehicle is.
 template <class M>
 concept VehicleModelType = requires(const Scenario& s, typename M::State& state, VehicleState& v,
                                     int auv, double command, double surge, double dt,

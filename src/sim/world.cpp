@@ -299,6 +299,22 @@ void step_world_with(const WorldModel& model, WorldState& state,
       }
     }
     if (!steady) field.update(state.current, state.time_s + 0.5 * dt);
+    // A model that steps all its vehicles at once (SIMD lanes) does so first: the own
+    // displacement does not depend on where the vehicle is.
+    constexpr bool kBatched = requires(std::span<typename M::State> states, std::span<Vec2> out) {
+      M::own_displacements(states, out);
+    };
+    if constexpr (kBatched) {
+      state.own_displacements.resize(n);
+      M::own_displacements(std::span<typename M::State>(auv_states), state.own_displacements);
+    }
+    auto own_of = [&](std::size_t auv) {
+      if constexpr (kBatched) {
+        return state.own_displacements[auv];
+      } else {
+        return M::own_displacement(auv_states[auv]);
+      }
+    };
     // The vehicles two by two (the target first, then the AUVs), each pair's midpoint
     // currents in one vectorized evaluation; a last odd vehicle is paired with itself.
     const bool last = sub + 1 == steps;
@@ -306,9 +322,8 @@ void step_world_with(const WorldModel& model, WorldState& state,
       VehicleState& a = k == 0 ? state.target : state.auvs[k - 1];
       const bool pair = k + 1 <= n;
       VehicleState& b = pair ? state.auvs[k] : a;
-      const Vec2 own_a =
-          k == 0 ? state.target_arc.displacement() : M::own_displacement(auv_states[k - 1]);
-      const Vec2 own_b = pair ? M::own_displacement(auv_states[k]) : own_a;
+      const Vec2 own_a = k == 0 ? state.target_arc.displacement() : own_of(k - 1);
+      const Vec2 own_b = pair ? own_of(k) : own_a;
       const StepStart start_a = start_step(field, dt, own_a, a);
       const StepStart start_b = start_step(field, dt, own_b, b);
       Vec2 current_a, current_b;

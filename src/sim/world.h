@@ -65,6 +65,7 @@ struct WorldState {
   // vehicles that might leave the arena (−1 = the target).
   std::vector<ContactCheck> contact_checks;
   std::vector<int> arena_checks;
+  std::vector<Vec2> own_displacements;  // scratch: the AUVs' of one physics step (batched models)
   bool arcs_started = false;  // target_arc and auv_models hold a decision's state (not after reset)
 };
 

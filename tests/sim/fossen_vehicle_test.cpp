@@ -198,6 +198,66 @@ TEST(FossenVehicle, HalvingTheIntegrationStepMovesATrajectoryByLessThanAMillimet
   EXPECT_LT(gap, 1e-3);
 }
 
+TEST(FossenVehicle, LanesGiveTheOneAtATimeNumbersBitForBit) {
+  // own_displacements() steps the AUVs in SIMD lanes; it must give own_displacement()'s numbers
+  // exactly: groups of 4 and a last lone AUV, a failed thruster, free and held sway, saturated
+  // thrusters, and turns fast enough (|δ| > 0.25 rad in a stage) to need the library's sin/cos.
+  struct Case {
+    bool hold_sway;
+    double yaw_rate_max, thrust;
+  };
+  for (const Case& c :
+       {Case{true, kPi / 3.0, 30.4}, Case{false, kPi / 3.0, 30.4}, Case{true, 12.0, 5000.0}}) {
+    Scenario s = fossen_scenario();
+    s.auv.starts_m = {{0, 0}, {1, 0}, {2, 0}, {3, 0}, {4, 0}};
+    s.auv.yaw_rate_min_radps = -c.yaw_rate_max;
+    s.auv.yaw_rate_max_radps = c.yaw_rate_max;
+    s.auv.dynamics.hold_sway = c.hold_sway;
+    s.auv.dynamics.thrust_forward_max_n = c.thrust;
+    s.auv.dynamics.thrust_reverse_max_n = c.thrust;
+    s.auv.dynamics.yaw_rate_time_constant_s = 0.05;
+    s.auv.dynamics.failed_thruster_auv = 2;
+    s.auv.surge = SurgeControl::kCommanded;
+    s.auv.surge_max_mps = 0.3;
+    validate_scenario(s);
+    std::vector<FossenVehicle::State> lanes(5), single(5);
+    std::vector<Vec2> out(5);
+    Rng rng(17);
+    int long_turns = 0;
+    for (int decision = 0; decision < 60; ++decision) {
+      for (int i = 0; i < 5; ++i) {
+        const double omega = rng.uniform(-c.yaw_rate_max, c.yaw_rate_max);
+        const double surge = rng.uniform(0.0, 0.3);
+        FossenVehicle::start(s, i, omega, surge, s.time.physics_dt_s, lanes[i].motion.heading_rad,
+                             lanes[i]);
+        FossenVehicle::start(s, i, omega, surge, s.time.physics_dt_s, single[i].motion.heading_rad,
+                             single[i]);
+      }
+      for (int step = 0; step < 10; ++step) {
+        FossenVehicle::own_displacements(lanes, out);
+        for (int i = 0; i < 5; ++i) {
+          const Vec2 expected = FossenVehicle::own_displacement(single[i]);
+          const auto& a = lanes[i].motion;
+          const auto& b = single[i].motion;
+          ASSERT_EQ(out[i].x, expected.x) << decision << " " << step << " " << i;
+          ASSERT_EQ(out[i].y, expected.y);
+          ASSERT_EQ(a.heading_rad, b.heading_rad);
+          ASSERT_EQ(a.u, b.u);
+          ASSERT_EQ(a.v, b.v);
+          ASSERT_EQ(a.r, b.r);
+          ASSERT_EQ(a.heading_unit.x, b.heading_unit.x);
+          ASSERT_EQ(a.heading_unit.y, b.heading_unit.y);
+          for (int k = 0; k < 4; ++k) ASSERT_EQ(a.force_n[k], b.force_n[k]);
+          long_turns += std::abs(b.r) * s.time.physics_dt_s / 2.0 > 0.25;
+        }
+      }
+    }
+    if (c.yaw_rate_max > 10.0) {
+      EXPECT_GT(long_turns, 10);  // the fallback was exercised
+    }
+  }
+}
+
 TEST(FossenVehicle, YawRateStepShowsTheInnerLoopsLag) {
   // Thrusters almost instant: the yaw rate follows the first-order reference ω(1 − e^{−t/τ}).
   Scenario s = fossen_scenario();
