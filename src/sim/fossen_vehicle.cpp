@@ -243,12 +243,13 @@ Vec2 FossenVehicle::own_displacement(State& state) {
 // bit for bit, which tests/sim/fossen_vehicle_test.cpp checks).
 
 // The lane helpers are always inlined into lane_step: the ABI of 32-byte vector arguments, which
-// GCC warns about (at the end of the file) when AVX is not the baseline, never applies.
+// GCC and clang warn about (GCC at the end of the file) when AVX is not the baseline, never
+// applies.
+#pragma GCC diagnostic ignored "-Wpsabi"  // GCC and clang
 #if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wpsabi"
 #define AUVTRACK_LANE_CLONES [[gnu::target_clones("avx2", "default")]]
 #else
-#define AUVTRACK_LANE_CLONES
+#define AUVTRACK_LANE_CLONES  // clang: the baseline's SSE2 pairs
 #endif
 
 namespace {
