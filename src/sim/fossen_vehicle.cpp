@@ -310,13 +310,13 @@ struct LaneForces {
 }
 
 // The autopilot's thruster commands (FossenVehicle::command).
-[[gnu::always_inline]] inline std::array<V4, 4> lane_command(const LaneParams& p, bool hold_sway,
+[[gnu::always_inline]] inline std::array<V4, 4> lane_command(const LaneParams& p,
                                                              const LaneMotion& m) {
   const LaneForces hull = lane_coriolis_and_damping(p, m.u, m.v, m.r);
   const std::array<V4, 3> tau{
       splat(p.shared.mass_surge) * splat(p.shared.surge_rate) * (p.surge_command - m.u) +
           hull.surge,
-      hold_sway
+      p.shared.hold_sway
           ? splat(p.shared.mass_sway) * splat(p.shared.sway_rate) * (splat(0.0) - m.v) + hull.sway
           : splat(0.0),
       splat(p.shared.inertia_yaw) * splat(p.shared.yaw_rate_gain) * (p.yaw_rate_command - m.r) +
@@ -376,13 +376,15 @@ struct LaneForces {
 
 // One physics step of four lanes; false (and nothing changed) when a stage turns more than
 // 0.25 rad in some lane, which the caller then steps one at a time.
-AUVTRACK_LANE_CLONES bool lane_step(const LaneParams& p, bool hold_sway, int periods, int steps,
-                                    double h, LaneMotion& m_out, V4& dx, V4& dy) {
+AUVTRACK_LANE_CLONES bool lane_step(const LaneParams& p, LaneMotion& m_out, V4& dx, V4& dy) {
+  const FossenVehicle::Params& shared = p.shared;
+  const double h = shared.period_s / shared.steps;
+  const double sixth = h / 6.0;
   LaneMotion m = m_out;
   dx = splat(0.0);
   dy = splat(0.0);
-  for (int period = 0; period < periods; ++period) {
-    const std::array<V4, 4> target = lane_command(p, hold_sway, m);
+  for (int period = 0; period < shared.periods; ++period) {
+    const std::array<V4, 4> target = lane_command(p, m);
     const std::array<V4, 3> tau_target = lane_generalised(p, target);
     const std::array<V4, 3> tau_now = lane_generalised(p, m.force);
     std::array<V4, 3> gap{};
@@ -391,7 +393,7 @@ AUVTRACK_LANE_CLONES bool lane_step(const LaneParams& p, bool hold_sway, int per
       return std::array<V4, 3>{tau_target[0] + decay * gap[0], tau_target[1] + decay * gap[1],
                                tau_target[2] + decay * gap[2]};
     };
-    for (int step = 0; step < steps; ++step) {
+    for (int step = 0; step < shared.steps; ++step) {
       const V4 h0x = m.hx, h0y = m.hy;
       const std::array<V4, 3> tau_mid = tau_at(splat(p.shared.half_step_decay));
       const std::array<V4, 3> tau_end = tau_at(splat(p.shared.step_decay));
@@ -415,7 +417,7 @@ AUVTRACK_LANE_CLONES bool lane_step(const LaneParams& p, bool hold_sway, int per
       lane_rotated_by(h0x, h0y, delta4, g4x, g4y);
       const V4 w4x = u4 * g4x - v4 * g4y, w4y = u4 * g4y + v4 * g4x;
       const std::array<V4, 3> a4 = lane_acceleration(p, u4, v4, r4, tau_end);
-      const V4 turn = h / 6.0 * (m.r + 2.0 * r2 + 2.0 * r3 + r4);
+      const V4 turn = sixth * (m.r + 2.0 * r2 + 2.0 * r3 + r4);
       // A stage that turned more than 0.25 rad needed the library's sin/cos: the lanes' numbers
       // are discarded and the group is stepped one at a time.
       if (any(long_turn(delta2) | long_turn(delta3) | long_turn(delta4) | long_turn(turn))) {
@@ -423,10 +425,9 @@ AUVTRACK_LANE_CLONES bool lane_step(const LaneParams& p, bool hold_sway, int per
       }
       m.heading = m.heading + turn;
       lane_rotated_by(h0x, h0y, turn, m.hx, m.hy);
-      m.u = m.u + h / 6.0 * (a1[0] + 2.0 * a2[0] + 2.0 * a3[0] + a4[0]);
-      m.v = m.v + h / 6.0 * (a1[1] + 2.0 * a2[1] + 2.0 * a3[1] + a4[1]);
-      m.r = m.r + h / 6.0 * (a1[2] + 2.0 * a2[2] + 2.0 * a3[2] + a4[2]);
-      const double sixth = h / 6.0;
+      m.u = m.u + sixth * (a1[0] + 2.0 * a2[0] + 2.0 * a3[0] + a4[0]);
+      m.v = m.v + sixth * (a1[1] + 2.0 * a2[1] + 2.0 * a3[1] + a4[1]);
+      m.r = m.r + sixth * (a1[2] + 2.0 * a2[2] + 2.0 * a3[2] + a4[2]);
       dx = dx + sixth * (w1x + 2.0 * w2x + 2.0 * w3x + w4x);
       dy = dy + sixth * (w1y + 2.0 * w2y + 2.0 * w3y + w4y);
       for (int k = 0; k < 3; ++k) gap[k] = gap[k] * splat(p.shared.step_decay);
@@ -444,16 +445,15 @@ void FossenVehicle::own_displacements(std::span<State> states, std::span<Vec2> o
   const std::size_t n = states.size();
   for (std::size_t first = 0; first < n; first += kLanes) {
     const std::size_t count = std::min<std::size_t>(kLanes, n - first);
+    auto one_at_a_time = [&] {
+      for (std::size_t k = 0; k < count; ++k) out[first + k] = own_displacement(states[first + k]);
+    };
+    // The periods and steps follow from the physics step and the (shared) scenario.
     const Params& p0 = states[first].params;
     bool same_clock = true;
-    for (std::size_t k = 1; k < count; ++k) {
-      const Params& pk = states[first + k].params;
-      same_clock = same_clock && pk.dt_s == p0.dt_s && pk.periods == p0.periods &&
-                   pk.steps == p0.steps && pk.period_s == p0.period_s &&
-                   pk.hold_sway == p0.hold_sway;
-    }
+    for (std::size_t k = 1; k < count; ++k) same_clock &= states[first + k].params.dt_s == p0.dt_s;
     if (count == 1 || !same_clock) {
-      for (std::size_t k = 0; k < count; ++k) out[first + k] = own_displacement(states[first + k]);
+      one_at_a_time();
       continue;
     }
     LaneParams lp{p0, {}, {}, {}};
@@ -474,8 +474,8 @@ void FossenVehicle::own_displacements(std::span<State> states, std::span<Vec2> o
       for (int i = 0; i < 4; ++i) lm.force[i][k] = m.force_n[i];
     }
     V4 dx, dy;
-    if (!lane_step(lp, p0.hold_sway, p0.periods, p0.steps, p0.period_s / p0.steps, lm, dx, dy)) {
-      for (std::size_t k = 0; k < count; ++k) out[first + k] = own_displacement(states[first + k]);
+    if (!lane_step(lp, lm, dx, dy)) {
+      one_at_a_time();
       continue;
     }
     for (std::size_t k = 0; k < count; ++k) {
